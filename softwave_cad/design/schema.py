@@ -1,0 +1,155 @@
+"""Typed, validated design schema. All lengths in mm, pressures in mbar, angles in rad.
+
+Every field states its unit in its name or description; unknown keys are errors.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False, frozen=True,
+                              validate_default=True)
+
+
+class Body(_Strict):
+    """The silicone body: a slender beam, x along the length, y up, z across."""
+
+    length_mm: float = Field(gt=0, le=5000, description="body length l along x, mm")
+    height_mm: float = Field(gt=0, le=200, description="body height h (thickness), mm")
+    width_mm: float = Field(gt=0, le=1000, description="body width w across z, mm")
+    youngs_modulus_mpa: float = Field(gt=0, le=100, description="Young's modulus E, MPa")
+    density_kg_m3: float = Field(gt=100, le=5000, description="silicone density, kg/m^3")
+
+
+class Wave(_Strict):
+    """The target wave y(x,t) = A cos(omega t - k x)."""
+
+    amplitude_mm: float = Field(gt=0, le=100, description="wave amplitude A, mm")
+    wavelength_mm: float = Field(gt=0, le=5000, description="wavelength lambda, mm")
+    frequency_hz: float = Field(gt=0, le=50, description="actuation frequency f, Hz")
+    direction: Literal["forward", "backward"] = Field(
+        "forward", description="forward = towards +x; backward flips the sign of theta")
+
+
+class Channels(_Strict):
+    """Embedded channel networks (circular cross-section, on the mid-surface)."""
+
+    radius_mm: float = Field(gt=0, le=20, description="channel radius r, mm")
+    min_gap_mm: float = Field(ge=0, le=50, description="minimal wall between channels, mm")
+    count_per_network: int = Field(ge=1, le=5000,
+                                   description="channels per network of the paper's rule")
+    layout_rule: Literal["windows", "paper", "optimal"] = Field(
+        "windows", description="windows: fabricable strain-layer windows (default); "
+        "paper: the paper's global rule unchanged; optimal: minimise predicted shape error")
+    topology: Literal["serpentine", "comb"] = Field(
+        "serpentine", description="core routing; serpentine needs an even count per group")
+    end_wall_mm: float = Field(ge=0, le=200,
+                               description="min silicone between a channel and the end faces, mm")
+    side_wall_mm: float = Field(ge=0, le=200,
+                                description="min silicone between a tube and the side faces, mm")
+    face_wall_mm: float = Field(ge=0, le=100,
+                                description="min silicone between a tube and top/bottom faces, mm")
+
+
+class Actuation(_Strict):
+    """Inlet pressures and the channel gain gamma = d(psi)/d(p/E)."""
+
+    mode: Literal["straight", "auxiliary", "precurved"] = Field(
+        description="straight: +/- gauge pressure; auxiliary: positive + third channel; "
+        "precurved: positive pressures on a pre-curved body")
+    gamma: float = Field(gt=0, le=10, description="gamma+ = d(psi)/d(p/E), rad per unit p/E")
+    gamma_ratio: float = Field(1.0, ge=1, le=5,
+                               description="gamma+/gamma- for negative gauge pressure")
+    p1_hat_mbar: float | None = Field(None, gt=0, le=1e5,
+                                      description="nominal inlet 1 pressure; default p0")
+    p2_hat_mbar: float | None = Field(None, gt=0, le=1e5,
+                                      description="nominal inlet 2 pressure; default p0")
+    theta_rad: float = Field(math.pi / 2, ge=-2 * math.pi, le=2 * math.pi,
+                             description="temporal phase of inlet 1 ahead of inlet 2, rad")
+    controller_min_mbar: float = Field(ge=-1013.25, le=1e5,
+                                       description="lowest pressure the controller gives, mbar")
+    controller_max_mbar: float = Field(gt=0, le=1e5,
+                                       description="highest pressure the controller gives, mbar")
+    samples_per_cycle: int = Field(100, ge=4, le=100000, description="schedule rows per cycle")
+    cycles: int = Field(1, ge=1, le=10000, description="cycles written to the schedule")
+    max_predicted_twr: float = Field(1.0, ge=0, le=1,
+                                     description="check fails if predicted TWR exceeds this")
+
+    @model_validator(mode="after")
+    def _limits_ordered(self) -> "Actuation":
+        if self.controller_min_mbar >= self.controller_max_mbar:
+            from ..errors import FieldError
+            raise FieldError("actuation.controller_min_mbar", self.controller_min_mbar,
+                             f"must be < actuation.controller_max_mbar = "
+                             f"{self.controller_max_mbar}")
+        return self
+
+
+class Core(_Strict):
+    """Printable PVA core settings."""
+
+    profile: Literal["circle", "teardrop"] = Field(
+        "circle", description="tube cross-section; teardrop prints flat without support")
+    bend_radius_mm: float = Field(gt=0, le=200,
+                                  description="centreline radius of lane-to-crossing turns, mm")
+    stub_length_mm: float = Field(gt=0, le=500,
+                                  description="length of each port stub outside the body, mm")
+    chordal_tolerance_mm: float = Field(0.02, gt=0, le=1,
+                                        description="max chord error of mesh tessellation, mm")
+
+
+class Mold(_Strict):
+    """PLA casting mold settings."""
+
+    wall_mm: float = Field(gt=0, le=100, description="mold wall and floor thickness, mm")
+    seat_clearance_mm: float = Field(ge=0, le=2, description="radial clearance of stub seats")
+    pin_diameter_mm: float = Field(gt=0, le=50, description="registration pin diameter, mm")
+    pin_clearance_mm: float = Field(ge=0, le=2, description="radial clearance of pin holes")
+    pour_diameter_mm: float = Field(gt=0, le=50, description="pour opening diameter, mm")
+    vent_diameter_mm: float = Field(gt=0, le=20, description="vent diameter, mm")
+    split: bool = Field(True, description="split halves along x into sections fitting the bed")
+
+
+class Printer(_Strict):
+    """FDM printer bed."""
+
+    bed_x_mm: float = Field(gt=0, le=2000, description="bed size along its x, mm")
+    bed_y_mm: float = Field(gt=0, le=2000, description="bed size along its y, mm")
+    max_height_mm: float = Field(gt=0, le=2000, description="max print height, mm")
+
+
+class StrainLayer(_Strict):
+    """Laser-cut limited-strain layer settings."""
+
+    width_mm: float | None = Field(None, gt=0, le=1000,
+                                   description="strip width; default the body width, mm")
+    sheet_x_mm: float = Field(gt=0, le=5000, description="sheet size along x, mm")
+    sheet_y_mm: float = Field(gt=0, le=5000, description="sheet size along y, mm")
+    kerf_mm: float = Field(ge=0, le=10, description="spacing between nested strips, mm")
+    margin_mm: float = Field(5.0, ge=0, le=100, description="sheet margin, mm")
+
+
+class Fabrication(_Strict):
+    core: Core
+    mold: Mold
+    printer: Printer
+    strain_layer: StrainLayer
+    formats: tuple[Literal["stl", "step", "3mf"], ...] = Field(
+        ("stl",), description="solid file formats written by build (STL always)")
+
+
+class Design(_Strict):
+    """A whole design file."""
+
+    name: str = Field(min_length=1, max_length=80, pattern=r"^[A-Za-z0-9_.-]+$",
+                      description="output folder name")
+    body: Body
+    wave: Wave
+    channels: Channels
+    actuation: Actuation
+    fabrication: Fabrication

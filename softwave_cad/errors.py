@@ -1,0 +1,51 @@
+"""One exception family; every member is also a ``ValueError``.
+
+Exit codes of the CLI follow the class: :class:`InputError` -> 2 (the input itself is
+unusable), :class:`DesignCheckError` and :class:`ProofError` -> 1 (the design or a
+produced file failed a check).
+"""
+
+from __future__ import annotations
+
+
+class SoftwaveError(ValueError):
+    """Base of all errors raised on purpose by softwave-cad."""
+
+    exit_code = 1
+
+
+class InputError(SoftwaveError):
+    """Unusable input: unreadable file, bad TOML/CSV, schema violation (exit 2)."""
+
+    exit_code = 2
+
+
+class FieldError(InputError):
+    """A named field holds a value outside its bound.
+
+    Args:
+        field: dotted field name, e.g. ``body.height_mm``.
+        value: the offending value.
+        bound: the rule it breaks, e.g. ``must be > 0``.
+    """
+
+    def __init__(self, field: str, value: object, bound: str, source: str | None = None):
+        self.field, self.value, self.bound = field, value, bound
+        prefix = f"{source}: " if source else ""
+        super().__init__(f"{prefix}`{field}` = {value!r}: {bound}")
+
+
+class DesignCheckError(SoftwaveError):
+    """Each field is fine but the design is not buildable; names the failed check(s)."""
+
+    exit_code = 1
+
+    def __init__(self, message: str, checks: list[str] | None = None):
+        self.checks = checks or []
+        super().__init__(message)
+
+
+class ProofError(SoftwaveError):
+    """A produced file failed its read-back proof (exit 1)."""
+
+    exit_code = 1

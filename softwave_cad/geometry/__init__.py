@@ -1,0 +1,1 @@
+"""Exact curve pieces (pure numpy): 3D path segments and 2D profile edges."""

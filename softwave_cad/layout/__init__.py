@@ -1,0 +1,1 @@
+"""Discrete channel layouts: the paper's rule and the fabricable window rule."""

@@ -1,0 +1,1 @@
+"""Kernel-neutral part descriptions: one description, built by either kernel."""

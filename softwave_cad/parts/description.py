@@ -1,0 +1,89 @@
+"""CSG description of a solid part; kernel-neutral pure data (design coordinates, mm).
+
+A part is described once here and built by ``softwave_cad.kernels.mesh`` (manifold3d) or
+``softwave_cad.kernels.occ`` (cadquery/OCC). No geometry decision is made in a builder.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Literal, Union
+
+import numpy as np
+
+from ..geometry.path import Path
+from ..geometry.profile import Profile2D
+
+Vec3 = tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class Box:
+    lo: Vec3
+    hi: Vec3
+
+
+@dataclass(frozen=True)
+class Cylinder:
+    """Solid cylinder from p0 to p1 (flat ends)."""
+
+    p0: Vec3
+    p1: Vec3
+    radius: float
+
+
+@dataclass(frozen=True)
+class Sweep:
+    """Profile swept along a G1 path; circle of ``radius`` or a teardrop with that radius
+    whose tip points +``tip`` (a unit vector normal to the path everywhere, e.g. +y)."""
+
+    path: Path
+    radius: float
+    profile: Literal["circle", "teardrop"] = "circle"
+    tip: Vec3 = (0.0, 1.0, 0.0)
+
+
+@dataclass(frozen=True)
+class Prism:
+    """Profile in the (x, y) plane extruded along z from z0 to z1."""
+
+    profile: Profile2D
+    z0: float
+    z1: float
+
+
+@dataclass(frozen=True)
+class Union_:
+    children: tuple["Node", ...]
+
+
+@dataclass(frozen=True)
+class Difference:
+    base: "Node"
+    tools: tuple["Node", ...]
+
+
+@dataclass(frozen=True)
+class Intersection:
+    children: tuple["Node", ...]
+
+
+Node = Union[Box, Cylinder, Sweep, Prism, Union_, Difference, Intersection]
+
+
+@dataclass(frozen=True)
+class Part:
+    """A named solid with its role and material, and its placement for printing.
+
+    ``print_transform`` is the 4x4 matrix taking design coordinates to the print bed
+    (flat face down at z = 0, inside the bed). ``exact_volume_mm3`` is the closed-form volume
+    when one is known (None otherwise).
+    """
+
+    name: str
+    role: str
+    material: str
+    solid: Node
+    print_transform: tuple[tuple[float, ...], ...] = field(
+        default=tuple(tuple(r) for r in np.eye(4).tolist()))
+    exact_volume_mm3: float | None = None

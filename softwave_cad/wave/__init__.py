@@ -1,0 +1,1 @@
+"""The paper's continuous wave model: pure numpy, no CAD import."""
