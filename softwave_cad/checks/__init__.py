@@ -1,0 +1,1 @@
+"""Design checks: each names itself, its figure and its bound."""

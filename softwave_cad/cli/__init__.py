@@ -1,0 +1,61 @@
+"""`softwave-cad` command line. Each subcommand lives in its own module and is imported only
+when invoked (cold start stays light; the CAD kernel is never imported here).
+
+Exit codes: 0 success, 1 design check or proof failed, 2 unusable input.
+"""
+
+from __future__ import annotations
+
+import importlib
+import importlib.util
+import sys
+
+import click
+
+from ..errors import SoftwaveError
+
+# subcommand name -> module under softwave_cad.cli exposing a click command named `command`
+COMMANDS = {
+    "build": "build",
+    "check": "check",
+    "new": "new",
+    "analyze": "analyze",
+    "calibrate": "calibrate",
+    "bench": "bench",
+}
+
+
+class _LazyGroup(click.Group):
+    def list_commands(self, ctx: click.Context) -> list[str]:
+        return sorted(n for n, m in COMMANDS.items()
+                      if importlib.util.find_spec(f"{__name__}.{m}") is not None)
+
+    def get_command(self, ctx: click.Context, name: str) -> click.Command | None:
+        mod = COMMANDS.get(name)
+        if mod is None:
+            return None
+        return importlib.import_module(f"{__name__}.{mod}").command
+
+
+@click.group(cls=_LazyGroup)
+@click.version_option(package_name="softwave-cad")
+def cli() -> None:
+    """Design, fabricate and drive fluid-driven traveling-wave soft robots."""
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Entry point: one-line errors on stderr, exit code from the error class."""
+    try:
+        cli.main(args=argv, prog_name="softwave-cad", standalone_mode=False)
+    except SoftwaveError as exc:
+        click.echo(f"error: {exc}", err=True)
+        sys.exit(exc.exit_code)
+    except click.exceptions.Abort:
+        click.echo("aborted", err=True)
+        sys.exit(130)
+    except click.exceptions.Exit as exc:
+        sys.exit(exc.exit_code)
+    except click.ClickException as exc:
+        exc.show()
+        sys.exit(2)
+    sys.exit(0)
