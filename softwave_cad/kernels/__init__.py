@@ -1,0 +1,1 @@
+"""Solid kernels: ``mesh`` (manifold3d) and ``occ`` (cadquery/OCC, imported lazily)."""

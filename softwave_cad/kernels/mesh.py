@@ -1,0 +1,127 @@
+"""manifold3d adapter: builds any node of ``parts.description`` as a float64 manifold mesh.
+
+The only module importing manifold3d. Every operation's ``status()`` is checked; a failure
+raises :class:`~softwave_cad.errors.ProofError` naming the operation. Lengths in mm.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+import manifold3d as m3d
+
+from ..errors import InputError, ProofError
+from ..parts.description import (Box, Cylinder, Difference, Intersection, Node, Prism, Sweep,
+                                 Union_)
+from .meshdata import MeshData
+from .tube import circle_segments, polygon_area, sweep_mesh
+
+
+def _checked(man: "m3d.Manifold", op: str) -> "m3d.Manifold":
+    st = man.status()
+    if st != m3d.Error.NoError:
+        raise ProofError(f"manifold3d operation `{op}` failed with status {st.name}.")
+    return man
+
+
+def to_manifold(mesh: MeshData, op: str = "mesh") -> "m3d.Manifold":
+    """Manifold of a closed oriented MeshData (float64)."""
+    mesh64 = m3d.Mesh64(np.ascontiguousarray(mesh.vertices, dtype=np.float64),
+                        np.ascontiguousarray(mesh.faces, dtype=np.uint64))
+    return _checked(m3d.Manifold(mesh64), op)
+
+
+def to_meshdata(man: "m3d.Manifold") -> MeshData:
+    """Float64 vertices and int64 faces of a manifold."""
+    mesh = man.to_mesh64()
+    return MeshData(np.asarray(mesh.vert_properties)[:, :3],
+                    np.asarray(mesh.tri_verts).astype(np.int64))
+
+
+def _rotation_z_to(d: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Rotation matrix taking +z to the unit vector d."""
+    z = np.array([0.0, 0.0, 1.0])
+    c = float(z @ d)
+    if c > 1.0 - 1e-15:
+        return np.eye(3)
+    if c < -1.0 + 1e-15:
+        return np.diag([1.0, -1.0, -1.0])
+    v = np.cross(z, d)
+    vx = np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
+    return np.eye(3) + vx + vx @ vx / (1.0 + c)
+
+
+def _box(node: Box) -> "m3d.Manifold":
+    lo, hi = np.asarray(node.lo, float), np.asarray(node.hi, float)
+    if np.any(hi <= lo):
+        raise InputError(f"Argument `Box.hi` = {tuple(hi)} has to be greater than `Box.lo` = "
+                         f"{tuple(lo)} on every axis.")
+    return _checked(m3d.Manifold.cube(tuple(hi - lo)).translate(tuple(lo)), "box")
+
+
+def _cylinder(node: Cylinder, tol: float) -> "m3d.Manifold":
+    p0, p1 = np.asarray(node.p0, float), np.asarray(node.p1, float)
+    h = float(np.linalg.norm(p1 - p0))
+    if h <= 0 or node.radius <= 0:
+        raise InputError(f"Argument `Cylinder` has to have length > 0 and radius > 0, not "
+                         f"length {h} and radius {node.radius}.")
+    n = circle_segments(node.radius, tol)
+    cyl = m3d.Manifold.cylinder(h, node.radius, node.radius, n)
+    mat = np.hstack([_rotation_z_to((p1 - p0) / h), p0[:, None]])
+    return _checked(cyl.transform(mat), "cylinder")
+
+
+def _prism(node: Prism, tol: float) -> "m3d.Manifold":
+    pts = node.profile.sample(tol)
+    if node.z1 <= node.z0:
+        raise InputError(f"Argument `Prism.z1` = {node.z1} has to be greater than "
+                         f"`Prism.z0` = {node.z0}.")
+    if polygon_area(pts) <= 0:
+        pts = pts[::-1]
+    cs = m3d.CrossSection([np.ascontiguousarray(pts, dtype=np.float64)])
+    ext = m3d.Manifold.extrude(cs, float(node.z1 - node.z0)).translate((0.0, 0.0, node.z0))
+    return _checked(ext, "prism")
+
+
+def _sweep(node: Sweep, tol: float) -> "m3d.Manifold":
+    if node.path.min_bend_radius() <= node.radius:
+        raise InputError(f"Argument `Sweep.radius` = {node.radius} has to be less than the "
+                         f"path's minimal bend radius {node.path.min_bend_radius():.6g} mm.")
+    return to_manifold(sweep_mesh(node, tol), "sweep")
+
+
+def build_manifold(node: Node, tol: float) -> "m3d.Manifold":
+    """Evaluate a description node with manifold3d; ``tol`` is the chordal tolerance, mm."""
+    if isinstance(node, Box):
+        return _box(node)
+    if isinstance(node, Cylinder):
+        return _cylinder(node, tol)
+    if isinstance(node, Prism):
+        return _prism(node, tol)
+    if isinstance(node, Sweep):
+        return _sweep(node, tol)
+    if isinstance(node, Union_):
+        kids = [build_manifold(c, tol) for c in node.children]
+        return _checked(m3d.Manifold.batch_boolean(kids, m3d.OpType.Add), "union")
+    if isinstance(node, Intersection):
+        kids = [build_manifold(c, tol) for c in node.children]
+        return _checked(m3d.Manifold.batch_boolean(kids, m3d.OpType.Intersect), "intersection")
+    if isinstance(node, Difference):
+        kids = [build_manifold(node.base, tol)] + [build_manifold(c, tol) for c in node.tools]
+        return _checked(m3d.Manifold.batch_boolean(kids, m3d.OpType.Subtract), "difference")
+    raise InputError(f"Argument `node` has to be a parts.description node, not "
+                     f"{type(node).__name__}.")
+
+
+def build_mesh(node: Node, tol: float) -> MeshData:
+    """Float64 triangle mesh of a description node (design coordinates, mm)."""
+    man = build_manifold(node, tol)
+    if man.is_empty():
+        raise ProofError(f"manifold3d produced an empty solid for {type(node).__name__}.")
+    return to_meshdata(man)
+
+
+def mesh_genus(mesh: MeshData) -> int:
+    """Genus reported by manifold3d for a closed mesh."""
+    return int(to_manifold(mesh, "genus").genus())
