@@ -1,0 +1,33 @@
+"""Checks contributed by the routing, core, mold, strain-layer and prediction modules.
+
+Each contributor is a function (design, layout) -> list[CheckResult]; a contributor that
+refuses the design outright raises DesignCheckError, reported as its named failed check.
+"""
+
+from __future__ import annotations
+
+from typing import Callable
+
+from ..design.schema import Design
+from ..errors import DesignCheckError
+from ..layout.types import Layout
+from .result import CheckResult
+
+Contributor = Callable[[Design, Layout], list[CheckResult]]
+
+
+def _contributors() -> list[tuple[str, Contributor]]:
+    return []
+
+
+def fabrication_checks(design: Design, layout: Layout) -> list[CheckResult]:
+    """Run every contributor; a refusal becomes a failed check named by the error."""
+    out: list[CheckResult] = []
+    for group, fn in _contributors():
+        try:
+            out += fn(design, layout)
+        except DesignCheckError as exc:
+            name = exc.checks[0] if exc.checks else group
+            out.append(CheckResult(name, False, None, None, "", "",
+                                   str(exc).split(": ", 1)[-1], group))
+    return out

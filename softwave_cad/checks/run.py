@@ -1,0 +1,53 @@
+"""Run every check of a design: layout, routing, fabrication and prediction."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from ..design.schema import Design
+from ..errors import DesignCheckError
+from ..layout.types import Layout
+from ..layout.windows import make_layout
+from .design_checks import layout_checks
+from .result import CheckResult
+
+
+@dataclass
+class CheckReport:
+    """All check results, and the layout when one could be made."""
+
+    results: list[CheckResult] = field(default_factory=list)
+    layout: Layout | None = None
+
+    @property
+    def passed(self) -> bool:
+        return all(r.passed for r in self.results)
+
+    @property
+    def failed(self) -> list[CheckResult]:
+        return [r for r in self.results if not r.passed]
+
+
+def _extra_checks(design: Design, layout: Layout) -> list[CheckResult]:
+    """Checks contributed by the routing, fabrication and prediction modules."""
+    out: list[CheckResult] = []
+    from ..checks.fabrication import fabrication_checks  # noqa: PLC0415
+    out += fabrication_checks(design, layout)
+    return out
+
+
+def run_checks(design: Design, with_extras: bool = True) -> CheckReport:
+    """Make the layout and run every check; a layout that cannot be made is a failed check."""
+    rep = CheckReport()
+    try:
+        layout = make_layout(design)
+    except DesignCheckError as exc:
+        name = exc.checks[0] if exc.checks else "layout"
+        msg = str(exc).split(": ", 1)[-1]
+        rep.results.append(CheckResult(name, False, None, None, "", "", msg))
+        return rep
+    rep.layout = layout
+    rep.results += layout_checks(design, layout)
+    if with_extras:
+        rep.results += _extra_checks(design, layout)
+    return rep

@@ -1,0 +1,51 @@
+"""`softwave-cad build DESIGN -o DIR [--formats stl,step,3mf]`."""
+
+from __future__ import annotations
+
+import click
+
+from ..design.load import load_design
+from ..errors import FieldError
+
+_FORMATS = ("stl", "step", "3mf")
+
+
+def _parse_formats(text: str | None) -> tuple[str, ...] | None:
+    if text is None:
+        return None
+    fmts = tuple(f.strip().lower() for f in text.split(",") if f.strip())
+    for f in fmts:
+        if f not in _FORMATS:
+            raise FieldError("--formats", f, f"must be one of {', '.join(_FORMATS)}")
+    return fmts
+
+
+@click.command("build")
+@click.argument("design", type=click.Path(dir_okay=False))
+@click.option("-o", "--out", "out", default="output", show_default=True,
+              type=click.Path(file_okay=False), help="output root; files go to OUT/<name>/")
+@click.option("--formats", default=None,
+              help="comma list of solid formats (stl always): stl,step,3mf; default: design's")
+@click.option("-q", "--quiet", is_flag=True, help="no progress output")
+def command(design: str, out: str, formats: str | None, quiet: bool) -> None:
+    """Build DESIGN into OUT/<name>/: tables, solids, strain layers, report, manifest."""
+    from pathlib import Path  # noqa: PLC0415
+
+    from ..build.pipeline import build  # noqa: PLC0415
+
+    d = load_design(design)
+    fmts = _parse_formats(formats)
+    say = (lambda s: None) if quiet else (lambda s: click.echo(f"  {s} ...", err=True))
+    final = build(d, Path(out), fmts, progress=say)
+    if not quiet:
+        import json  # noqa: PLC0415
+
+        man = json.loads((final / "manifest.json").read_text())
+        click.echo(f"built {d.name} into {final}")
+        for f in man["files"]:
+            click.echo(f"  {f['path']:<28} {f['role']:<20} {f['size_bytes']:>10} B")
+        fig = man["figures"]
+        for key in ("p0_mbar", "silicone_mass_g", "predicted_twr", "speed_mm_per_cycle"):
+            if key in fig and fig[key] is not None:
+                click.echo(f"  {key} = {fig[key]:.4g}")
+        click.echo(f"  total {man['timings_s']['total']:.2f} s")

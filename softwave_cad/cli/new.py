@@ -1,0 +1,37 @@
+"""`softwave-cad new TEMPLATE PATH`: start a design of your own from a template."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import click
+
+from ..errors import FieldError, InputError
+
+TEMPLATES_DIR = Path(__file__).resolve().parents[2] / "templates"
+
+
+def template_names() -> list[str]:
+    return sorted(p.stem for p in TEMPLATES_DIR.glob("*.toml"))
+
+
+@click.command("new")
+@click.argument("template")
+@click.argument("path", type=click.Path(dir_okay=False))
+@click.option("--force", is_flag=True, help="overwrite PATH if it exists")
+def command(template: str, path: str, force: bool) -> None:
+    """Copy TEMPLATE (straight, precurved, ...) to PATH, named after PATH's file name."""
+    src = TEMPLATES_DIR / f"{template}.toml"
+    if not src.is_file():
+        raise FieldError("TEMPLATE", template, f"must be one of {', '.join(template_names())}")
+    dst = Path(path)
+    if dst.exists() and not force:
+        raise InputError(f"{dst}: exists already (use --force to overwrite)")
+    name = re.sub(r"[^A-Za-z0-9_.-]", "_", dst.stem) or "design"
+    text = re.sub(r'^name = .*$', f'name = "{name}"  # output folder: <out>/{name}/',
+                  src.read_text(), count=1, flags=re.M)
+    tmp = dst.with_name(f".{dst.name}.tmp")
+    tmp.write_text(text)
+    tmp.replace(dst)
+    click.echo(f"wrote {dst} from template {template}; edit it, then: softwave-cad check {dst}")
