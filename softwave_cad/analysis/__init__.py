@@ -1,0 +1,1 @@
+"""Identification of measured waves (TWR, U+, U-, D) and calibration of gamma."""

@@ -1,0 +1,158 @@
+"""Clamped-beam calibration of the channel gain (paper SI, "Deflection calibration").
+
+A section of N channels is clamped and pressurised; its total angle change is measured. The
+angle per channel psi = angle / N is regressed on p/E (dimensionless; p in mbar, E in MPa,
+p/E = p / (1e4 E)) separately for positive and negative gauge pressures:
+gamma+ = d psi / d(p/E) on p > 0, gamma- on p < 0, ratio gamma+/gamma-.
+
+Choice: the lines go through the origin (psi is measured from the unpressurised shape, so
+psi(0) = 0 by definition; a free intercept would absorb a zero error into gamma). R^2 is the
+centred one, 1 - SS_res / sum (psi - mean psi)^2, the stricter of the two usual definitions for
+a line through the origin. Input CSV: header ``p_mbar,angle_rad`` or ``p_mbar,angle_deg``.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..errors import FieldError, InputError
+from ..wave.pressure import MBAR_PER_MPA
+
+MIN_POINTS = 2
+
+
+@dataclass(frozen=True)
+class SlopeFit:
+    """psi = gamma (p/E) through the origin on one pressure range."""
+
+    gamma: float
+    r2: float
+    points: int
+
+
+@dataclass(frozen=True)
+class Calibration:
+    positive: SlopeFit
+    negative: SlopeFit | None
+    channels: int
+    youngs_modulus_mpa: float
+
+    @property
+    def gamma(self) -> float:
+        return self.positive.gamma
+
+    @property
+    def gamma_ratio(self) -> float | None:
+        return None if self.negative is None else self.positive.gamma / self.negative.gamma
+
+    def as_dict(self) -> dict[str, object]:
+        out: dict[str, object] = {
+            "gamma_plus": self.positive.gamma, "r2_plus": self.positive.r2,
+            "points_plus": self.positive.points, "channels": self.channels,
+            "youngs_modulus_mpa": self.youngs_modulus_mpa, "through_origin": True,
+        }
+        if self.negative is not None:
+            out.update(gamma_minus=self.negative.gamma, r2_minus=self.negative.r2,
+                       points_minus=self.negative.points, gamma_ratio=self.gamma_ratio)
+        return out
+
+    def toml_snippet(self) -> str:
+        """Lines a design file takes under ``[actuation]``."""
+        lines = ["# from softwave-cad calibrate: psi per channel vs p/E, lines through the "
+                 "origin",
+                 f"# gamma+ R^2 = {self.positive.r2:.4f} ({self.positive.points} points)"]
+        if self.negative is not None:
+            lines.append(f"# gamma- = {self.negative.gamma:.6g}, R^2 = {self.negative.r2:.4f} "
+                         f"({self.negative.points} points)")
+        lines += ["[actuation]", f"gamma = {self.gamma:.6g}"]
+        if self.gamma_ratio is not None:
+            lines.append(f"gamma_ratio = {self.gamma_ratio:.6g}")
+        return "\n".join(lines) + "\n"
+
+
+def fit_through_origin(u: NDArray[np.float64], v: NDArray[np.float64]) -> SlopeFit:
+    """Least-squares slope of v = g u and the centred R^2."""
+    g = float(np.dot(u, v) / np.dot(u, u))
+    ss_res = float(np.sum((v - g * u) ** 2))
+    ss_tot = float(np.sum((v - v.mean()) ** 2))
+    r2 = 1.0 - ss_res / ss_tot if ss_tot > 0 else (1.0 if ss_res == 0 else 0.0)
+    return SlopeFit(g, r2, int(u.size))
+
+
+def calibrate(p_mbar: NDArray[np.float64], angle_rad: NDArray[np.float64], channels: int,
+              youngs_modulus_mpa: float) -> Calibration:
+    """gamma+ and gamma- from total angles (rad) of `channels` channels at pressures (mbar).
+
+    Raises:
+        FieldError: channels < 1, E <= 0, fewer than 2 positive pressures, ratio < 1.
+    """
+    if channels < 1:
+        raise FieldError("channels", channels, "must be >= 1")
+    if not youngs_modulus_mpa > 0:
+        raise FieldError("youngs_modulus_mpa", youngs_modulus_mpa, "must be > 0")
+    p = np.asarray(p_mbar, dtype=float)
+    a = np.asarray(angle_rad, dtype=float)
+    u = p / (MBAR_PER_MPA * youngs_modulus_mpa)
+    psi = a / channels
+    pos, neg = p > 0, p < 0
+    if pos.sum() < MIN_POINTS:
+        raise FieldError("p_mbar", f"{int(pos.sum())} positive pressures",
+                         f"must have >= {MIN_POINTS} positive pressures to fit gamma+")
+    fp = fit_through_origin(u[pos], psi[pos])
+    if not fp.gamma > 0:
+        raise FieldError("gamma+", fp.gamma, "must be > 0 (angle falls with pressure: "
+                         "check the angle sign)")
+    fn = None
+    if neg.sum() >= MIN_POINTS:
+        fn = fit_through_origin(u[neg], psi[neg])
+        if not fn.gamma > 0:
+            raise FieldError("gamma-", fn.gamma, "must be > 0 (check the angle sign)")
+        if fp.gamma / fn.gamma < 1.0:
+            raise FieldError("gamma_ratio", round(fp.gamma / fn.gamma, 6),
+                             "must be >= 1 (design schema: gamma- <= gamma+)")
+    elif neg.sum() == 1:
+        raise FieldError("p_mbar", "1 negative pressure",
+                         f"must have 0 or >= {MIN_POINTS} negative pressures to fit gamma-")
+    return Calibration(fp, fn, channels, youngs_modulus_mpa)
+
+
+def read_calibration_csv(path: str | Path) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """(p_mbar, angle_rad) from a CSV with header p_mbar,angle_rad or p_mbar,angle_deg."""
+    pth = Path(path)
+    try:
+        text = pth.read_text(encoding="utf-8-sig")
+    except FileNotFoundError:
+        raise InputError(f"{pth}: calibration file not found") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(f"{pth}: cannot read calibration file ({exc})") from None
+    rows = [r for r in csv.reader(io.StringIO(text)) if any(c.strip() for c in r)]
+    if not rows:
+        raise InputError(f"{pth}: calibration file is empty")
+    head = [c.strip() for c in rows[0]]
+    if "p_mbar" not in head or not ({"angle_rad", "angle_deg"} & set(head)):
+        raise InputError(f"{pth}: header must hold `p_mbar` and `angle_rad` or `angle_deg`, "
+                         f"not {','.join(head)!r}")
+    ip = head.index("p_mbar")
+    deg = "angle_rad" not in head
+    ia = head.index("angle_deg" if deg else "angle_rad")
+    p, a = [], []
+    for j, row in enumerate(rows[1:], start=2):
+        try:
+            pv, av = float(row[ip]), float(row[ia])
+        except (ValueError, IndexError):
+            raise InputError(f"{pth}: row {j} needs numbers in columns p_mbar and "
+                             f"{head[ia]}") from None
+        if not (math.isfinite(pv) and math.isfinite(av)):
+            raise InputError(f"{pth}: row {j} holds NaN or inf")
+        p.append(pv)
+        a.append(math.radians(av) if deg else av)
+    if not p:
+        raise InputError(f"{pth}: no data rows below the header")
+    return np.array(p), np.array(a)

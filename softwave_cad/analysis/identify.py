@@ -1,0 +1,393 @@
+"""Two-stage least-squares identification of a measured wave y(x,t) (paper SI).
+
+Stage 1 (`LeastSquare_x_appendix`): every frame is fitted by a + b x (rigid-body nuisance terms:
+the free beam's offset and tilt are not determined by the model) plus
+sum_n a_n(t) cos(n k x) + b_n(t) sin(n k x), n = 1..N_x, on its own valid samples (NaN =
+missing). Stage 2 (`LeastSquare_t_appendix`): each series a_n(t), b_n(t) is fitted by
+sum_m (A cos(m w t) + B sin(m w t)) + d_n, m = 1..N_t. The first harmonic (n = m = 1) gives
+the complex amplitudes (`coefficient_transformation`) of
+y = Re(U+ e^{i(wt - kx)} + U- e^{i(wt + kx)}) and the TWR (`TWR_definition`); the constant
+terms d_1^c, d_1^s give the deviation D (`deviationx_appendix`).
+
+The wavenumber and the frequency may be given or searched: a bounded 1-D grid search of the
+single-harmonic residual (a single harmonic avoids the k/2, w/2 aliases that a truncated series
+would fit equally well), then a bounded scalar refinement. Units: x mm, t s, y mm.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.optimize import minimize_scalar
+
+from ..errors import FieldError, InputError
+from ..wave.locomotion import twr as twr_of
+
+COND_LIMIT = 1.0e6     # largest accepted condition number of a column-normalised model matrix
+_GRID_PER_PEAK = 8     # search grid points per resolution width (2 pi / extent)
+
+
+@dataclass(frozen=True)
+class WaveFit:
+    """Result of :func:`identify` (lengths mm, time s, angles rad)."""
+
+    twr: float
+    direction: str                  # "forward" (|U+| >= |U-|) or "backward"
+    u_plus: complex                 # mm, y = Re(U+ e^{i(wt-kx)} + U- e^{i(wt+kx)})
+    u_minus: complex
+    wavenumber_per_mm: float        # k, rad/mm
+    frequency_hz: float
+    deviation_mm: float             # D of d(x) ~ D sin(k x + vartheta)
+    deviation_phase_rad: float      # vartheta
+    residual_rms_mm: float          # rms of y minus the full two-stage model, valid samples
+    condition_number: float         # max over the spatial and temporal model matrices
+    nx: int
+    nt: int
+    frames_used: int
+    frames_skipped: int
+    samples_used: int
+    wavenumber_searched: bool
+    frequency_searched: bool
+    rigid_offset_mm: NDArray[np.float64] = field(repr=False)   # a(t) of a + b x per frame
+    rigid_slope: NDArray[np.float64] = field(repr=False)       # b(t), mm/mm
+    q_cos: NDArray[np.float64] = field(repr=False)  # (N_x, 2 N_t + 1): q_n^a = [A1 B1 .. d^c]
+    q_sin: NDArray[np.float64] = field(repr=False)  # (N_x, 2 N_t + 1): q_n^b = [C1 D1 .. d^s]
+    t_used: NDArray[np.float64] = field(repr=False)
+
+    @property
+    def u_plus_abs(self) -> float:
+        return float(abs(self.u_plus))
+
+    @property
+    def u_minus_abs(self) -> float:
+        return float(abs(self.u_minus))
+
+    @property
+    def amplitude_mm(self) -> float:
+        """Peak of the first-harmonic envelope, |U+| + |U-| (A for a pure traveling wave)."""
+        return self.u_plus_abs + self.u_minus_abs
+
+    @property
+    def wavelength_mm(self) -> float:
+        return float(2.0 * np.pi / self.wavenumber_per_mm)
+
+    @property
+    def rigid_body_rms_mm(self) -> float:
+        """rms over frames of the rigid-body offset a(t) (about its mean), mm."""
+        return float(np.std(self.rigid_offset_mm))
+
+    def as_dict(self) -> dict[str, Any]:
+        """JSON-ready summary."""
+        return {
+            "twr": self.twr,
+            "direction": self.direction,
+            "u_plus_re_mm": self.u_plus.real, "u_plus_im_mm": self.u_plus.imag,
+            "u_minus_re_mm": self.u_minus.real, "u_minus_im_mm": self.u_minus.imag,
+            "u_plus_abs": self.u_plus_abs,
+            "u_minus_abs": self.u_minus_abs,
+            "amplitude_mm": self.amplitude_mm,
+            "wavenumber_per_mm": self.wavenumber_per_mm,
+            "wavelength_mm": self.wavelength_mm,
+            "frequency_hz": self.frequency_hz,
+            "deviation_mm": self.deviation_mm,
+            "deviation_phase_rad": self.deviation_phase_rad,
+            "residual_rms_mm": self.residual_rms_mm,
+            "condition_number": self.condition_number,
+            "nx": self.nx, "nt": self.nt,
+            "frames_used": self.frames_used, "frames_skipped": self.frames_skipped,
+            "samples_used": self.samples_used,
+            "wavenumber_searched": self.wavenumber_searched,
+            "frequency_searched": self.frequency_searched,
+            "rigid_offset_mean_mm": float(np.mean(self.rigid_offset_mm)),
+            "rigid_offset_std_mm": float(np.std(self.rigid_offset_mm)),
+            "rigid_slope_mean": float(np.mean(self.rigid_slope)),
+            "rigid_slope_std": float(np.std(self.rigid_slope)),
+        }
+
+
+# ----------------------------------------------------------------------------- model matrices
+
+def spatial_matrix(x: ArrayLike, k: float, nx: int, x_center: float = 0.0,
+                   x_scale: float = 1.0) -> NDArray[np.float64]:
+    """[1, (x - xc)/s, cos kx, sin kx, ..., cos(N_x k x), sin(N_x k x)] (`A_model_matrix_appendix`
+    with the rigid-body columns first), shape (n_x, 2 + 2 N_x)."""
+    x = np.asarray(x, dtype=float)
+    cols = [np.ones_like(x), (x - x_center) / x_scale]
+    for n in range(1, nx + 1):
+        cols += [np.cos(n * k * x), np.sin(n * k * x)]
+    return np.stack(cols, axis=1)
+
+
+def temporal_matrix(t: ArrayLike, omega: float, nt: int) -> NDArray[np.float64]:
+    """[cos wt, sin wt, ..., cos(N_t w t), sin(N_t w t), 1] (`Q_model_matrix_appendix`)."""
+    t = np.asarray(t, dtype=float)
+    cols = []
+    for m in range(1, nt + 1):
+        cols += [np.cos(m * omega * t), np.sin(m * omega * t)]
+    cols.append(np.ones_like(t))
+    return np.stack(cols, axis=1)
+
+
+def condition_number(a: NDArray[np.float64]) -> float:
+    """2-norm condition number of a with its columns scaled to unit norm (inf if rank-deficient)."""
+    norms = np.linalg.norm(a, axis=0)
+    if np.any(norms == 0):
+        return float("inf")
+    s = np.linalg.svd(a / norms, compute_uv=False)
+    return float("inf") if s[-1] <= 0 else float(s[0] / s[-1])
+
+
+def coefficient_transformation(a1: float, b1: float, c1: float, d1: float
+                               ) -> tuple[complex, complex]:
+    """(U+, U-) from the first-harmonic scalars (`coefficient_transformation`).
+
+    With y = A cos wt cos kx + B sin wt cos kx + C cos wt sin kx + D sin wt sin kx:
+    U+ = ((A + D) + i (C - B)) / 2, U- = ((A - D) - i (B + C)) / 2.
+    """
+    up = complex(0.5 * (a1 + d1), 0.5 * (-b1 + c1))
+    um = complex(0.5 * (a1 - d1), 0.5 * (-b1 - c1))
+    return up, um
+
+
+# ----------------------------------------------------------------------------- stage fits
+
+def _batched_residual(a: NDArray[np.float64], y0: NDArray[np.float64],
+                      w: NDArray[np.float64]) -> float:
+    """Sum over rows of the weighted least-squares residual of y0[j] ~ a c_j (normal equations,
+    pseudo-inverse: used only inside the searches)."""
+    wy = w * y0
+    g = np.einsum("xp,tx,xq->tpq", a, w, a)
+    h = wy @ a
+    c = np.einsum("tpq,tq->tp", np.linalg.pinv(g, rcond=1e-12, hermitian=True), h)
+    return float(np.sum(wy * y0) - np.sum(c * h))
+
+
+def fit_spatial(x: NDArray[np.float64], y: NDArray[np.float64], valid: NDArray[np.bool_],
+                k: float, nx: int) -> tuple[NDArray[np.float64], NDArray[np.bool_], float]:
+    """Stage 1 (`LeastSquare_x_appendix`) frame by frame on each frame's valid samples.
+
+    Returns coefficients (n_t, 2 + 2 N_x) [a, b, a_1, b_1, ...] (NaN rows for skipped frames),
+    the mask of frames used (at least as many valid samples as unknowns) and the largest
+    condition number met.
+    """
+    xc, xs = _x_frame(x)
+    a = spatial_matrix(x, k, nx, xc, xs)
+    p = a.shape[1]
+    coef = np.full((y.shape[0], p), np.nan)
+    used = valid.sum(axis=1) >= p
+    cond = 0.0
+    patterns, inverse = np.unique(valid, axis=0, return_inverse=True)
+    inverse = np.asarray(inverse).reshape(-1)
+    for g, pat in enumerate(patterns):
+        rows = np.nonzero((inverse == g) & used)[0]
+        if rows.size == 0:
+            continue
+        sub = a[pat]
+        cond = max(cond, condition_number(sub))
+        sol, *_ = np.linalg.lstsq(sub, y[np.ix_(rows, np.nonzero(pat)[0])].T, rcond=None)
+        coef[rows] = sol.T
+    coef[:, 1] /= xs  # slope per mm
+    coef[:, 0] -= coef[:, 1] * xc  # offset at x = 0
+    return coef, used, cond
+
+
+def fit_temporal(t: NDArray[np.float64], series: NDArray[np.float64], omega: float,
+                 nt: int) -> tuple[NDArray[np.float64], float]:
+    """Stage 2 (`LeastSquare_t_appendix`): q = Q^+ s for every column s of series (n_t, m).
+
+    Returns q (m, 2 N_t + 1) and the condition number of Q.
+    """
+    q = temporal_matrix(t, omega, nt)
+    sol, *_ = np.linalg.lstsq(q, series, rcond=None)
+    return sol.T, condition_number(q)
+
+
+def _x_frame(x: NDArray[np.float64]) -> tuple[float, float]:
+    xc = 0.5 * (float(np.min(x)) + float(np.max(x)))
+    xs = max(0.5 * (float(np.max(x)) - float(np.min(x))), 1e-12)
+    return xc, xs
+
+
+# ----------------------------------------------------------------------------- searches
+
+def _refine(fun, grid: NDArray[np.float64], lo: float, hi: float) -> float:
+    vals = np.array([fun(g) for g in grid])
+    i = int(np.argmin(vals))
+    a = grid[max(i - 1, 0)]
+    b = grid[min(i + 1, grid.size - 1)]
+    res = minimize_scalar(fun, bounds=(max(a, lo), min(b, hi)), method="bounded",
+                          options={"xatol": 1e-9 * max(abs(grid[i]), 1e-12)})
+    best = float(res.x) if res.fun <= vals[i] else float(grid[i])
+    return best
+
+
+def search_wavenumber(x: NDArray[np.float64], y: NDArray[np.float64],
+                      valid: NDArray[np.bool_],
+                      bounds: tuple[float, float] | None = None) -> float:
+    """k (rad/mm) minimising the single-harmonic spatial residual over all frames."""
+    extent = float(np.ptp(x))
+    dx = float(np.median(np.diff(np.unique(x)))) if np.unique(x).size > 1 else extent
+    lo, hi = bounds if bounds else (np.pi / extent, np.pi / dx)
+    if not lo < hi:
+        raise FieldError("wavenumber bounds", (lo, hi), "lower bound must be < upper bound")
+    step = 2.0 * np.pi / extent / _GRID_PER_PEAK
+    grid = np.linspace(lo, hi, max(int(np.ceil((hi - lo) / step)) + 1, 3))
+    w = valid.astype(float)
+    y0 = np.where(valid, y, 0.0)
+    xc, xs = _x_frame(x)
+
+    def res(k: float) -> float:
+        return _batched_residual(spatial_matrix(x, k, 1, xc, xs), y0, w)
+
+    return _refine(res, grid, lo, hi)
+
+
+def search_frequency(t: NDArray[np.float64], series: NDArray[np.float64],
+                     bounds: tuple[float, float] | None = None) -> float:
+    """f (Hz) minimising the single-harmonic temporal residual of series (n_t, m)."""
+    duration = float(np.ptp(t))
+    dt = float(np.median(np.diff(np.sort(t))))
+    lo, hi = bounds if bounds else (1.0 / duration, 0.5 / dt)
+    if not lo < hi:
+        raise FieldError("frequency bounds", (lo, hi), "lower bound must be < upper bound")
+    step = 1.0 / duration / _GRID_PER_PEAK
+    grid = np.linspace(lo, hi, max(int(np.ceil((hi - lo) / step)) + 1, 3))
+    w = np.ones((series.shape[1], t.size))
+
+    def res(f: float) -> float:
+        return _batched_residual(temporal_matrix(t, 2.0 * np.pi * f, 1), series.T, w)
+
+    return _refine(res, grid, lo, hi)
+
+
+# ----------------------------------------------------------------------------- driver
+
+def _validate(t: NDArray[np.float64], x: NDArray[np.float64], y: NDArray[np.float64],
+              nx: int, nt: int) -> NDArray[np.bool_]:
+    if nx < 1:
+        raise FieldError("nx", nx, "must be >= 1")
+    if nt < 1:
+        raise FieldError("nt", nt, "must be >= 1")
+    if t.ndim != 1 or x.ndim != 1 or y.shape != (t.size, x.size):
+        raise InputError(f"y has shape {y.shape}; expected (len(t), len(x)) = "
+                         f"({t.size}, {x.size})")
+    if not np.all(np.isfinite(t)):
+        raise InputError("times `t` contain NaN or inf")
+    if not np.all(np.isfinite(x)):
+        raise InputError("positions `x` contain NaN or inf")
+    valid = np.isfinite(y)
+    empty = np.nonzero(~valid.any(axis=0))[0]
+    if empty.size:
+        raise InputError(f"column x = {x[empty[0]]:g} mm (column {empty[0] + 1}) has no valid "
+                         f"sample (all NaN); {empty.size} such column(s): remove them")
+    p = 2 + 2 * nx
+    if x.size < p:
+        raise InputError(f"fewer samples than unknowns: {x.size} x positions < {p} unknowns per "
+                         f"frame (a + b x + 2 nx harmonics, nx = {nx}); lower `nx`")
+    return valid
+
+
+def identify(t: ArrayLike, x: ArrayLike, y: ArrayLike, *, frequency_hz: float | None = None,
+             wavenumber_per_mm: float | None = None, nx: int = 4, nt: int = 3,
+             wavenumber_bounds: tuple[float, float] | None = None,
+             frequency_bounds: tuple[float, float] | None = None) -> WaveFit:
+    """Identify the wave in y(t_j, x_i) (mm; NaN = missing) by the SI's two-stage fit.
+
+    Args:
+        t: frame times, s, shape (n_t,).
+        x: sample positions along the body, mm, shape (n_x,), any spacing.
+        y: deflection, mm, shape (n_t, n_x).
+        frequency_hz: known excitation frequency, or None to search it.
+        wavenumber_per_mm: known k = 2 pi / lambda, or None to search it.
+        nx, nt: numbers of spatial and temporal harmonics (paper: 4 and 3).
+
+    Raises:
+        InputError: fewer samples than unknowns, a record shorter than one period, an
+            ill-conditioned model matrix, all-NaN columns, inconsistent shapes.
+    """
+    t = np.asarray(t, dtype=float)
+    x = np.asarray(x, dtype=float)
+    y = np.asarray(y, dtype=float)
+    valid = _validate(t, x, y, nx, nt)
+    duration = float(np.ptp(t))
+    if frequency_hz is not None:
+        if not frequency_hz > 0:
+            raise FieldError("frequency_hz", frequency_hz, "must be > 0")
+        if duration * frequency_hz < 1.0 - 1e-9:
+            raise InputError(f"record shorter than one period: {duration:g} s < 1/f = "
+                             f"{1.0 / frequency_hz:g} s")
+    if wavenumber_per_mm is not None and not wavenumber_per_mm > 0:
+        raise FieldError("wavenumber_per_mm", wavenumber_per_mm, "must be > 0")
+
+    k = wavenumber_per_mm if wavenumber_per_mm is not None else \
+        search_wavenumber(x, y, valid, wavenumber_bounds)
+    coef, used, cond_x = fit_spatial(x, y, valid, k, nx)
+    n_used = int(used.sum())
+    pt = 2 * nt + 1
+    if n_used < pt:
+        raise InputError(f"fewer samples than unknowns: {n_used} usable frames (with >= "
+                         f"{2 + 2 * nx} valid samples) < {pt} unknowns per series "
+                         f"(nt = {nt}); lower `nt` or record more frames")
+    if cond_x > COND_LIMIT:
+        raise InputError(f"ill-conditioned spatial model matrix: condition number "
+                         f"{cond_x:.3g} > {COND_LIMIT:g} (x spans {np.ptp(x):g} mm = "
+                         f"{np.ptp(x) * k / (2 * np.pi):.3g} wavelengths, nx = {nx}); "
+                         f"lower `nx` or sample a longer stretch")
+    tu = t[used]
+    series = coef[used]                       # (n_used, 2 + 2 nx)
+    harm = series[:, 2:]
+    if frequency_hz is None:
+        f = search_frequency(tu, harm[:, :2], frequency_bounds)
+        if f * float(np.ptp(tu)) < 1.0 + 1e-6:
+            raise InputError(f"record shorter than one period: the best frequency {f:g} Hz is "
+                             f"at the lower search bound 1/duration = "
+                             f"{1.0 / np.ptp(tu):g} Hz; record at least one full cycle")
+    else:
+        f = float(frequency_hz)
+    omega = 2.0 * np.pi * f
+    q, cond_t = fit_temporal(tu, harm, omega, nt)
+    if cond_t > COND_LIMIT:
+        raise InputError(f"ill-conditioned temporal model matrix: condition number "
+                         f"{cond_t:.3g} > {COND_LIMIT:g} ({n_used} frames over "
+                         f"{np.ptp(tu):g} s at f = {f:g} Hz, nt = {nt}); lower `nt` or "
+                         f"record more frames per period")
+    q_cos, q_sin = q[0::2], q[1::2]           # (nx, 2 nt + 1) each
+    a1, b1 = q_cos[0, 0], q_cos[0, 1]
+    c1, d1 = q_sin[0, 0], q_sin[0, 1]
+    up, um = coefficient_transformation(a1, b1, c1, d1)
+    dc, ds = q_cos[0, -1], q_sin[0, -1]
+
+    # residual of the full two-stage model on the valid samples of the frames used
+    qm = temporal_matrix(tu, omega, nt)
+    harm_fit = qm @ q.T                        # (n_used, 2 nx)
+    amat = spatial_matrix(x, k, nx)[:, 2:]
+    y_fit = series[:, :1] + series[:, 1:2] * x[None, :] + harm_fit @ amat.T
+    v = valid[used]
+    r = (y[used] - y_fit)[v]
+    ua, ub = abs(up), abs(um)
+    return WaveFit(
+        twr=float(twr_of(ua, ub)) if ua + ub > 0 else 1.0,
+        direction="forward" if ua >= ub else "backward",
+        u_plus=up, u_minus=um,
+        wavenumber_per_mm=float(k), frequency_hz=float(f),
+        deviation_mm=float(np.hypot(dc, ds)), deviation_phase_rad=float(np.arctan2(dc, ds)),
+        residual_rms_mm=float(np.sqrt(np.mean(r**2))) if r.size else 0.0,
+        condition_number=float(max(cond_x, cond_t)),
+        nx=nx, nt=nt, frames_used=n_used, frames_skipped=int(t.size - n_used),
+        samples_used=int(v.sum()),
+        wavenumber_searched=wavenumber_per_mm is None, frequency_searched=frequency_hz is None,
+        rigid_offset_mm=series[:, 0].copy(), rigid_slope=series[:, 1].copy(),
+        q_cos=q_cos, q_sin=q_sin, t_used=tu,
+    )
+
+
+def synthetic_wave(t: ArrayLike, x: ArrayLike, u_plus: complex, u_minus: complex, k: float,
+                   omega: float) -> NDArray[np.float64]:
+    """y = Re(U+ e^{i(wt - kx)} + U- e^{i(wt + kx)}) (`complex-amplitudes`), shape (n_t, n_x)."""
+    tt = np.asarray(t, dtype=float)[:, None]
+    xx = np.asarray(x, dtype=float)[None, :]
+    return np.real(u_plus * np.exp(1j * (omega * tt - k * xx))
+                   + u_minus * np.exp(1j * (omega * tt + k * xx)))
