@@ -1,0 +1,244 @@
+"""Routing checks (group "routing"): tube clearance everywhere along the paths, silicone walls
+to every body face, bend radius, stubs, G1 joints and path lengths. Pure numpy + scipy KD-tree.
+Lengths in mm.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.spatial import cKDTree
+
+from ..checks.result import CheckResult, check
+from ..design.schema import Design
+from ..geometry.path import Arc, Line, Path
+from ..layout.types import Layout
+from .serpentine import Frame, routing_frame
+
+GROUP = "routing"
+
+
+@dataclass(frozen=True)
+class PathSamples:
+    """Dense polyline of a path: points (n, 3), arc length s (n,), segment index (n,), and
+    whether the sample lies on a channel piece (crossing or U-turn)."""
+
+    points: NDArray[np.float64]
+    s: NDArray[np.float64]
+    segment: NDArray[np.int64]
+    channel: NDArray[np.bool_]
+
+
+def _is_channel_piece(seg, fr: Frame) -> bool:
+    if isinstance(seg, Line):
+        d = np.asarray(seg.p1) - np.asarray(seg.p0)
+        return abs(d[0]) < 1e-12 and abs(d[1]) < 1e-12  # along z: a crossing
+    if isinstance(seg, Arc):
+        return abs(seg.angle - np.pi) < 1e-12          # semicircle: a U-turn
+    return False
+
+
+def sample_path(path: Path, tol: float, spacing: float, fr: Frame) -> PathSamples:
+    """Samples at the chordal tolerance, subdivided so consecutive points are <= spacing."""
+    pts, seg_id, chan = [], [], []
+    for i, seg in enumerate(path.segments):
+        ss = seg.sample(tol)
+        dense = [ss[:1]]
+        for a, b in zip(ss[:-1], ss[1:]):
+            n = max(1, int(np.ceil(np.linalg.norm(seg.point(b) - seg.point(a)) / spacing)))
+            dense.append(np.linspace(a, b, n + 1)[1:])
+        ss = np.concatenate(dense)
+        if i > 0:
+            ss = ss[1:]
+        pts.extend(seg.point(s) for s in ss)
+        seg_id.extend([i] * len(ss))
+        chan.extend([_is_channel_piece(seg, fr)] * len(ss))
+    p = np.asarray(pts)
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))])
+    return PathSamples(p, s, np.asarray(seg_id), np.asarray(chan))
+
+
+def seg_seg_closest(p1, q1, p2, q2
+                    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Distances between segments p1-q1 and p2-q2 (row-wise, shape (n, 3) each) and the
+    parameters in [0, 1] of the closest points on each."""
+    d1, d2, r = q1 - p1, q2 - p2, p1 - p2
+    a = np.einsum("ij,ij->i", d1, d1)
+    e = np.einsum("ij,ij->i", d2, d2)
+    f = np.einsum("ij,ij->i", d2, r)
+    c = np.einsum("ij,ij->i", d1, r)
+    b = np.einsum("ij,ij->i", d1, d2)
+    den = a * e - b * b
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = np.where(den > 1e-18 * np.maximum(a * e, 1e-300), (b * f - c * e) / den, 0.0)
+        s = np.clip(s, 0.0, 1.0)
+        t = np.where(e > 0, (b * s + f) / e, 0.0)
+        s = np.where(t < 0, np.where(a > 0, np.clip(-c / a, 0, 1), 0.0), s)
+        s = np.where(t > 1, np.where(a > 0, np.clip((b - c) / a, 0, 1), 0.0), s)
+        t = np.clip(t, 0.0, 1.0)
+    return np.linalg.norm((p1 + s[:, None] * d1) - (p2 + t[:, None] * d2), axis=1), s, t
+
+
+def seg_seg_distance(p1, q1, p2, q2) -> NDArray[np.float64]:
+    """Distances between segments p1-q1 and p2-q2 (row-wise)."""
+    return seg_seg_closest(p1, q1, p2, q2)[0]
+
+
+def _apart(s_a, s_b, d):
+    """Pairs on one path that are not neighbours: arc-length separation > pi/2 x distance."""
+    return np.abs(s_a - s_b) > 0.5 * np.pi * d * (1 + 1e-9) + 1e-9
+
+
+def min_clearance(samples: dict[int, PathSamples], radius: float, search: float
+                  ) -> tuple[float, str]:
+    """Smallest surface-to-surface distance between any two pieces of tube (mm), and where.
+
+    Points of all paths go into one KD-tree; pairs closer than ``search`` are refined with the
+    exact distance between their polyline edges. Pairs on the same path whose arc-length
+    separation is at most pi/2 times their distance are neighbours along the path (joined by at
+    most a half turn) and are skipped.
+    """
+    keys = sorted(samples)
+    pts = np.vstack([samples[k].points for k in keys])
+    net = np.concatenate([[k] * len(samples[k].points) for k in keys])
+    s = np.concatenate([samples[k].s for k in keys])
+    local = np.concatenate([np.arange(len(samples[k].points)) for k in keys])
+    last = np.concatenate([[len(samples[k].points) - 1] * len(samples[k].points) for k in keys])
+    tree = cKDTree(pts)
+    r_q = search
+    while True:
+        pairs = tree.query_pairs(r_q, output_type="ndarray")
+        if len(pairs):
+            i, j = pairs[:, 0], pairs[:, 1]
+            d = np.linalg.norm(pts[i] - pts[j], axis=1)
+            same = net[i] == net[j]
+            keep = ~same | _apart(s[i], s[j], d)
+            i, j = i[keep], j[keep]
+            if len(i):
+                break
+        if r_q > 4.0 * float(np.ptp(pts, axis=0).max()) + 1.0:
+            return float("inf"), "no two pieces of tube face each other"
+        r_q *= 2.0
+    best, where = np.inf, ""
+    for di in (-1, 0):
+        for dj in (-1, 0):
+            a0, b0 = local[i] + di, local[j] + dj
+            ok = (a0 >= 0) & (a0 + 1 <= last[i]) & (b0 >= 0) & (b0 + 1 <= last[j])
+            ia, ja = (i + di)[ok], (j + dj)[ok]
+            if not len(ia):
+                continue
+            dist, u, v = seg_seg_closest(pts[ia], pts[ia + 1], pts[ja], pts[ja + 1])
+            # closest points of the edges must still be apart along the path
+            s_a = s[ia] + u * (s[ia + 1] - s[ia])
+            s_b = s[ja] + v * (s[ja + 1] - s[ja])
+            dist = np.where((net[ia] != net[ja]) | _apart(s_a, s_b, dist), dist, np.inf)
+            k = int(np.argmin(dist))
+            if dist[k] < best:
+                best = float(dist[k])
+                where = (f"network {net[ia[k]]} near {np.round(pts[ia[k]], 2).tolist()} and "
+                         f"network {net[ja[k]]} near {np.round(pts[ja[k]], 2).tolist()}")
+    return best - 2.0 * radius, where
+
+
+def normal_offset(fr: Frame, x: NDArray[np.float64], y: NDArray[np.float64]
+                  ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Signed distance of points (x, y) from the mid-curve along its normal (+ up), and the x of
+    their foot points (Newton on the foot-point condition)."""
+    cv = fr.curve
+    xf = np.array(x, dtype=float)
+    for _ in range(6):
+        g = (xf - x) + (cv.y(xf) - y) * cv.dy(xf)
+        dg = 1.0 + cv.dy(xf) ** 2 + (cv.y(xf) - y) * cv.d2y(xf)
+        xf = xf - g / dg
+    nrm = cv.normal(xf)
+    d = (x - xf) * nrm[:, 0] + (y - cv.y(xf)) * nrm[:, 1]
+    return d, xf
+
+
+def routing_checks(design: Design, layout: Layout, paths: dict[int, Path]) -> list[CheckResult]:
+    """Every routing check with its figure (group "routing")."""
+    fr = routing_frame(design)
+    ch, core = design.channels, design.fabrication.core
+    r, tol = ch.radius_mm, core.chordal_tolerance_mm
+    r_top = np.sqrt(2.0) * r if core.profile == "teardrop" else r
+    out: list[CheckResult] = []
+
+    bend = min(p.min_bend_radius() for p in paths.values())
+    out.append(check("bend_radius", bend, ">", r, "mm", group=GROUP,
+                     detail=f"smallest centreline bend radius {bend:.4g} mm does not exceed "
+                     f"the tube radius {r} mm: the sweep would self-intersect"))
+
+    spacing = min(0.5, r)
+    samples = {n: sample_path(p, tol, spacing, fr) for n, p in paths.items()}
+    clear, where = min_clearance(samples, r, 2 * r + ch.min_gap_mm + 2 * spacing)
+    out.append(check("tube_clearance", clear, ">=", ch.min_gap_mm, "mm", group=GROUP,
+                     detail=f"tubes {clear:.4g} mm apart at {where}"))
+
+    allp = np.vstack([sm.points for sm in samples.values()])
+    inside = (allp[:, 0] >= 0.0) & (allp[:, 0] <= fr.length)
+    pin = allp[inside]
+    d, xf = normal_offset(fr, pin[:, 0], pin[:, 1])
+    top, bottom = fr.height / 2 - d - r_top, fr.height / 2 + d - r
+    face = float(min(top.min(), bottom.min()))
+    kf = int(np.argmin(np.minimum(top, bottom)))
+    out.append(check("face_wall", face, ">=", ch.face_wall_mm, "mm", group=GROUP,
+                     detail=f"tube at x = {pin[kf, 0]:.2f} mm is {face:.4g} mm from a "
+                     "top/bottom face"))
+    side = fr.width / 2 - np.abs(pin[:, 2]) - r
+    ks = int(np.argmin(side))
+    out.append(check("side_wall", float(side[ks]), ">=", ch.side_wall_mm, "mm", group=GROUP,
+                     detail=f"tube at x = {pin[ks, 0]:.2f} mm, z = {pin[ks, 2]:.2f} mm"))
+    chan = np.vstack([sm.points[sm.channel] for sm in samples.values()])
+    if len(chan):
+        ends = np.minimum(chan[:, 0], fr.length - chan[:, 0]) - r
+        ke = int(np.argmin(ends))
+        out.append(check("end_wall", float(ends[ke]), ">=", ch.end_wall_mm, "mm", group=GROUP,
+                         detail=f"channel tube at x = {chan[ke, 0]:.2f} mm"))
+        dev, _ = normal_offset(fr, chan[:, 0], chan[:, 1])
+        slack = fr.height / 2 - r_top - ch.face_wall_mm
+        out.append(check("midsurface_deviation", float(np.abs(dev).max()), "<=", slack, "mm",
+                         group=GROUP, detail="channel pieces leave the mid-surface by more "
+                         "than the face walls allow"))
+
+    for end, idx in (("x = 0", 0), (f"x = {fr.length:g}", -1)):
+        stubs = {n: p.segments[idx] for n, p in paths.items()}
+        ks = sorted(stubs)
+        if len(ks) == 2:
+            a, b = stubs[ks[0]], stubs[ks[1]]
+            dd = float(seg_seg_distance(np.array([a.p0]), np.array([a.p1]),
+                                        np.array([b.p0]), np.array([b.p1]))[0]) - 2 * r
+            out.append(check(f"stub_clearance_{'start' if idx == 0 else 'end'}", dd, ">=",
+                             ch.min_gap_mm, "mm", group=GROUP,
+                             detail=f"stubs at {end} are {dd:.4g} mm apart"))
+        # the whole end cap must lie outside the end face (no face flush with the body)
+        prot = []
+        for n, st in stubs.items():
+            t = (np.asarray(st.p1) - np.asarray(st.p0)) / st.length
+            tip = np.asarray(st.p0 if idx == 0 else st.p1)
+            outward = -1.0 if idx == 0 else 1.0
+            face_x = 0.0 if idx == 0 else fr.length
+            lateral = r_top * np.sqrt(max(0.0, 1.0 - t[0] ** 2))
+            prot.append(outward * (tip[0] - face_x) - lateral)
+        pmin = float(min(prot))
+        out.append(check(f"stub_exit_{'start' if idx == 0 else 'end'}", pmin, ">=", tol, "mm",
+                         group=GROUP, detail=f"a stub end cap at {end} reaches only {pmin:.4g}"
+                         " mm beyond the end face (flush or inside the body)"))
+
+    gap, ang = 0.0, 0.0
+    for p in paths.values():
+        for a, b in zip(p.segments[:-1], p.segments[1:]):
+            gap = max(gap, float(np.linalg.norm(a.point(1.0) - b.point(0.0))))
+            ta, tb = a.tangent(1.0), b.tangent(0.0)
+            ang = max(ang, float(np.arctan2(np.linalg.norm(np.cross(ta, tb)), ta @ tb)))
+    out.append(check("g1_joint_gap", gap, "<=", 1e-9, "mm", group=GROUP,
+                     detail="consecutive path segments do not meet"))
+    out.append(check("g1_joint_angle", ang, "<=", 1e-9, "rad", group=GROUP,
+                     detail="path tangent jumps at a joint"))
+    for n, p in sorted(paths.items()):
+        lo = fr.length + 2 * fr.stub_length * min(
+            abs(p.segments[0].tangent(0)[0]), abs(p.segments[-1].tangent(0)[0]))
+        out.append(check(f"path_length_net{n}", p.length, ">=", lo, "mm", group=GROUP,
+                         detail="path shorter than the body plus its stubs"))
+    return out
