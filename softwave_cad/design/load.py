@@ -30,7 +30,7 @@ def _bound_text(err: dict[str, Any]) -> str:
         return "must be a finite number"
     if typ == "literal_error":
         return f"must be one of {ctx.get('expected')}"
-    if typ.endswith("_type") or typ.endswith("_parsing"):
+    if typ.endswith(("_type", "_parsing", "_from_float")):
         return f"has the wrong type ({err['msg'].lower()})"
     return err["msg"]
 
@@ -65,8 +65,12 @@ def parse_design(data: dict[str, Any], source: str | None = None) -> Design:
     except FieldError as exc:  # raised inside a model validator
         raise FieldError(exc.field, exc.value, exc.bound, source) from None
     except ValidationError as exc:
-        err = exc.errors()[0]
-        field = ".".join(str(p) for p in err["loc"]) or "<design>"
+        errs = sorted(exc.errors(), key=lambda e: e["type"] != "extra_forbidden")  # typos first
+        err = errs[0]
+        field = ""
+        for part in err["loc"]:
+            field += f"[{part}]" if isinstance(part, int) else (f".{part}" if field else str(part))
+        field = field or "<design>"
         value = err.get("input")
         if err["type"] == "missing":
             value = None

@@ -1,0 +1,49 @@
+"""Shared fixtures: templates, a design factory, the CLI runner."""
+
+from __future__ import annotations
+
+import copy
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+TEMPLATES = ROOT / "templates"
+
+
+def template_data(name: str) -> dict[str, Any]:
+    return tomllib.loads((TEMPLATES / f"{name}.toml").read_text())
+
+
+def design_from(name: str = "precurved", **overrides: Any):
+    """A validated Design from a template with dotted-key overrides, e.g. body__height_mm=5."""
+    from softwave_cad.design import parse_design
+
+    data = copy.deepcopy(template_data(name))
+    for key, val in overrides.items():
+        parts = key.split("__")
+        node = data
+        for p in parts[:-1]:
+            node = node.setdefault(p, {})
+        node[parts[-1]] = val
+    return parse_design(data)
+
+
+def run_cli(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
+    """Run the real console entry point in a subprocess (exit codes and stderr as a user sees)."""
+    return subprocess.run([sys.executable, "-c", "from softwave_cad.cli import main; main()",
+                           *args], capture_output=True, text=True, cwd=cwd or ROOT)
+
+
+@pytest.fixture
+def precurved():
+    return design_from("precurved")
+
+
+@pytest.fixture
+def straight():
+    return design_from("straight")

@@ -1,0 +1,99 @@
+"""build: channels.csv, pressure_schedule.csv, manifest.json read back; atomic on failure."""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import json
+
+import numpy as np
+import pytest
+
+from conftest import TEMPLATES, design_from, run_cli
+from softwave_cad.build.pipeline import build
+from softwave_cad.errors import SoftwaveError
+from softwave_cad.layout.windows import make_layout
+from softwave_cad.wave.schedule_of import nominal_pressure_of
+
+TABLES_ONLY = [("tables", "stage_tables")]
+
+
+def test_tables_read_back(tmp_path, straight):
+    out = build(straight, tmp_path, stages=TABLES_ONLY)
+    assert out == tmp_path / "straight"
+    rows = list(csv.DictReader((out / "channels.csv").open()))
+    assert list(rows[0]) == ["network", "index", "x_mm", "y_mm", "side", "ideal_x_mm", "shift_mm"]
+    lay = make_layout(straight)
+    assert len(rows) == len(lay.channels) == 32
+    for row, c in zip(rows, lay.channels):
+        assert float(row["x_mm"]) == pytest.approx(c.x_mm, abs=1e-6)
+        assert row["side"] in ("top", "bottom")
+        assert float(row["shift_mm"]) == pytest.approx(float(row["x_mm"]) - float(row["ideal_x_mm"]),
+                                                       abs=2e-6)
+    sched = np.genfromtxt(out / "pressure_schedule.csv", delimiter=",", names=True)
+    assert sched.dtype.names == ("t_s", "p1_mbar", "p2_mbar")
+    p0 = nominal_pressure_of(straight, lay)
+    f = straight.wave.frequency_hz
+    t = sched["t_s"]
+    assert len(t) == 101 and t[-1] == pytest.approx(1 / f)
+    s1 = np.sin(2 * np.pi * f * t + np.pi / 2)
+    expect = p0 * np.where(s1 < 0, 1.27 * s1, s1)
+    assert np.allclose(sched["p1_mbar"], expect, atol=1e-3)
+    man = json.loads((out / "manifest.json").read_text())
+    for rec in man["files"]:
+        data = (out / rec["path"]).read_bytes()
+        assert rec["size_bytes"] == len(data)
+        assert rec["sha256"] == hashlib.sha256(data).hexdigest()
+    assert man["figures"]["p0_mbar"] == pytest.approx(p0)
+
+
+def test_auxiliary_schedule_has_p3(tmp_path):
+    d = design_from("precurved", actuation__mode="auxiliary")
+    from softwave_cad.checks.run import run_checks
+
+    rep = run_checks(d)
+    # network 3 needs the opposite strain-layer face everywhere: named failure, nothing built
+    assert "sign_conflict" in {r.name for r in rep.failed}
+    with pytest.raises(SoftwaveError):
+        build(d, tmp_path / "o", stages=TABLES_ONLY)
+    assert not (tmp_path / "o").exists()
+
+
+def test_failed_stage_leaves_nothing(tmp_path, precurved, monkeypatch):
+    import softwave_cad.build.stage_tables as st
+
+    def boom(ctx):
+        (ctx.out_dir / "half.csv").write_text("x")
+        raise SoftwaveError("stage failed on purpose")
+
+    monkeypatch.setattr(st, "run", boom)
+    root = tmp_path / "new_root"
+    with pytest.raises(SoftwaveError):
+        build(precurved, root, stages=TABLES_ONLY)
+    assert not root.exists()
+    # an existing root keeps only what it had
+    root.mkdir()
+    (root / "keep.txt").write_text("k")
+    with pytest.raises(SoftwaveError):
+        build(precurved, root, stages=TABLES_ONLY)
+    assert sorted(p.name for p in root.iterdir()) == ["keep.txt"]
+
+
+def test_rebuild_replaces_previous(tmp_path, precurved):
+    a = build(precurved, tmp_path, stages=TABLES_ONLY)
+    (a / "stale.txt").write_text("old")
+    b = build(precurved, tmp_path, stages=TABLES_ONLY)
+    assert a == b and not (b / "stale.txt").exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["precurved"]
+
+
+def test_new_from_template(tmp_path):
+    dst = tmp_path / "my robot.toml"
+    r = run_cli("new", "straight", str(dst))
+    assert r.returncode == 0, r.stderr
+    c = run_cli("check", str(dst), "--json")
+    assert c.returncode == 0 and json.loads(c.stdout)["design"] == "my_robot"
+    again = run_cli("new", "straight", str(dst))
+    assert again.returncode == 2 and "exists" in again.stderr
+    bad = run_cli("new", "nope", str(tmp_path / "x.toml"))
+    assert bad.returncode == 2 and "`TEMPLATE`" in bad.stderr
