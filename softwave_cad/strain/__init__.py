@@ -1,0 +1,1 @@
+"""Limited-strain layers: strips of exact face length, nesting on sheets, DXF cut files."""

@@ -1,0 +1,255 @@
+"""Limited-strain strips, nesting, the DXF cut file and its read-back proof."""
+
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+
+import ezdxf
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.integrate import quad
+
+from softwave_cad.build.context import BuildContext
+from softwave_cad.build import stage_strain_layers
+from softwave_cad.design.load import load_design, parse_design
+from softwave_cad.errors import FieldError, ProofError
+from softwave_cad.layout.strain_pattern import strain_segments
+from softwave_cad.layout.types import Layout
+from softwave_cad.strain.dxf_writer import prove_strain_dxf, write_strain_dxf
+from softwave_cad.strain.nesting import Item, nest, sheet_count
+from softwave_cad.strain.strips import strain_strips
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def design(name: str = "precurved", **changes):
+    """Template with dotted-path changes, e.g. ``{"wave.amplitude_mm": 3.0}``."""
+    data = copy.deepcopy(load_design(ROOT / "templates" / f"{name}.toml").model_dump())
+    for key, val in changes.items():
+        node = data
+        *head, last = key.split("__")
+        for h in head:
+            node = node[h]
+        node[last] = val
+    return parse_design(data)
+
+
+def layout_of(d) -> Layout:
+    return Layout("windows", 0.1, (), strain_segments(d.body.length_mm, d.wave.wavelength_mm))
+
+
+def numeric_face_length(d, x0: float, x1: float, side: str) -> float:
+    """Arc length of the offset face by quadrature of |d/dx (P(x) + s n(x))|."""
+    a0 = np.sqrt(2) * d.wave.amplitude_mm if d.actuation.mode == "precurved" else 0.0
+    k = 2 * np.pi / d.wave.wavelength_mm
+    s = (1 if side == "top" else -1) * d.body.height_mm / 2
+
+    def speed(x):
+        yp = -a0 * k * np.cos(k * x + np.pi / 4)
+        ypp = a0 * k**2 * np.sin(k * x + np.pi / 4)
+        kappa = ypp / (1 + yp**2) ** 1.5
+        return np.sqrt(1 + yp**2) * (1 - s * kappa)
+
+    return quad(speed, x0, x1, epsabs=1e-12, epsrel=1e-12, limit=200)[0]
+
+
+def test_straight_strips_are_half_wavelengths_with_shorter_ends():
+    d = design("straight")
+    strips = strain_strips(d, layout_of(d))
+    lam = d.wave.wavelength_mm
+    lengths = [s.length_mm for s in strips]
+    assert lengths[0] == pytest.approx(3 * lam / 8)
+    assert all(L == pytest.approx(lam / 2) for L in lengths[1:-1])
+    assert sum(lengths) == pytest.approx(d.body.length_mm)
+    assert [s.side for s in strips] == ["bottom", "top", "bottom", "top", "bottom"]
+    assert all(s.width_mm == d.body.width_mm for s in strips)
+
+
+def test_precurved_strips_match_fiber_length_and_quadrature():
+    d = design("precurved")
+    strips = strain_strips(d, layout_of(d))
+    a0k = np.sqrt(2) * d.wave.amplitude_mm * 2 * np.pi / d.wave.wavelength_mm
+    lam, h = d.wave.wavelength_mm, d.body.height_mm
+    k = 2 * np.pi / lam
+    # FiberLength: mid-curve length over lambda/2 (the paper's integral)
+    l_f = quad(lambda x: np.sqrt(1 + (a0k * np.cos(k * x + np.pi / 4)) ** 2), 0, lam / 2)[0]
+    for s in strips:
+        assert s.length_mm == pytest.approx(numeric_face_length(d, s.x0_mm, s.x1_mm, s.side),
+                                            abs=1e-6)
+    # interior segments span zero to zero of y0: face = l_f +- h atan(a0 k)
+    top = [s for s in strips[1:-1] if s.side == "top"]
+    bottom = [s for s in strips[1:-1] if s.side == "bottom"]
+    assert top and bottom
+    for s in top:  # over a crest: the top face is the outer one
+        assert s.length_mm == pytest.approx(l_f + h * np.arctan(a0k), abs=1e-9)
+    for s in bottom:  # over a trough: the bottom face is the outer one
+        assert s.length_mm == pytest.approx(l_f + h * np.arctan(a0k), abs=1e-9)
+
+
+def test_width_setting_overrides_body_width():
+    d = design("precurved", fabrication__strain_layer__width_mm=60.0)
+    assert {s.width_mm for s in strain_strips(d, layout_of(d))} == {60.0}
+
+
+def read_rectangles(path: Path, layer: str):
+    doc = ezdxf.readfile(str(path))
+    rects = []
+    for e in doc.modelspace().query(f'LWPOLYLINE[layer=="{layer}"]'):
+        pts = np.array([(p[0], p[1]) for p in e.get_points("xy")])
+        rects.append((pts, e.closed))
+    return doc, rects
+
+
+@pytest.mark.parametrize("name", ["precurved", "straight"])
+def test_dxf_read_back_units_closed_lengths(tmp_path, name):
+    d = design(name)
+    strips = strain_strips(d, layout_of(d))
+    path = tmp_path / "strain_layers.dxf"
+    plan = write_strain_dxf(path, d, strips)
+    doc, rects = read_rectangles(path, "CUT")
+    assert doc.header["$INSUNITS"] == 4
+    auditor = doc.audit()
+    assert not auditor.has_errors and not auditor.has_fixes
+    for e in doc.modelspace().query("LWPOLYLINE"):
+        assert e.closed
+    got = sorted(sorted(np.ptp(p, axis=0)) for p, _ in rects)
+    want = sorted(sorted([s.length_mm, s.width_mm]) for s in strips)
+    assert len(got) == len(want)
+    assert np.max(np.abs(np.array(got) - np.array(want))) < 0.01
+    labels = [e.dxf.text for e in doc.modelspace().query('TEXT[layer=="ENGRAVE"]')]
+    for s in strips:
+        assert f"{s.side.upper()} S{s.segment}" in labels
+        assert f"x {s.x0_mm:.1f}->{s.x1_mm:.1f}" in labels
+    sx, sy, m = 297.0, 210.0, 5.0
+    for pts, _ in rects:  # the templates fit on one A4 sheet, inside the margin
+        assert pts[:, 0].min() >= m - 1e-9 and pts[:, 0].max() <= sx - m + 1e-9
+        assert pts[:, 1].min() >= m - 1e-9 and pts[:, 1].max() <= sy - m + 1e-9
+    proof = prove_strain_dxf(path, plan)
+    assert proof["strip_length_max_error_mm"] < 0.01 and proof["strips_read_back"] == len(strips)
+    # guide marks at the face arc lengths of the segment boundaries
+    guides = list(doc.modelspace().query('LWPOLYLINE[layer=="GUIDE_CUT"]'))
+    assert len(guides) == 2
+    marks = list(doc.modelspace().query('LINE[layer=="GUIDE_ENGRAVE"]'))
+    top = [s for s in strips if s.side == "top"]
+    want_s = sorted({round(v, 9) for s in top for v in (s.face_s0_mm, s.face_s1_mm)})
+    g = [np.array([(p[0], p[1]) for p in e.get_points("xy")]) for e in guides]
+    top_guide = next(p for p in g if any(
+        abs(ln.dxf.start[0] - p[:, 0].min() - want_s[0]) < 1e-6 for ln in marks))
+    x0 = top_guide[:, 0].min()
+    got_s = sorted(ln.dxf.start[0] - x0 for ln in marks
+                   if top_guide[:, 1].min() <= ln.dxf.start[1] <= top_guide[:, 1].max())
+    assert np.allclose(got_s, want_s, atol=0.01)
+
+
+def test_small_sheet_needs_several_sheets(tmp_path):
+    d = design("precurved", fabrication__strain_layer__sheet_x_mm=150.0,
+               fabrication__strain_layer__sheet_y_mm=90.0)
+    strips = strain_strips(d, layout_of(d))
+    plan = write_strain_dxf(tmp_path / "s.dxf", d, strips)
+    # 150 - 10 usable holds one 71.4 strip and one 53.6 strip per row; one row per sheet
+    assert plan.strip_sheets == 3
+    assert plan.guide_sheets >= 2  # a 281 mm guide is split into pieces of <= 140 mm
+    assert all(g.length_mm <= 140.0 + 1e-9 for g in plan.guides)
+    # the top face over [0, l] = 2 wavelengths has the mid-curve length (t(l) = t(0))
+    l_mid = numeric_face_length(d, 0.0, d.body.length_mm, "top")
+    assert sum(g.length_mm for g in plan.guides if g.side == "top") == pytest.approx(l_mid)
+    proof = prove_strain_dxf(tmp_path / "s.dxf", plan)
+    assert proof["strip_sheets"] == 3
+
+
+@pytest.mark.parametrize("sx,sy,field,needed", [
+    (60.0, 75.0, "sheet_x_mm", "81.42"),     # longest strip 71.42 + 2 x 5
+    (297.0, 70.0, "sheet_y_mm", "80.00"),    # width 70 + 2 x 5, too long to turn
+])
+def test_sheet_smaller_than_a_strip_is_refused(tmp_path, sx, sy, field, needed):
+    d = design("precurved", fabrication__strain_layer__sheet_x_mm=sx,
+               fabrication__strain_layer__sheet_y_mm=sy)
+    strips = strain_strips(d, layout_of(d))
+    path = tmp_path / "never.dxf"
+    with pytest.raises(FieldError) as exc:
+        write_strain_dxf(path, d, strips)
+    msg = str(exc.value)
+    assert f"`fabrication.strain_layer.{field}` = {sx if field == 'sheet_x_mm' else sy}" in msg
+    assert f"must be >= {needed} mm" in msg and "\n" not in msg
+    assert not path.exists()
+
+
+def test_sheet_smaller_than_strip_names_size_needed():
+    with pytest.raises(FieldError, match=r"sheet_x_mm` = 60.0: must be >= 81.42"):
+        nest([Item("TOP S2", 71.42, 70.0)], 60.0, 60.0, 2.0, 5.0)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.tuples(st.floats(5, 120), st.floats(5, 80)), min_size=1, max_size=25),
+       st.floats(0, 5), st.floats(0, 10))
+def test_nesting_keeps_kerf_and_margin(sizes, kerf, margin):
+    sx, sy = 200.0, 150.0
+    items = [Item(f"i{i}", a, b) for i, (a, b) in enumerate(sizes)]
+    pl = nest(items, sx, sy, kerf, margin)
+    assert len(pl) == len(items)
+    for p, it in zip(pl, items):
+        assert sorted([p.dx, p.dy]) == pytest.approx(sorted([it.length, it.width]))
+        assert p.x >= margin - 1e-9 and p.x + p.dx <= sx - margin + 1e-9
+        assert p.y >= margin - 1e-9 and p.y + p.dy <= sy - margin + 1e-9
+    for i in range(len(pl)):
+        for j in range(i + 1, len(pl)):
+            a, b = pl[i], pl[j]
+            if a.sheet != b.sheet:
+                continue
+            gap = max(b.x - (a.x + a.dx), a.x - (b.x + b.dx), b.y - (a.y + a.dy),
+                      a.y - (b.y + b.dy))
+            assert gap >= kerf - 1e-9
+    # never more sheets than items, and fewer when the area allows it
+    assert sheet_count(pl) <= len(items)
+
+
+def test_precurve_near_cusp_limit_and_beyond():
+    base = design("precurved")
+    k = 2 * np.pi / base.wave.wavelength_mm
+    a_max = 2 / (np.sqrt(2) * base.body.height_mm * k**2)  # min radius = h/2
+    d = design("precurved", wave__amplitude_mm=0.97 * a_max)
+    strips = strain_strips(d, layout_of(d))
+    for s in strips:
+        assert s.length_mm == pytest.approx(numeric_face_length(d, s.x0_mm, s.x1_mm, s.side),
+                                            rel=1e-8)
+    bad = design("precurved", wave__amplitude_mm=1.01 * a_max)
+    with pytest.raises(FieldError, match=r"`wave.amplitude_mm` = .*must be < "):
+        strain_strips(bad, layout_of(bad))
+
+
+def test_proof_catches_a_tampered_file(tmp_path):
+    d = design("precurved")
+    strips = strain_strips(d, layout_of(d))
+    path = tmp_path / "t.dxf"
+    plan = write_strain_dxf(path, d, strips)
+    doc = ezdxf.readfile(str(path))
+    e = next(iter(doc.modelspace().query('LWPOLYLINE[layer=="CUT"]')))
+    pts = [(p[0], p[1]) for p in e.get_points("xy")]
+    pts[1] = (pts[1][0] + 0.05, pts[1][1])
+    pts[2] = (pts[2][0] + 0.05, pts[2][1])
+    e.set_points(pts, format="xy")
+    doc.saveas(str(path))
+    with pytest.raises(ProofError, match="expected"):
+        prove_strain_dxf(path, plan)
+    e.closed = False
+    doc.saveas(str(path))
+    with pytest.raises(ProofError, match="open polyline"):
+        prove_strain_dxf(path, plan)
+
+
+def test_stage_records_file_and_figures(tmp_path):
+    d = design("precurved")
+    ctx = BuildContext(design=d, layout=layout_of(d), out_dir=tmp_path, formats=("stl",))
+    stage_strain_layers.run(ctx)
+    rec = next(f for f in ctx.files if f["path"] == "strain_layers.dxf")
+    assert rec["format"] == "dxf" and rec["size_bytes"] == (tmp_path / rec["path"]).stat().st_size
+    lengths = [s["length_mm"] for s in ctx.figures["strain_strips"]]
+    for s, L in zip(ctx.figures["strain_strips"], lengths):
+        assert L == pytest.approx(numeric_face_length(d, s["x0_mm"], s["x1_mm"], s["side"]),
+                                  abs=1e-4)
+    doc = ezdxf.readfile(str(tmp_path / "strain_layers.dxf"))
+    assert len(doc.modelspace().query('LWPOLYLINE[layer=="CUT"]')) == len(lengths) == 5
+    assert ctx.figures["strain_length_max_error_mm"] < 0.01
