@@ -16,8 +16,15 @@ from .result import CheckResult
 Contributor = Callable[[Design, Layout], list[CheckResult]]
 
 
+def _routing(design: Design, layout: Layout) -> list[CheckResult]:
+    from ..routing.checks import routing_checks  # noqa: PLC0415
+    from ..routing.serpentine import route_networks  # noqa: PLC0415
+
+    return routing_checks(design, layout, route_networks(design, layout))
+
+
 def _contributors() -> list[tuple[str, Contributor]]:
-    return []
+    return [("routing", _routing)]
 
 
 def fabrication_checks(design: Design, layout: Layout) -> list[CheckResult]:
