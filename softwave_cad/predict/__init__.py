@@ -1,0 +1,1 @@
+"""Prediction of the wave a discrete, fabricable layout really makes (pure numpy)."""

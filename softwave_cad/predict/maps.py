@@ -1,0 +1,71 @@
+"""Maps like the paper's identification figures, from the discrete-layout prediction.
+
+TWR and deviation D over an 11 x 11 grid of p1_hat, p2_hat at theta = pi/2 (range around p0),
+and TWR over theta with the analytic curve `analytic_TWR_vs_phase` beside it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..design.schema import Design
+from ..layout.types import Layout
+from ..wave.locomotion import analytic_twr
+from ..wave.schedule_of import nominal_pressure_of
+from .discrete import predict
+
+
+@dataclass(frozen=True)
+class PressureMap:
+    """twr[i, j], deviation_mm[i, j], amplitude_mm[i, j] at p1_hat[i], p2_hat[j] (mbar)."""
+
+    p1_hat_mbar: NDArray[np.float64]
+    p2_hat_mbar: NDArray[np.float64]
+    twr: NDArray[np.float64]
+    deviation_mm: NDArray[np.float64]
+    amplitude_mm: NDArray[np.float64]
+    theta_rad: float
+    p0_mbar: float
+
+    def best(self) -> tuple[float, float, float]:
+        """(p1_hat, p2_hat, twr) of the grid point with the lowest TWR."""
+        i, j = np.unravel_index(int(np.argmin(self.twr)), self.twr.shape)
+        return float(self.p1_hat_mbar[i]), float(self.p2_hat_mbar[j]), float(self.twr[i, j])
+
+
+@dataclass(frozen=True)
+class PhaseSweep:
+    theta_rad: NDArray[np.float64]
+    twr: NDArray[np.float64]
+    twr_analytic: NDArray[np.float64]
+    speed_mm_per_cycle: NDArray[np.float64]
+
+
+def pressure_map(design: Design, layout: Layout, lo: float = 0.6, hi: float = 1.2,
+                 n: int = 11, theta_rad: float = np.pi / 2) -> PressureMap:
+    """Predicted TWR, D and amplitude over p_hat in [lo, hi] p0 (n x n grid) at theta."""
+    p0 = nominal_pressure_of(design, layout)
+    p = np.linspace(lo, hi, n) * p0
+    twr = np.empty((n, n))
+    dev = np.empty((n, n))
+    amp = np.empty((n, n))
+    for i, p1 in enumerate(p):
+        for j, p2 in enumerate(p):
+            pr = predict(design, layout, p1_hat_mbar=float(p1), p2_hat_mbar=float(p2),
+                         theta_rad=theta_rad, trajectory_cycles=1)
+            twr[i, j], dev[i, j], amp[i, j] = pr.twr, pr.deviation_mm, pr.amplitude_mm
+    return PressureMap(p, p.copy(), twr, dev, amp, theta_rad, p0)
+
+
+def phase_sweep(design: Design, layout: Layout, n: int = 19) -> PhaseSweep:
+    """Predicted TWR and speed over theta in [0, pi] (n points) with the analytic TWR."""
+    th = np.linspace(0.0, np.pi, n)
+    twr = np.empty(n)
+    spd = np.empty(n)
+    for i, t in enumerate(th):
+        pr = predict(design, layout, theta_rad=float(t), trajectory_cycles=1)
+        twr[i], spd[i] = pr.twr, pr.speed_mm_per_cycle
+    return PhaseSweep(th, twr, analytic_twr(th), spd)

@@ -1,0 +1,123 @@
+"""Clamped-beam calibration (SI): known slopes and ratio recovered; snippet loads."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import tomllib
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from softwave_cad.analysis.calibrate import calibrate, fit_through_origin, read_calibration_csv
+from softwave_cad.cli import cli
+from softwave_cad.design.load import parse_design
+from softwave_cad.errors import FieldError, InputError
+
+P_SI = np.array([-700, -500, -300, 200, 300, 400, 500, 600, 700], dtype=float)  # SI pressures
+E = 0.97
+N = 12
+
+
+def _angles(gp: float, gm: float, noise: float = 0.0, seed: int = 0) -> np.ndarray:
+    u = P_SI / (1e4 * E)
+    psi = np.where(u > 0, gp * u, gm * u)
+    return N * psi + np.random.default_rng(seed).normal(0.0, noise, u.size)
+
+
+def test_exact_slopes_and_ratio():
+    cal = calibrate(P_SI, _angles(0.85, 0.85 / 1.27), N, E)
+    assert cal.gamma == pytest.approx(0.85, rel=1e-12)
+    assert cal.negative.gamma == pytest.approx(0.85 / 1.27, rel=1e-12)
+    assert cal.gamma_ratio == pytest.approx(1.27, rel=1e-12)
+    assert cal.positive.r2 == pytest.approx(1.0) and cal.negative.r2 == pytest.approx(1.0)
+    assert (cal.positive.points, cal.negative.points) == (6, 3)
+
+
+def test_noisy_slopes_and_r2():
+    cal = calibrate(P_SI, _angles(0.85, 0.67, noise=0.01, seed=4), N, E)
+    assert cal.gamma == pytest.approx(0.85, rel=0.03)
+    assert cal.negative.gamma == pytest.approx(0.67, rel=0.03)
+    assert 0.9 < cal.positive.r2 < 1.0 and 0.9 < cal.negative.r2 < 1.0
+
+
+def test_fit_through_origin_closed_form():
+    u = np.array([1.0, 2.0, 3.0])
+    v = np.array([1.0, 2.0, 2.0])
+    f = fit_through_origin(u, v)
+    assert f.gamma == pytest.approx(11.0 / 14.0)
+    ss_res = np.sum((v - 11 / 14 * u) ** 2)
+    assert f.r2 == pytest.approx(1 - ss_res / np.sum((v - v.mean()) ** 2))
+
+
+def test_snippet_is_taken_by_a_design(tmp_path):
+    cal = calibrate(P_SI, _angles(0.9, 0.6), N, E)
+    snippet = tomllib.loads(cal.toml_snippet())
+    assert snippet["actuation"]["gamma"] == pytest.approx(0.9, rel=1e-5)
+    assert snippet["actuation"]["gamma_ratio"] == pytest.approx(1.5, rel=1e-5)
+    with open("templates/straight.toml", "rb") as fh:
+        raw = tomllib.load(fh)
+    raw["actuation"].update(snippet["actuation"])
+    d = parse_design(raw)
+    assert d.actuation.gamma == snippet["actuation"]["gamma"]
+
+
+def test_positive_only_has_no_ratio():
+    pos = P_SI > 0
+    cal = calibrate(P_SI[pos], _angles(0.8, 0.5)[pos], N, E)
+    assert cal.negative is None and cal.gamma_ratio is None
+    assert "gamma_ratio" not in tomllib.loads(cal.toml_snippet())["actuation"]
+
+
+def test_bad_calibration_inputs(tmp_path):
+    with pytest.raises(FieldError, match="channels"):
+        calibrate(P_SI, _angles(0.8, 0.6), 0, E)
+    with pytest.raises(FieldError, match="positive pressures"):
+        calibrate(np.array([-300.0, 200.0]), np.array([-0.1, 0.1]), N, E)
+    with pytest.raises(FieldError, match="gamma_ratio"):
+        calibrate(P_SI, _angles(0.6, 0.8), N, E)
+    (tmp_path / "h.csv").write_text("pressure,angle\n1,2\n")
+    with pytest.raises(InputError, match="header"):
+        read_calibration_csv(tmp_path / "h.csv")
+    (tmp_path / "v.csv").write_text("p_mbar,angle_rad\n100,abc\n")
+    with pytest.raises(InputError, match="row 2"):
+        read_calibration_csv(tmp_path / "v.csv")
+
+
+def _csv(path, p, angle, deg=False):
+    col = "angle_deg" if deg else "angle_rad"
+    vals = np.degrees(angle) if deg else angle
+    path.write_text(f"p_mbar,{col}\n" + "".join(f"{float(a)!r},{float(b)!r}\n" for a, b in zip(p, vals)))
+    return path
+
+
+def test_cli_calibrate_json_degrees_and_snippet(tmp_path):
+    data = _csv(tmp_path / "c.csv", P_SI, _angles(0.85, 0.85 / 1.27), deg=True)
+    out = tmp_path / "gamma.toml"
+    res = CliRunner().invoke(cli, ["calibrate", str(data), "--channels", "12",
+                                   "--youngs-modulus-mpa", "0.97", "-o", str(out), "--json"])
+    assert res.exit_code == 0, res.output
+    d = json.loads(res.output)
+    assert d["gamma_plus"] == pytest.approx(0.85, rel=1e-9)
+    assert d["gamma_ratio"] == pytest.approx(1.27, rel=1e-9)
+    assert d["r2_plus"] == pytest.approx(1.0)
+    snip = tomllib.loads(out.read_text())
+    assert snip["actuation"]["gamma_ratio"] == pytest.approx(1.27, rel=1e-5)
+
+
+def test_cli_calibrate_bad_input_exit_2(tmp_path):
+    bad = [
+        (_csv(tmp_path / "one.csv", np.array([300.0]), np.array([0.1])), "positive pressures"),
+        ((tmp_path / "none.csv"), "not found"),
+    ]
+    (tmp_path / "hdr.csv").write_text("p,a\n1,2\n")
+    bad.append((tmp_path / "hdr.csv", "header"))
+    for path, words in bad:
+        proc = subprocess.run([sys.executable, "-c", "from softwave_cad.cli import main; main()",
+                               "calibrate", str(path), "--channels", "12",
+                               "--youngs-modulus-mpa", "0.97"], capture_output=True, text=True)
+        assert proc.returncode == 2, proc.stderr
+        lines = proc.stderr.strip().splitlines()
+        assert len(lines) == 1 and words in lines[0]

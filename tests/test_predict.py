@@ -1,0 +1,131 @@
+"""Discrete-layout prediction against closed forms of the continuous model."""
+
+from __future__ import annotations
+
+import tomllib
+
+import numpy as np
+import pytest
+
+from softwave_cad.design.load import parse_design
+from softwave_cad.layout.types import Channel, Layout
+from softwave_cad.layout.windows import make_layout, paper_layout
+from softwave_cad.predict.checks import prediction_checks
+from softwave_cad.predict.discrete import (deflection, equivalent_mixed_wave, predict)
+from softwave_cad.predict.maps import phase_sweep, pressure_map
+from softwave_cad.wave.locomotion import analytic_twr
+from softwave_cad.wave.pressure import InletSchedule
+
+
+def _design(template: str, **over):
+    with open(f"templates/{template}.toml", "rb") as fh:
+        raw = tomllib.load(fh)
+    for dotted, v in over.items():
+        *path, key = dotted.split("__")
+        d = raw
+        for p in path:
+            d = d[p]
+        d[key] = v
+    return parse_design(raw)
+
+
+def _dense(template: str, mode: str | None = None, **over):
+    """Paper rule with 400 channels per network: the discrete model tends to the continuous."""
+    kw = {"channels__layout_rule": "paper", "channels__count_per_network": 400, **over}
+    if mode:
+        kw["actuation__mode"] = mode
+    d = _design(template, **kw)
+    return d, paper_layout(d)
+
+
+def test_single_channel_kink_sign():
+    """phi > 0 (bottom layer) and p > 0 give y'' < 0: slope drops by gamma p / E at x_k."""
+    d = _design("straight")
+    lay = Layout("hand", 0.1, (Channel(1, 1, 100.0, 0.0, +1, 100.0, 0),
+                               Channel(2, 1, 200.0, 0.0, -1, 200.0, 1)), ())
+    sch = InletSchedule("straight", 400.0, 300.0, np.pi / 2, 0.25)
+    t = np.array([0.0, 1.0])   # p1 = 400 (cos 0), p2 = 0; then p1 = 0, p2 = 300
+    x = np.linspace(0.0, 280.0, 281)
+    y = deflection(d, lay, sch, t, x)
+    e = d.body.youngs_modulus_mpa * 1e4
+    g = d.actuation.gamma
+    assert np.allclose(y[0], -g * 400.0 / e * np.maximum(x - 100.0, 0.0), atol=1e-12)
+    assert np.allclose(y[1], +g * 300.0 / e * np.maximum(x - 200.0, 0.0), atol=1e-12)
+    assert y[0, -1] < 0 < y[1, -1]
+
+
+@pytest.mark.parametrize("template,mode", [("straight", None), ("precurved", None),
+                                           ("straight", "auxiliary")])
+def test_dense_layout_is_the_continuous_wave(template, mode):
+    d, lay = _dense(template, mode)
+    pr = predict(d, lay)
+    a = d.wave.amplitude_mm
+    assert pr.twr < 2e-3 and pr.direction == "forward"
+    assert pr.amplitude_mm == pytest.approx(a, rel=2e-3)
+    # auxiliary: the last network-3 channel carries a partial cell (end effect ~ 1/N)
+    assert pr.deviation_mm < (1e-2 if mode == "auxiliary" else 2e-3) * a
+    # crawling: pi A h k mm per cycle at theta = pi/2
+    k = 2 * np.pi / d.wave.wavelength_mm
+    assert pr.speed_mm_per_cycle == pytest.approx(np.pi * a * d.body.height_mm * k, rel=4e-3)
+    assert pr.speed_mm_s == pytest.approx(pr.speed_mm_per_cycle * d.wave.frequency_hz)
+    # the predicted motion is the target wave A cos(wt - kx) up to the rigid-body terms
+    t = pr.t_s[:-1, None]  # one cycle without the repeated end frame
+    target = a * np.cos(2 * np.pi * d.wave.frequency_hz * t - k * pr.x_mm[None, :])
+    osc = pr.y_mm[:-1] - pr.y_mm[:-1].mean(axis=0)
+    assert np.max(np.abs(osc - target)) < 0.02 * a
+
+
+def test_rigid_body_terms_are_reported_not_dropped():
+    d, lay = _dense("precurved")
+    pr = predict(d, lay)
+    diff = pr.y_raw_mm - pr.y_mm
+    line = pr.fit.rigid_offset_mm[:, None] + pr.fit.rigid_slope[:, None] * pr.x_mm[None, :]
+    assert np.allclose(diff, line, atol=1e-12)
+    # the left-end gauge of y_raw needs a real tilt every cycle: it is fitted and reported
+    assert pr.figures()["rigid_slope_std"] > 0.01
+    assert pr.figures()["rigid_offset_std_mm"] > 0.1
+
+
+def test_backward_direction_and_theta_sweep():
+    d, lay = _dense("straight", wave__direction="backward")
+    pr = predict(d, lay)
+    assert pr.direction == "backward" and pr.twr < 2e-3
+    assert pr.speed_mm_per_cycle < 0
+    sw = phase_sweep(d, lay, n=7)
+    assert np.allclose(sw.twr, analytic_twr(sw.theta_rad), atol=2e-3)
+    assert np.allclose(sw.twr_analytic, analytic_twr(sw.theta_rad))
+    assert abs(sw.speed_mm_per_cycle[0]) < 1e-3 and abs(sw.speed_mm_per_cycle[-1]) < 1e-3
+
+
+def test_pressure_map_closed_forms():
+    """p_hat = (0.8, 1.2) p0: TWR = 1 - min/max = 1/3; the pre-curve is left over by 0.2 y0."""
+    d, lay = _dense("precurved")
+    m = pressure_map(d, lay, lo=0.8, hi=1.2, n=3)
+    a = d.wave.amplitude_mm
+    assert np.allclose(np.diag(m.twr), 0.0, atol=2e-3)
+    assert m.twr[0, 2] == pytest.approx(1 / 3, abs=2e-3)
+    assert m.twr[2, 0] == pytest.approx(1 / 3, abs=2e-3)
+    assert m.deviation_mm[1, 1] < 2e-3 * a
+    assert m.deviation_mm[0, 0] == pytest.approx(0.2 * np.sqrt(2) * a, rel=5e-3)
+    assert m.deviation_mm[2, 2] == pytest.approx(0.2 * np.sqrt(2) * a, rel=5e-3)
+    assert m.amplitude_mm[2, 2] == pytest.approx(1.2 * a, rel=5e-3)
+    assert m.best()[2] == m.twr.min()
+
+
+def test_equivalent_mixed_wave():
+    for th in (0.0, 0.4, np.pi / 2, -1.0):
+        up, um = np.sqrt((1 + np.sin(th)) / 2) * 3, np.sqrt((1 - np.sin(th)) / 2) * 3
+        a, t = equivalent_mixed_wave(up, um)
+        assert a == pytest.approx(3.0) and t == pytest.approx(th, abs=1e-7)
+
+
+def test_prediction_checks_bound_twr():
+    d = _design("straight", channels__layout_rule="paper", channels__count_per_network=13,
+                actuation__max_predicted_twr=0.05)
+    lay = make_layout(d)
+    res = prediction_checks(d, lay)
+    twr = next(r for r in res if r.name == "predicted_twr")
+    assert twr.group == "prediction" and not twr.passed and twr.figure > 0.05
+    assert "max_predicted_twr" in twr.detail
+    ok = prediction_checks(_design("straight"), make_layout(_design("straight")))
+    assert all(r.passed for r in ok)
