@@ -22,6 +22,7 @@ from .context import BuildContext
 # stage name -> module under softwave_cad.build exposing run(ctx); run in this order
 STAGES: list[tuple[str, str]] = [
     ("tables", "stage_tables"),
+    ("strain_layers", "stage_strain_layers"),
 ]
 
 
@@ -97,6 +98,7 @@ def _write_manifest(ctx: BuildContext, rep: Any) -> None:
         "files": ctx.files,
         "solids": ctx.solids,
         "timings_s": ctx.timings_s,
+        "messages": ctx.messages,
     }
     p = ctx.out_dir / "manifest.json"
     p.write_text(json.dumps(man, indent=2, default=_json_default))

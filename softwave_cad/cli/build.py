@@ -43,7 +43,9 @@ def command(design: str, out: str, formats: str | None, quiet: bool) -> None:
         man = json.loads((final / "manifest.json").read_text())
         click.echo(f"built {d.name} into {final}")
         for f in man["files"]:
-            click.echo(f"  {f['path']:<28} {f['role']:<20} {f['size_bytes']:>10} B")
+            click.echo(f"  {f['path']:<26} {f['size_bytes']:>10} B  {f['role']}")
+        for m in man.get("messages", []):
+            click.echo(f"  {m}")
         fig = man["figures"]
         for key in ("p0_mbar", "silicone_mass_g", "predicted_twr", "speed_mm_per_cycle"):
             if key in fig and fig[key] is not None:
