@@ -1,0 +1,160 @@
+"""Read-back proof of STL / 3MF files with trimesh (independent of the kernel that wrote them),
+and the volume bound a chordal tolerance implies. Lengths in mm, volumes in mm^3.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+from pathlib import Path as FsPath
+from typing import Any
+
+import numpy as np
+
+from ..errors import InputError, ProofError
+from ..geometry.profile import OffsetCurve2D
+from ..kernels.tube import (circle_segments, path_samples, polygon_area, profile_area,
+                            profile_polygon)
+from ..parts.description import (Box, Cylinder, Difference, Intersection, Node, Part, Prism,
+                                 Sweep, Union_)
+
+
+@dataclass(frozen=True)
+class MeshDiagnosis:
+    """What trimesh finds in a file (all shells merged, transforms applied)."""
+
+    path: str
+    watertight: bool
+    winding_consistent: bool
+    shells: int
+    euler: int
+    genus: int
+    volume_mm3: float
+    bbox: tuple[tuple[float, float, float], tuple[float, float, float]]
+    triangles: int
+    objects: tuple[str, ...] = ()
+
+    def as_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+def diagnose_file(path: str | FsPath) -> MeshDiagnosis:
+    """Load an STL or 3MF file with trimesh and measure it."""
+    import trimesh  # noqa: PLC0415
+
+    p = FsPath(path)
+    try:
+        loaded = trimesh.load(str(p), force=None)
+    except Exception as exc:  # noqa: BLE001 - any reader failure is a failed proof
+        raise ProofError(f"{p.name}: cannot be read back ({exc}).") from None
+    names: tuple[str, ...] = ()
+    if isinstance(loaded, trimesh.Scene):
+        names = tuple(sorted(loaded.geometry))
+        if not loaded.geometry:
+            raise ProofError(f"{p.name}: read back empty.")
+        mesh = loaded.to_mesh()
+    else:
+        mesh = loaded
+    mesh.merge_vertices()
+    shells = int(mesh.body_count)
+    euler = int(mesh.euler_number)
+    # genus of a closed orientable surface with `shells` components: chi = 2 (shells - g)
+    genus = int(round(shells - euler / 2.0))
+    lo, hi = mesh.bounds
+    return MeshDiagnosis(
+        path=p.name, watertight=bool(mesh.is_watertight),
+        winding_consistent=bool(mesh.is_winding_consistent), shells=shells, euler=euler,
+        genus=genus, volume_mm3=float(mesh.volume),
+        bbox=(tuple(map(float, lo)), tuple(map(float, hi))),  # type: ignore[arg-type]
+        triangles=int(len(mesh.faces)), objects=names)
+
+
+def proof_checks(diag: MeshDiagnosis, expected_volume: float, volume_bound: float,
+                 expected_bbox, bbox_tol: float) -> dict[str, Any]:
+    """Pass/fail of every proof with its figure: watertight, winding, one shell, genus 0,
+    |V - V_exact| / V_exact <= volume_bound, every bbox coordinate within bbox_tol."""
+    rel = abs(diag.volume_mm3 - expected_volume) / expected_volume
+    lo = np.asarray(expected_bbox[0], float)
+    hi = np.asarray(expected_bbox[1], float)
+    dev = float(max(np.abs(np.asarray(diag.bbox[0]) - lo).max(),
+                    np.abs(np.asarray(diag.bbox[1]) - hi).max()))
+    checks = {
+        "watertight": {"passed": diag.watertight, "figure": diag.watertight},
+        "winding_consistent": {"passed": diag.winding_consistent,
+                               "figure": diag.winding_consistent},
+        "one_shell": {"passed": diag.shells == 1, "figure": diag.shells, "bound": 1},
+        "genus_0": {"passed": diag.genus == 0, "figure": diag.genus, "bound": 0},
+        "volume": {"passed": bool(rel <= volume_bound * (1 + 1e-6) + 1e-12),
+                   "figure": rel, "bound": volume_bound, "unit": "relative",
+                   "volume_mm3": diag.volume_mm3, "exact_volume_mm3": expected_volume},
+        "bbox": {"passed": bool(dev <= bbox_tol), "figure": dev, "bound": bbox_tol,
+                 "unit": "mm", "bbox_mm": [list(diag.bbox[0]), list(diag.bbox[1])],
+                 "expected_bbox_mm": [lo.tolist(), hi.tolist()]},
+    }
+    return {"passed": all(c["passed"] for c in checks.values()), "checks": checks,
+            "triangles": diag.triangles}
+
+
+def require(proof: dict[str, Any], filename: str) -> None:
+    """Raise ProofError naming the file and every failed check."""
+    bad = [f"{k} ({v['figure']!r} vs {v.get('bound', True)!r})"
+           for k, v in proof["checks"].items() if not v["passed"]]
+    if bad:
+        raise ProofError(f"{filename}: read-back proof failed: {', '.join(bad)}.")
+
+
+def sweep_volume_deficit(node: Sweep, tol: float) -> float:
+    """Relative volume the ring mesh of a sweep loses against the exact solid, bounded above:
+    inscribed profile polygon (1 - A_poly / A) plus, per curved stretch, the loft between rings
+    a chord angle d apart, which keeps sin(d)/d of the volume (exact on circular arcs; the
+    pre-curve uses its largest chord angle)."""
+    a_poly = polygon_area(profile_polygon(node, tol))
+    d_prof = 1.0 - a_poly / profile_area(node)
+    _, _, info = path_samples(node.path, node.radius, tol)
+    total = node.path.length
+    d_path = 0.0
+    for seg, (n, d) in zip(node.path.segments, info):
+        if d > 0:
+            d_path += seg.length * (1.0 - np.sin(d) / d)
+    return float(d_prof + d_path / total)
+
+
+def _leaf_bound(node: Node, tol: float) -> tuple[float, float]:
+    """(exact or near-exact volume, absolute volume error bound) of a primitive."""
+    if isinstance(node, Box):
+        v = float(np.prod(np.asarray(node.hi) - np.asarray(node.lo)))
+        return v, 0.0
+    if isinstance(node, Cylinder):
+        h = float(np.linalg.norm(np.asarray(node.p1) - np.asarray(node.p0)))
+        n = circle_segments(node.radius, tol)
+        v = np.pi * node.radius**2 * h
+        return v, v * (1.0 - n * np.sin(2 * np.pi / n) / (2 * np.pi))
+    if isinstance(node, Sweep):
+        v = profile_area(node) * node.path.length
+        return v, v * sweep_volume_deficit(node, tol)
+    if isinstance(node, Prism):
+        pts = node.profile.sample(tol)
+        h = node.z1 - node.z0
+        curved = sum(float(np.linalg.norm(np.diff(e.sample(tol), axis=0), axis=1).sum())
+                     for e in node.profile.edges if isinstance(e, OffsetCurve2D))
+        return abs(polygon_area(pts)) * h, curved * tol * h
+    raise InputError(f"Argument `node` has to be a primitive, not {type(node).__name__}.")
+
+
+def abs_volume_error_bound(node: Node, tol: float) -> float:
+    """Bound on |V_mesh - V_exact| (mm^3) for any tree: sum of the leaves' bounds."""
+    if isinstance(node, (Union_, Intersection)):
+        return float(sum(abs_volume_error_bound(c, tol) for c in node.children))
+    if isinstance(node, Difference):
+        return float(abs_volume_error_bound(node.base, tol)
+                     + sum(abs_volume_error_bound(c, tol) for c in node.tools))
+    return _leaf_bound(node, tol)[1]
+
+
+def volume_bound(part: Part, tol: float) -> float:
+    """Relative bound |V_mesh - V_exact| / V_exact the chordal tolerance implies."""
+    if isinstance(part.solid, Sweep):
+        return sweep_volume_deficit(part.solid, tol)
+    if part.exact_volume_mm3 is None:
+        raise InputError(f"Argument `part` {part.name!r} has to carry exact_volume_mm3 for a "
+                         "relative volume bound.")
+    return abs_volume_error_bound(part.solid, tol) / part.exact_volume_mm3
