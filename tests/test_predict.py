@@ -129,3 +129,16 @@ def test_prediction_checks_bound_twr():
     assert "max_predicted_twr" in twr.detail
     ok = prediction_checks(_design("straight"), make_layout(_design("straight")))
     assert all(r.passed for r in ok)
+
+
+def test_pressure_map_equals_direct_predictions():
+    """The affine shortcut of the map is exact: compare with predict() off the diagonal."""
+    d = _design("precurved")
+    lay = make_layout(d)
+    m = pressure_map(d, lay, n=4)
+    for i, j in ((0, 3), (2, 1), (3, 3)):
+        pr = predict(d, lay, p1_hat_mbar=float(m.p1_hat_mbar[i]),
+                     p2_hat_mbar=float(m.p2_hat_mbar[j]))
+        assert m.twr[i, j] == pytest.approx(pr.twr, abs=1e-9)
+        assert m.deviation_mm[i, j] == pytest.approx(pr.deviation_mm, abs=1e-9)
+        assert m.amplitude_mm[i, j] == pytest.approx(pr.amplitude_mm, abs=1e-9)

@@ -14,6 +14,7 @@ from numpy.typing import NDArray
 from ..design.schema import Design
 from ..layout.types import Layout
 from ..wave.locomotion import analytic_twr
+from ..wave.locomotion import twr as twr_of
 from ..wave.schedule_of import nominal_pressure_of
 from .discrete import predict
 
@@ -44,20 +45,39 @@ class PhaseSweep:
     speed_mm_per_cycle: NDArray[np.float64]
 
 
+def _first_harmonic(pr) -> NDArray[np.float64]:
+    """[Re U+, Im U+, Re U-, Im U-, d1^c, d1^s] of a prediction's identification."""
+    f = pr.fit
+    return np.array([f.u_plus.real, f.u_plus.imag, f.u_minus.real, f.u_minus.imag,
+                     f.q_cos[0, -1], f.q_sin[0, -1]])
+
+
 def pressure_map(design: Design, layout: Layout, lo: float = 0.6, hi: float = 1.2,
                  n: int = 11, theta_rad: float = np.pi / 2) -> PressureMap:
-    """Predicted TWR, D and amplitude over p_hat in [lo, hi] p0 (n x n grid) at theta."""
+    """Predicted TWR, D and amplitude over p_hat in [lo, hi] p0 (n x n grid) at theta.
+
+    y(x,t) is affine in (p1_hat, p2_hat) (the effective pressures are p_hat times a fixed
+    waveform in every mode) and the identification at fixed k, f is linear in y, so U+-, d1
+    are affine in (p1_hat, p2_hat): three identifications give the whole grid exactly.
+    """
     p0 = nominal_pressure_of(design, layout)
     p = np.linspace(lo, hi, n) * p0
-    twr = np.empty((n, n))
-    dev = np.empty((n, n))
-    amp = np.empty((n, n))
-    for i, p1 in enumerate(p):
-        for j, p2 in enumerate(p):
-            pr = predict(design, layout, p1_hat_mbar=float(p1), p2_hat_mbar=float(p2),
-                         theta_rad=theta_rad, trajectory_cycles=1)
-            twr[i, j], dev[i, j], amp[i, j] = pr.twr, pr.deviation_mm, pr.amplitude_mm
-    return PressureMap(p, p.copy(), twr, dev, amp, theta_rad, p0)
+
+    def coeffs(p1: float, p2: float) -> NDArray[np.float64]:
+        return _first_harmonic(predict(design, layout, p1_hat_mbar=p1, p2_hat_mbar=p2,
+                                       theta_rad=theta_rad, trajectory_cycles=1))
+
+    c0 = coeffs(0.0, 0.0)
+    c1 = coeffs(p0, 0.0) - c0
+    c2 = coeffs(0.0, p0) - c0
+    r1, r2 = p[:, None, None] / p0, p[None, :, None] / p0
+    c = c0 + r1 * c1 + r2 * c2                  # (n, n, 6)
+    up = np.hypot(c[..., 0], c[..., 1])
+    um = np.hypot(c[..., 2], c[..., 3])
+    with np.errstate(invalid="ignore", divide="ignore"):
+        twr = np.where(up + um > 0, twr_of(up, um), 1.0)
+    dev = np.hypot(c[..., 4], c[..., 5])
+    return PressureMap(p, p.copy(), twr, dev, up + um, theta_rad, p0)
 
 
 def phase_sweep(design: Design, layout: Layout, n: int = 19) -> PhaseSweep:

@@ -1,0 +1,1 @@
+"""PNG plots and the self-contained report.html of a build."""
