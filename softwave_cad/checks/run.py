@@ -33,6 +33,8 @@ def _extra_checks(design: Design, layout: Layout) -> list[CheckResult]:
     out: list[CheckResult] = []
     from ..checks.fabrication import fabrication_checks  # noqa: PLC0415
     out += fabrication_checks(design, layout)
+    from ..predict.checks import prediction_checks  # noqa: PLC0415  (issue 5)
+    out += prediction_checks(design, layout)
     return out
 
 

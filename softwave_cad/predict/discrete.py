@@ -24,6 +24,7 @@ from numpy.typing import NDArray
 
 from ..analysis.identify import WaveFit, identify
 from ..design.schema import Design
+from ..errors import InputError
 from ..layout.types import Layout
 from ..layout.windows import precurve_of
 from ..wave.density import wavenumber
@@ -93,6 +94,7 @@ class Prediction:
             "speed_mm_per_cycle": self.speed_mm_per_cycle,
             "speed_mm_s": self.speed_mm_s,
             "fit_residual_rms_mm": f.residual_rms_mm,
+            "fit_nx": f.nx,
             "rigid_offset_std_mm": float(np.std(f.rigid_offset_mm)),
             "rigid_slope_std": float(np.std(f.rigid_slope)),
             "p0_mbar": self.p0_mbar,
@@ -158,6 +160,18 @@ def equivalent_mixed_wave(u_plus_abs: float, u_minus_abs: float) -> tuple[float,
     return float(np.sqrt(a2)), float(np.arcsin(np.clip(s, -1.0, 1.0)))
 
 
+def _identify_predicted(t: NDArray[np.float64], x: NDArray[np.float64],
+                        y: NDArray[np.float64], f: float, k: float) -> WaveFit:
+    """The SI fit with N_x = 4, N_t = 3; on a body much shorter than a wavelength the higher
+    spatial harmonics are not separable (ill-conditioned), so N_x steps down (reported)."""
+    for nx in (4, 3, 2):
+        try:
+            return identify(t, x, y, frequency_hz=f, wavenumber_per_mm=k, nx=nx)
+        except InputError:
+            continue
+    return identify(t, x, y, frequency_hz=f, wavenumber_per_mm=k, nx=1)
+
+
 def predict(design: Design, layout: Layout, *, p1_hat_mbar: float | None = None,
             p2_hat_mbar: float | None = None, theta_rad: float | None = None,
             frames_per_cycle: int = FRAMES_PER_CYCLE, trajectory_cycles: int = 3) -> Prediction:
@@ -171,7 +185,7 @@ def predict(design: Design, layout: Layout, *, p1_hat_mbar: float | None = None,
     y_raw = deflection(design, layout, sched, t, x)
     k = wavenumber(design.wave.wavelength_mm)
     f = design.wave.frequency_hz
-    fit = identify(t, x, y_raw, frequency_hz=f, wavenumber_per_mm=k)
+    fit = _identify_predicted(t, x, y_raw, f, k)
     y = y_raw - fit.rigid_offset_mm[:, None] - fit.rigid_slope[:, None] * x[None, :]
     a_eq, th_eq = equivalent_mixed_wave(fit.u_plus_abs, fit.u_minus_abs)
     w = 2.0 * np.pi * f
