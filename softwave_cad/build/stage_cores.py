@@ -1,0 +1,128 @@
+"""Build stage: route the networks, build each PVA core with manifold3d (and OCC for STEP),
+write core_net1/2 .stl (and .3mf / .step when asked) placed on the bed, read every file back
+and prove it. Routing checks run (and refuse) before any kernel does."""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+import numpy as np
+
+from ..errors import DesignCheckError, ProofError
+from ..export.mesh_files import write_3mf, write_stl
+from ..kernels.mesh import build_mesh
+from ..parts.cores import core_fit_checks, core_parts, exact_bbox
+from ..parts.description import Part, Sweep
+from ..proof.mesh_proof import diagnose_file, proof_checks, require, volume_bound
+from ..routing import route_networks, routing_checks
+from .context import BuildContext
+
+STEP_VOLUME_REL_TOL = 1e-6
+
+
+def bbox_tolerance(tol: float) -> float:
+    """Allowed bbox deviation of a mesh from the exact solid: profile sag + path sag (each
+    <= tol) + float32 STL rounding and the exact bbox's sampling (1e-3 mm)."""
+    return 2.0 * tol + 1e-3
+
+
+def _prove_mesh_file(path, part: Part, bound: float, bbox, tol: float) -> dict[str, Any]:
+    diag = diagnose_file(path)
+    proof = proof_checks(diag, part.exact_volume_mm3, bound, bbox, bbox_tolerance(tol))
+    require(proof, path.name)
+    proof["diagnosis"] = diag.as_dict()
+    return proof
+
+
+def _step(ctx: BuildContext, part: Part, matrix: np.ndarray, bbox, tol: float
+          ) -> tuple[dict[str, Any], float, float]:
+    from ..export.step_file import transformed, write_step  # noqa: PLC0415
+    from ..kernels.occ import build_occ, occ_volume  # noqa: PLC0415
+    from ..proof.step_proof import diagnose_step, step_proof_checks  # noqa: PLC0415
+
+    t0 = time.perf_counter()
+    shape = build_occ(part.solid)
+    t_occ = time.perf_counter() - t0
+    vol = occ_volume(shape)
+    path = ctx.out_dir / f"{part.name}.step"
+    write_step(path, transformed(shape, matrix), part.name)
+    diag = diagnose_step(path)
+    proof = step_proof_checks(diag, part.exact_volume_mm3, STEP_VOLUME_REL_TOL, bbox,
+                              bbox_tolerance(tol))
+    bad = [k for k, v in proof["checks"].items() if not v["passed"]]
+    if bad:
+        raise ProofError(f"{path.name}: read-back proof failed: {', '.join(bad)} "
+                         f"({ {k: proof['checks'][k]['figure'] for k in bad} }).")
+    proof["diagnosis"] = diag.as_dict()
+    ctx.add_file(path, "core", "PVA", solid=part.name, proof=proof, kernel="occ")
+    return proof, vol, t_occ
+
+
+def run(ctx: BuildContext) -> None:
+    """Route, build, write, read back and record both cores."""
+    d = ctx.design
+    tol = d.fabrication.core.chordal_tolerance_mm
+    t0 = time.perf_counter()
+    paths = route_networks(d, ctx.layout)
+    checks = routing_checks(d, ctx.layout, paths)
+    ctx.figures["routing_checks"] = [c.as_dict() for c in checks]
+    failed = [c for c in checks if not c.passed]
+    if failed:
+        raise DesignCheckError(
+            "routing check failed: " + "; ".join(f"{c.name} = {c.figure} (bound {c.relation} "
+                                                 f"{c.bound}): {c.detail}" for c in failed),
+            [c.name for c in failed])
+    parts = core_parts(d, paths)
+    fit = core_fit_checks(d, parts)
+    ctx.figures["core_fit_checks"] = [c.as_dict() for c in fit]
+    for c in fit:
+        if not c.passed:
+            ctx.messages.append(f"cores: {c.detail}")
+    ctx.timings_s["cores_routing"] = time.perf_counter() - t0
+
+    meshes = {}
+    t_mesh_total, t_occ_total = 0.0, 0.0
+    for part in parts:
+        assert isinstance(part.solid, Sweep)
+        m = np.asarray(part.print_transform, float)
+        ts = time.perf_counter()
+        mesh = build_mesh(part.solid, tol)
+        t_mesh = time.perf_counter() - ts
+        t_mesh_total += t_mesh
+        meshes[part.name] = mesh
+        bound = volume_bound(part, tol)
+        bbox_print = exact_bbox(part.solid, m)
+        printed = mesh.transformed(m)
+        proofs: dict[str, Any] = {}
+
+        stl = write_stl(ctx.out_dir / f"{part.name}.stl", printed, part.name)
+        proofs["stl"] = _prove_mesh_file(stl, part, bound, bbox_print, tol)
+        ctx.add_file(stl, "core", "PVA", solid=part.name, proof=proofs["stl"], kernel="mesh")
+        if "3mf" in ctx.formats:
+            f3 = write_3mf(ctx.out_dir / f"{part.name}.3mf", [(part.name, mesh, m)])
+            proofs["3mf"] = _prove_mesh_file(f3, part, bound, bbox_print, tol)
+            ctx.add_file(f3, "core", "PVA", solid=part.name, proof=proofs["3mf"],
+                         kernel="mesh")
+        occ_vol = None
+        if "step" in ctx.formats:
+            proofs["step"], occ_vol, t_occ = _step(ctx, part, m, bbox_print, tol)
+            t_occ_total += t_occ
+        lo, hi = mesh.bbox
+        ctx.add_solid(
+            part.name, role=part.role, material=part.material,
+            volume_mm3=mesh.volume, exact_volume_mm3=part.exact_volume_mm3,
+            occ_volume_mm3=occ_vol, volume_bound_rel=bound,
+            path_length_mm=part.solid.path.length, profile=part.solid.profile,
+            radius_mm=part.solid.radius, triangles=mesh.triangles,
+            bbox_mm=[list(b) for b in printed.bbox], bbox_design_mm=[list(lo), list(hi)],
+            transform_design_to_print=m.tolist(), build_time_mesh_s=t_mesh,
+            checks={fmt: {k: v["passed"] for k, v in pr["checks"].items()}
+                    for fmt, pr in proofs.items()},
+            proofs=proofs)
+    ctx.timings_s["cores_mesh_kernel"] = t_mesh_total
+    if "step" in ctx.formats:
+        ctx.timings_s["cores_occ_kernel"] = t_occ_total
+    ctx.artifacts["core_paths"] = paths
+    ctx.artifacts["core_parts"] = parts
+    ctx.artifacts["core_meshes"] = meshes
