@@ -142,3 +142,37 @@ def test_pressure_map_equals_direct_predictions():
         assert m.twr[i, j] == pytest.approx(pr.twr, abs=1e-9)
         assert m.deviation_mm[i, j] == pytest.approx(pr.deviation_mm, abs=1e-9)
         assert m.amplitude_mm[i, j] == pytest.approx(pr.amplitude_mm, abs=1e-9)
+
+
+def test_optimal_layout_lowers_shape_error_under_window_constraints():
+    from softwave_cad.checks.design_checks import layout_checks
+    from softwave_cad.layout.optimal import ShapeError
+    from softwave_cad.layout.windows import window_problem
+
+    d = _design("precurved", channels__layout_rule="optimal")
+    opt = make_layout(d)
+    win = make_layout(_design("precurved"))
+    assert opt.rule == "optimal" and win.rule == "windows"
+    items, s = window_problem(d)
+    xo = np.array([c.x_mm for c in opt.channels])
+    xw = np.array([c.x_mm for c in win.channels])
+    # same channels, networks and sides; window boxes, spacing and end walls kept
+    assert [(c.network, c.sign) for c in opt.channels] == [(c.network, c.sign)
+                                                           for c in win.channels]
+    assert np.all(np.diff(xo) >= s - 1e-6)
+    assert np.all(xo >= np.array([i["lo"] for i in items]) - 1e-9)
+    assert np.all(xo <= np.array([i["hi"] for i in items]) + 1e-9)
+    assert all(r.passed for r in layout_checks(d, opt))
+    err = ShapeError(d, win.phi0_per_mm, np.array([c.network for c in win.channels]),
+                     np.array([c.sign for c in win.channels], dtype=float))
+    assert err.rms_mm(xo) < 0.8 * err.rms_mm(xw)
+    # exact gradient of the quadrature objective
+    h = 1e-5
+    num = [(err.value(xw + h * e) - err.value(xw - h * e)) / (2 * h) for e in np.eye(xw.size)]
+    assert np.allclose(err.gradient(xw), num, atol=1e-2 * np.max(np.abs(num)))
+    # the gain shows in the predicted wave: amplitude and deviation closer to the target
+    po, pw = predict(d, opt), predict(d, win)
+    a = d.wave.amplitude_mm
+    assert abs(po.amplitude_mm - a) < abs(pw.amplitude_mm - a)
+    assert po.deviation_mm < pw.deviation_mm
+    assert "shape error rms" in opt.notes[-1]
