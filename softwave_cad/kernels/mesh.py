@@ -27,8 +27,9 @@ def _checked(man: "m3d.Manifold", op: str) -> "m3d.Manifold":
 
 def to_manifold(mesh: MeshData, op: str = "mesh") -> "m3d.Manifold":
     """Manifold of a closed oriented MeshData (float64)."""
-    mesh64 = m3d.Mesh64(np.ascontiguousarray(mesh.vertices, dtype=np.float64),
-                        np.ascontiguousarray(mesh.faces, dtype=np.uint64))
+    # np.array copies: nanobind refuses the read-only arrays to_meshdata returns
+    mesh64 = m3d.Mesh64(np.array(mesh.vertices, dtype=np.float64, order="C"),
+                        np.array(mesh.faces, dtype=np.uint64, order="C"))
     return _checked(m3d.Manifold(mesh64), op)
 
 
@@ -125,3 +126,19 @@ def build_mesh(node: Node, tol: float) -> MeshData:
 def mesh_genus(mesh: MeshData) -> int:
     """Genus reported by manifold3d for a closed mesh."""
     return int(to_manifold(mesh, "genus").genus())
+
+
+_OPS = {"union": "Add", "intersection": "Intersect", "difference": "Subtract"}
+
+
+def mesh_boolean(meshes: "list[MeshData]", op: str) -> MeshData:
+    """Union, intersection or difference (first minus the rest) of closed meshes, float64;
+    an empty result is a MeshData without faces (volume 0). Added for the assembly proof."""
+    if op not in _OPS or not meshes:
+        raise InputError(f"Argument `op` has to be one of {sorted(_OPS)} with at least one "
+                         f"mesh, not {op!r} with {len(meshes)}.")
+    mans = [to_manifold(m, f"{op} operand") for m in meshes]
+    res = _checked(m3d.Manifold.batch_boolean(mans, getattr(m3d.OpType, _OPS[op])), op)
+    if res.is_empty():
+        return MeshData(np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int64))
+    return to_meshdata(res)

@@ -1,0 +1,264 @@
+"""Proof that cores, body and mold go together (design coordinates, mm, mm^3, g).
+
+Mesh booleans (through ``kernels.mesh``) measure volumes of intersections:
+- the mold parts do not overlap one another;
+- no core enters any mold part, and outside the body a core lies only in its stub seats
+  (so, the cores keeping their walls inside the body, they touch the mold only in the seats);
+- inside the body every core stays in the body shrunk by the silicone walls (face, side and
+  end walls; the end walls are crossed only along the stub axes);
+- the closed mold leaves exactly the body empty: the cavity measured as (body's bounding box
+  minus all parts minus the openings outside the body) against the exact volume w h L_mid;
+- the silicone to mix = (exact body volume - core volume inside the body) x density.
+Vertex distances of each core to the body faces give the wall figures (pure numpy).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..checks.result import CheckResult, check
+from ..design.schema import Design
+from ..kernels.mesh import build_mesh, mesh_boolean
+from ..kernels.meshdata import MeshData
+from ..geometry.profile import OffsetCurve2D, Polyline2D, Profile2D
+from ..wave.precurve import PreCurve
+from .body import body_curve, body_part
+from .description import Box, Cylinder, Prism
+from .molds import MoldPlan
+
+GROUP = "assembly"
+
+
+@dataclass
+class AssemblyProof:
+    """Figures (mm, mm^3, g) and the checks they pass or fail."""
+
+    figures: dict[str, Any] = field(default_factory=dict)
+    checks: list[CheckResult] = field(default_factory=list)
+
+    @property
+    def passed(self) -> bool:
+        return all(c.passed for c in self.checks)
+
+    def failed(self) -> list[CheckResult]:
+        return [c for c in self.checks if not c.passed]
+
+
+def thickness_mm(mesh: MeshData) -> float:
+    """Mean thickness 2 V / A of a solid (0 when empty): two touching tessellated solids share
+    slivers no thicker than the chordal tolerance, a real overlap is thicker."""
+    if mesh.triangles == 0:
+        return 0.0
+    a = mesh.area
+    return 0.0 if a <= 0 else max(0.0, 2.0 * mesh.volume / a)
+
+
+def normal_coordinates(curve: PreCurve, pts: NDArray[np.float64], iters: int = 30
+                       ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Foot x on the mid-curve and signed normal distance d (+ up) of points (n, 2)."""
+    x = pts[:, 0].copy()
+    for _ in range(iters):
+        c = np.stack([x, curve.y(x)], axis=1)
+        t = np.stack([np.ones_like(x), curve.dy(x)], axis=1)
+        dt = np.stack([np.zeros_like(x), curve.d2y(x)], axis=1)
+        r = pts - c
+        f = np.einsum("ij,ij->i", r, t)
+        fp = -np.einsum("ij,ij->i", t, t) + np.einsum("ij,ij->i", r, dt)
+        step = f / np.where(np.abs(fp) > 1e-300, fp, -1.0)
+        x = x - step
+        if np.max(np.abs(step)) < 1e-12:
+            break
+    nrm = curve.normal(x)
+    d = np.einsum("ij,ij->i", pts - np.stack([x, curve.y(x)], axis=1), nrm)
+    return x, d
+
+
+def end_wall_bound(design: Design) -> float:
+    """Wall a tube keeps from the end faces off the stub axes: min(end wall, side wall).
+
+    The end wall binds channels (crossings, U-turns: the routing check measures those); lanes
+    and their fillets run along the sides, bound by the side wall; a mesh does not tell them
+    apart, so the proof holds every tube to the smaller of the two."""
+    ch = design.channels
+    return min(ch.end_wall_mm, ch.side_wall_mm)
+
+
+def _inner_body(design: Design, curve: PreCurve) -> Prism:
+    """Body shrunk by the face walls (top, bottom), side walls (z) and end walls (x)."""
+    b, ch = design.body, design.channels
+    d = b.height_mm / 2.0 - ch.face_wall_mm
+    x0, x1 = end_wall_bound(design), b.length_mm - end_wall_bound(design)
+    bb0, bb1 = curve.offset_points([x0, x1], -d)
+    tt0, tt1 = curve.offset_points([x0, x1], d)
+    prof = Profile2D((OffsetCurve2D(curve, x0, x1, -d),
+                      Polyline2D((tuple(map(float, bb1)), tuple(map(float, tt1)))),
+                      OffsetCurve2D(curve, x1, x0, d),
+                      Polyline2D((tuple(map(float, tt0)), tuple(map(float, bb0))))))
+    zs = b.width_mm / 2.0 - ch.side_wall_mm
+    return Prism(prof, -zs, zs)
+
+
+def corridor_radius(plan: MoldPlan, design: Design, grow: float) -> float:
+    """Radius around a stub axis holding the lane over the end wall: r + grow plus the most
+    the pre-curved lane bends away from the end tangent there, kappa_max L^2 / 2."""
+    e = end_wall_bound(design)
+    return (design.channels.radius_mm + grow
+            + 0.5 * plan.curve.max_curvature() * (e + 1.0 + 2 * 0.5) ** 2)
+
+
+def _corridors(plan: MoldPlan, design: Design, grow: float) -> list[Cylinder]:
+    """Stub axes from outside the mold to the end wall depth inside the body."""
+    out = []
+    e = end_wall_bound(design)
+    rc = corridor_radius(plan, design, grow)
+    for s in plan.seats:
+        p0, p1 = np.array(s.p0), np.array(s.p1)
+        u = (p1 - p0) / np.linalg.norm(p1 - p0)
+        a = p0 - (e + 1.0) * u
+        out.append(Cylinder(tuple(map(float, a)), tuple(map(float, p1 + u)), rc))
+    return out
+
+
+def _wall_figures(design: Design, curve: PreCurve, core: MeshData, plan: MoldPlan
+                  ) -> dict[str, float]:
+    """Smallest vertex distance of a core to the faces (top/bottom, sides, ends off the stubs)."""
+    b = design.body
+    v = core.vertices
+    xf, d = normal_coordinates(curve, v[:, :2])
+    inside = (xf > 0.0) & (xf < b.length_mm)
+    out = {"face_wall_mm": float(np.min(b.height_mm / 2.0 - np.abs(d[inside])))
+           if inside.any() else float("nan"),
+           "side_wall_mm": float(np.min(b.width_mm / 2.0 - np.abs(v[inside, 2])))
+           if inside.any() else float("nan")}
+    off = np.ones(len(v), dtype=bool)
+    for s in plan.seats:
+        p0, p1 = np.array(s.p0), np.array(s.p1)
+        u = (p1 - p0) / np.linalg.norm(p1 - p0)
+        w = v - p0
+        radial = np.linalg.norm(w - np.outer(w @ u, u), axis=1)
+        off &= radial > corridor_radius(plan, design, 1e-6)
+    sel = inside & off
+    out["end_wall_mm"] = float(np.min(np.minimum(xf[sel], b.length_mm - xf[sel]))) \
+        if sel.any() else float("nan")
+    return out
+
+
+def _overlap(meshes: list[MeshData], op: str = "intersection") -> tuple[float, float]:
+    """(volume mm^3, mean thickness mm) of a boolean result."""
+    m = mesh_boolean(meshes, op)
+    return max(0.0, m.volume), thickness_mm(m)
+
+
+def assembly_proof(design: Design, plan: MoldPlan, mold: dict[str, MeshData],
+                   cores: dict[int, MeshData], tol: float) -> AssemblyProof:
+    """Every figure and check of the closed-mold assembly (meshes in design coordinates).
+
+    Overlaps pass when their mean thickness 2V/A is at most the chordal tolerance ``tol``
+    (touching faces tessellated differently share such slivers; a real overlap is thicker).
+    """
+    res = AssemblyProof()
+    curve = body_curve(design)
+    body = body_part(design)
+    body_mesh = build_mesh(body.solid, tol)
+    seat_meshes = [build_mesh(s.node(), tol) for s in plan.seats]
+    lim = tol + 1e-9
+
+    def record(name: str, label: str, vol: float, thick: float, where: str) -> None:
+        res.figures[f"{label}_mm3"] = vol
+        res.figures[f"{label}_thickness_mm"] = thick
+        res.checks.append(check(name, thick, "<=", lim, "mm", f"{where}: {vol:.4g} mm3, "
+                                f"{thick:.4g} mm thick", GROUP))
+
+    # mold parts do not overlap
+    names = sorted(mold)
+    worst = (0.0, 0.0, "")
+    for i in range(len(names)):
+        for j in range(i + 1, len(names)):
+            v, t = _overlap([mold[names[i]], mold[names[j]]])
+            if t > worst[1]:
+                worst = (v, t, f"{names[i]} & {names[j]} overlap")
+    record("mold_parts_disjoint", "mold_parts_overlap", *worst)
+
+    # cores vs mold: no penetration; outside the body only in seats; walls inside the body
+    inner = build_mesh(_inner_body(design, curve), tol)
+    allowed = mesh_boolean([inner, *[build_mesh(c, tol) for c in _corridors(plan, design, tol)]],
+                           "union")
+    pen, stray, wall = (0.0, 0.0, ""), (0.0, 0.0, ""), (0.0, 0.0, "")
+    core_in_body = 0.0
+    walls: dict[str, float] = {}
+    for n, cm in sorted(cores.items()):
+        for name in names:
+            v, t = _overlap([cm, mold[name]])
+            if t > pen[1]:
+                pen = (v, t, f"core {n} enters {name}")
+        v, t = _overlap([cm, body_mesh, *seat_meshes], "difference")
+        if t > stray[1]:
+            stray = (v, t, f"core {n} leaves the body outside its seats")
+        in_body = mesh_boolean([cm, body_mesh], "intersection")
+        core_in_body += in_body.volume
+        v, t = _overlap([in_body, allowed], "difference")
+        if t > wall[1]:
+            wall = (v, t, f"core {n} comes closer to a body face than the silicone walls")
+        for k, val in _wall_figures(design, curve, cm, plan).items():
+            walls[k] = min(walls.get(k, np.inf), val)
+    record("cores_do_not_enter_mold", "core_mold_overlap", *pen)
+    record("cores_touch_mold_only_in_seats", "core_outside_seats", *stray)
+    record("cores_keep_silicone_walls", "core_in_wall_zone", *wall)
+    ch = design.channels
+    for k, bound in (("face_wall_mm", ch.face_wall_mm), ("side_wall_mm", ch.side_wall_mm),
+                     ("end_wall_mm", end_wall_bound(design))):
+        if k in walls and np.isfinite(walls[k]):
+            res.figures[f"core_min_{k}"] = walls[k]
+            res.checks.append(check(f"core_min_{k}", walls[k], ">=", bound - tol, "mm",
+                                    f"a core vertex is {walls[k]:.3f} mm from a body face",
+                                    GROUP))
+
+    # cavity of the closed mold
+    lo, hi = body_mesh.bbox
+    box = build_mesh(Box(lo, hi), tol)
+    openings = [build_mesh(Cylinder((o.x, o.y0, o.z), (o.x, plan.y_ceil + 1.0, o.z), o.radius),
+                           tol) for o in plan.holes] + seat_meshes
+    extra = mesh_boolean([mesh_boolean(openings, "union"), body_mesh], "difference")
+    tools = [mold[nm] for nm in names] + ([extra] if extra.triangles else [])
+    cavity = mesh_boolean([box, *tools], "difference")
+    from ..proof.mesh_proof import abs_volume_error_bound  # noqa: PLC0415
+
+    exact = float(body.exact_volume_mm3)
+    bound = abs_volume_error_bound(body.solid, tol)
+    res.figures.update({
+        "cavity_volume_mm3": cavity.volume, "body_exact_volume_mm3": exact,
+        "body_mesh_volume_mm3": body_mesh.volume,
+        "cavity_vs_exact_relative": (cavity.volume - exact) / exact,
+        "cavity_volume_bound_mm3": bound,
+    })
+    res.checks.append(check("cavity_equals_body", abs(cavity.volume - exact), "<=", bound,
+                            "mm3", f"cavity {cavity.volume:.1f} mm3 vs exact {exact:.1f} mm3",
+                            GROUP, eps=1e-6))
+    gap = abs(cavity.volume - body_mesh.volume)
+    res.figures["cavity_vs_body_mesh_mm3"] = gap
+    res.checks.append(check("cavity_closed_by_halves", gap, "<=", 1e-6 * exact, "mm3",
+                            f"the closed mold leaves {gap:.4g} mm3 more or less than the body "
+                            f"mesh empty (a gap or overlap between parts)", GROUP))
+    rho = design.body.density_kg_m3
+    sil = exact - core_in_body
+    res.figures["core_volume_in_body_mm3"] = core_in_body
+    res.figures["silicone_volume_mm3"] = sil
+    res.figures["silicone_mass_g"] = sil * rho * 1e-6
+    return res
+
+
+def overhang_area(mesh: MeshData, max_angle_deg: float = 45.0, bed_z: float = 0.0,
+                  z_tol: float = 1e-6) -> float:
+    """Area (mm^2) of downward faces steeper than ``max_angle_deg`` from vertical that do not
+    lie on the bed (a mesh in print placement): what would need support."""
+    a, b, c = (mesh.vertices[mesh.faces[:, i]] for i in range(3))
+    n = np.cross(b - a, c - a)
+    ar = 0.5 * np.linalg.norm(n, axis=1)
+    nz = np.divide(n[:, 2], 2 * ar, out=np.zeros_like(ar), where=ar > 0)
+    down = nz < -np.sin(np.radians(90.0 - max_angle_deg))
+    on_bed = np.max(np.stack([a[:, 2], b[:, 2], c[:, 2]]), axis=0) <= bed_z + z_tol
+    return float(ar[down & ~on_bed].sum())
