@@ -390,21 +390,20 @@ def _half_solid(plan: MoldPlan, half: str, cavity: Node) -> Node:
     return Difference(block, (cavity, *seats, *holes, *openings))
 
 
-def _joint_boxes(plan: MoldPlan, half: str, s: Section) -> tuple[list[Box], list[Box]]:
-    """Tongues past s.x1 and grooves at s.x0 of section s of ``half`` (both flanges)."""
+def _joint_boxes(plan: MoldPlan, s: Section) -> tuple[list[Box], list[Box]]:
+    """Tongue regions past s.x1 (kept from the whole half, so the tongue is the flange itself:
+    floor to P for the bottom, P to ceiling for the top) and through grooves at s.x0."""
     tongues, grooves = [], []
-    hw = plan.r_pin
+    hw, c = plan.r_pin, plan.tongue_clear
+    y0, y1 = plan.y_floor - 1.0, plan.y_ceil + 1.0
     for zs in (1.0, -1.0):
         zc = zs * plan.z_flange
         if s.tongue:
-            pmin, pmax = plan.parting_range(s.x1, s.x1 + plan.tongue_len)
-            y0, y1 = (plan.y_floor, pmin) if half == "bottom" else (pmax, plan.y_ceil)
             tongues.append(Box((s.x1 - OVERLAP_MM, y0, zc - hw),
                                (s.x1 + plan.tongue_len, y1, zc + hw)))
         if s.groove:
-            c = plan.tongue_clear
-            grooves.append(Box((s.x0 - OVERLAP_MM, plan.y_floor - 1.0, zc - hw - c),
-                               (s.x0 + plan.tongue_len + c, plan.y_ceil + 1.0, zc + hw + c)))
+            grooves.append(Box((s.x0 - OVERLAP_MM, y0, zc - hw - c),
+                               (s.x0 + plan.tongue_len + c, y1, zc + hw + c)))
     return tongues, grooves
 
 
@@ -461,10 +460,9 @@ def parts_of_plan(design: Design, plan: MoldPlan) -> list[Part]:
                             -plan.z_half - 1.0),
                            (s.x1 if s.tongue else plan.x_hi + 1.0, plan.y_ceil + 1.0,
                             plan.z_half + 1.0))
-                tongues, grooves = _joint_boxes(plan, half, s)
-                solid = Intersection((whole, clip))
-                if tongues:
-                    solid = Union_((solid, *tongues))
+                tongues, grooves = _joint_boxes(plan, s)
+                keep: Node = Union_((clip, *tongues)) if tongues else clip
+                solid = Intersection((whole, keep))
                 if grooves:
                     solid = Difference(solid, tuple(grooves))
                 name = f"mold_{half}_{s.index}"
