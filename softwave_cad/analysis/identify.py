@@ -28,6 +28,8 @@ from ..wave.locomotion import twr as twr_of
 
 COND_LIMIT = 1.0e6     # largest accepted condition number of a column-normalised model matrix
 _GRID_PER_PEAK = 8     # search grid points per resolution width (2 pi / extent)
+SEARCH_FRAMES = 128    # frames used by the coarse wavenumber grid pass
+SEARCH_POSITIONS = 512 # positions used by the coarse wavenumber grid pass
 
 
 @dataclass(frozen=True)
@@ -154,15 +156,25 @@ def coefficient_transformation(a1: float, b1: float, c1: float, d1: float
 
 # ----------------------------------------------------------------------------- stage fits
 
+def _gram(a: NDArray[np.float64], w: NDArray[np.float64]) -> NDArray[np.float64]:
+    """G[j] = a^T diag(w[j]) a for every row j of w, shape (n, p, p) (one matrix product)."""
+    p = a.shape[1]
+    outer = (a[:, :, None] * a[:, None, :]).reshape(a.shape[0], p * p)
+    return (w @ outer).reshape(w.shape[0], p, p)
+
+
 def _batched_residual(a: NDArray[np.float64], y0: NDArray[np.float64],
                       w: NDArray[np.float64]) -> float:
     """Sum over rows of the weighted least-squares residual of y0[j] ~ a c_j (normal equations,
     pseudo-inverse: used only inside the searches)."""
     wy = w * y0
-    g = np.einsum("xp,tx,xq->tpq", a, w, a)
+    g = _gram(a, w)
     h = wy @ a
     c = np.einsum("tpq,tq->tp", np.linalg.pinv(g, rcond=1e-12, hermitian=True), h)
     return float(np.sum(wy * y0) - np.sum(c * h))
+
+
+_NORMAL_EQ_COND = 1.0e3  # below this, batched normal equations are as accurate as lstsq
 
 
 def fit_spatial(x: NDArray[np.float64], y: NDArray[np.float64], valid: NDArray[np.bool_],
@@ -171,24 +183,33 @@ def fit_spatial(x: NDArray[np.float64], y: NDArray[np.float64], valid: NDArray[n
 
     Returns coefficients (n_t, 2 + 2 N_x) [a, b, a_1, b_1, ...] (NaN rows for skipped frames),
     the mask of frames used (at least as many valid samples as unknowns) and the largest
-    condition number met.
+    condition number met (column-normalised). Well-conditioned frames are solved together by
+    normal equations; the others one by one with an SVD least-squares solver.
     """
     xc, xs = _x_frame(x)
     a = spatial_matrix(x, k, nx, xc, xs)
     p = a.shape[1]
     coef = np.full((y.shape[0], p), np.nan)
     used = valid.sum(axis=1) >= p
-    cond = 0.0
-    patterns, inverse = np.unique(valid, axis=0, return_inverse=True)
-    inverse = np.asarray(inverse).reshape(-1)
-    for g, pat in enumerate(patterns):
-        rows = np.nonzero((inverse == g) & used)[0]
-        if rows.size == 0:
-            continue
-        sub = a[pat]
+    rows = np.nonzero(used)[0]
+    if rows.size == 0:
+        return coef, used, 0.0
+    w = valid[rows].astype(float)
+    y0 = np.where(valid[rows], y[rows], 0.0)
+    g = _gram(a, w)
+    d = np.sqrt(np.einsum("tii->ti", g))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ev = np.linalg.eigvalsh(g / (d[:, :, None] * d[:, None, :]))
+        conds = np.where(ev[:, 0] > 0, np.sqrt(ev[:, -1] / ev[:, 0]), np.inf)
+    conds = np.where(np.all(d > 0, axis=1), conds, np.inf)
+    good = conds <= _NORMAL_EQ_COND
+    if good.any():
+        coef[rows[good]] = np.linalg.solve(g[good], (y0[good] @ a)[:, :, None])[:, :, 0]
+    cond = float(np.max(conds[good])) if good.any() else 0.0
+    for r in rows[~good]:
+        sub = a[valid[r]]
         cond = max(cond, condition_number(sub))
-        sol, *_ = np.linalg.lstsq(sub, y[np.ix_(rows, np.nonzero(pat)[0])].T, rcond=None)
-        coef[rows] = sol.T
+        coef[r], *_ = np.linalg.lstsq(sub, y[r, valid[r]], rcond=None)
     coef[:, 1] /= xs  # slope per mm
     coef[:, 0] -= coef[:, 1] * xc  # offset at x = 0
     return coef, used, cond
@@ -227,22 +248,40 @@ def _refine(fun, grid: NDArray[np.float64], lo: float, hi: float) -> float:
 def search_wavenumber(x: NDArray[np.float64], y: NDArray[np.float64],
                       valid: NDArray[np.bool_],
                       bounds: tuple[float, float] | None = None) -> float:
-    """k (rad/mm) minimising the single-harmonic spatial residual over all frames."""
+    """k (rad/mm) minimising the single-harmonic spatial residual over all frames.
+
+    The grid pass runs on at most SEARCH_FRAMES evenly spread frames and SEARCH_POSITIONS
+    evenly spread positions (cost); the bounded refinement uses every sample.
+    """
     extent = float(np.ptp(x))
-    dx = float(np.median(np.diff(np.unique(x)))) if np.unique(x).size > 1 else extent
+    order = np.argsort(x, kind="stable")
+    xs_sorted = x[order]
+    sub_x = order[np.unique(np.linspace(0, x.size - 1, min(x.size, SEARCH_POSITIONS))
+                            .round().astype(int))]
+    sub_t = np.unique(np.linspace(0, y.shape[0] - 1, min(y.shape[0], SEARCH_FRAMES))
+                      .round().astype(int))
+    ux = np.unique(xs_sorted)
+    dx = float(np.median(np.diff(np.unique(x[sub_x])))) if ux.size > 1 else extent
     lo, hi = bounds if bounds else (np.pi / extent, np.pi / dx)
     if not lo < hi:
         raise FieldError("wavenumber bounds", (lo, hi), "lower bound must be < upper bound")
     step = 2.0 * np.pi / extent / _GRID_PER_PEAK
     grid = np.linspace(lo, hi, max(int(np.ceil((hi - lo) / step)) + 1, 3))
-    w = valid.astype(float)
-    y0 = np.where(valid, y, 0.0)
     xc, xs = _x_frame(x)
 
-    def res(k: float) -> float:
-        return _batched_residual(spatial_matrix(x, k, 1, xc, xs), y0, w)
+    def residual_on(xx, yy, vv):
+        w = vv.astype(float)
+        y0 = np.where(vv, yy, 0.0)
+        return lambda k: _batched_residual(spatial_matrix(xx, k, 1, xc, xs), y0, w)
 
-    return _refine(res, grid, lo, hi)
+    coarse = residual_on(x[sub_x], y[np.ix_(sub_t, sub_x)], valid[np.ix_(sub_t, sub_x)])
+    vals = np.array([coarse(g) for g in grid])
+    i = int(np.argmin(vals))
+    a, b = grid[max(i - 1, 0)], grid[min(i + 1, grid.size - 1)]
+    fine = residual_on(x, y, valid)
+    res = minimize_scalar(fine, bounds=(max(a, lo), min(b, hi)), method="bounded",
+                          options={"xatol": 1e-9 * max(abs(grid[i]), 1e-12)})
+    return float(res.x) if res.fun <= fine(grid[i]) else float(grid[i])
 
 
 def search_frequency(t: NDArray[np.float64], series: NDArray[np.float64],
