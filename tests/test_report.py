@@ -58,7 +58,7 @@ def test_every_file_recorded_with_its_hash(built):
 
 def test_pngs_decode_at_size(built):
     pngs = [r for r in built.files if r["format"] == "png"]
-    assert len(pngs) == 7
+    assert len(pngs) == 8
     for rec in pngs:
         img = imread(built.out_dir / rec["path"])
         assert img.shape[:2] == (plots.HEIGHT_PX, plots.WIDTH_PX)

@@ -66,6 +66,8 @@ def run(ctx: BuildContext) -> None:
          "Predicted shapes over a quarter-cycle sequence against the target wave"),
         ("twr_map.png", lambda p: plots.plot_pressure_map(fine, p, grid=pmap),
          "Predicted TWR and deviation D over p1_hat, p2_hat at theta = pi/2"),
+        ("crawling.png", lambda p: plots.plot_crawling(pr, p),
+         "Crawling kinematics: contact point and a lower-face point over three cycles"),
         ("twr_theta.png", lambda p: plots.plot_phase_sweep(sweep, p),
          "Predicted TWR over theta with the analytic curve, and the crawling distance"),
     ]

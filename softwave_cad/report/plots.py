@@ -188,3 +188,23 @@ def plot_snapshots(pred: Prediction, path: Path) -> Path:
     ax.set_title("predicted shapes (solid, rigid-body terms removed) and target wave (dashed)")
     ax.legend(loc="upper right", fontsize=8)
     return _save(fig, path)
+
+
+def plot_crawling(pred: Prediction, path: Path) -> Path:
+    """Contact point x_c(t) (`instantaneous_contact_point_location`) and the lab-frame x of the
+    lower-face point at x = 0 (`point_position_lab_frame`) of the equivalent mixed wave."""
+    fig, ax = _figure()
+    lam = 2 * np.pi / pred.fit.wavenumber_per_mm
+    ax.plot(pred.traj_t_s, np.mod(pred.contact_x_mm, lam), ".", ms=2, color="tab:blue",
+            label="contact point x_c(t) mod lambda (robot frame)")
+    ax.plot(pred.traj_t_s, pred.point_lab_x_mm, color="tab:red",
+            label="lab x of lower-face point at x = 0")
+    ax.plot(pred.traj_t_s, pred.speed_mm_s * pred.traj_t_s, "k--", lw=0.8,
+            label=f"mean speed {pred.speed_mm_s:.3f} mm/s")
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("x (mm)")
+    ax.set_title(f"crawling: {pred.speed_mm_per_cycle:.3f} mm per cycle (A = "
+                 f"{pred.amplitude_equivalent_mm:.2f} mm, theta = "
+                 f"{pred.theta_equivalent_rad:.3f} rad equivalent)")
+    ax.legend(loc="upper left", fontsize=8)
+    return _save(fig, path)
