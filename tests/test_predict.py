@@ -176,3 +176,22 @@ def test_optimal_layout_lowers_shape_error_under_window_constraints():
     assert abs(po.amplitude_mm - a) < abs(pw.amplitude_mm - a)
     assert po.deviation_mm < pw.deviation_mm
     assert "shape error rms" in opt.notes[-1]
+
+
+def test_working_point_of_the_precurved_body():
+    """Dense layout: D vanishes at p_hat = p0; the window layout over-drives by its first-
+    harmonic gain, so its working point sits at p0 * A / amplitude(p0)."""
+    from softwave_cad.predict.maps import working_point
+
+    d, lay = _dense("precurved")
+    p, dmin = working_point(d, lay)
+    pr = predict(d, lay)
+    assert p == pytest.approx(pr.p0_mbar, rel=2e-3) and dmin < 2e-3
+    dw = _design("precurved")
+    lw = make_layout(dw)
+    pw, dminw = working_point(dw, lw)
+    at = predict(dw, lw, p1_hat_mbar=pw, p2_hat_mbar=pw)
+    assert at.deviation_mm == pytest.approx(dminw, abs=1e-9)
+    for q in (0.95 * pw, 1.05 * pw):
+        assert predict(dw, lw, p1_hat_mbar=q, p2_hat_mbar=q).deviation_mm > dminw
+    assert working_point(_design("straight"), make_layout(_design("straight"))) is None

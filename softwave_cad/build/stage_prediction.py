@@ -8,7 +8,7 @@ import numpy as np
 from ..analysis.data_io import read_csv, write_csv
 from ..errors import ProofError
 from ..predict.discrete import predict
-from ..predict.maps import phase_sweep, pressure_map
+from ..predict.maps import phase_sweep, pressure_map, working_point
 from .context import BuildContext
 
 
@@ -24,6 +24,9 @@ def run(ctx: BuildContext) -> None:
     ctx.figures.update(map_best_p1_hat_mbar=b1, map_best_p2_hat_mbar=b2, map_best_twr=btwr,
                        predicted_twr_theta_max_error=float(np.max(np.abs(
                            sweep.twr - sweep.twr_analytic))))
+    wp = working_point(d, lay)
+    if wp is not None:
+        ctx.figures.update(p_hat_min_deviation_mbar=wp[0], min_deviation_mm=wp[1])
     ctx.artifacts.update(prediction=pr, pressure_map=pmap, phase_sweep=sweep)
 
     path = ctx.out_dir / "predicted_wave.csv"

@@ -3,7 +3,8 @@
 Each channel k (network n_k, sign s_k, at x_k) is a slope kink of -gamma s_k p_n(t) / E at x_k
 (`d2ydx2` with phi = sum_k s_k delta(x - x_k): phi > 0 and p > 0 give y'' < 0), with p the
 gamma-weighted pressure of :meth:`InletSchedule.effective` (negative gauge pressure divided by
-gamma+/gamma-). Integrated twice and added to the pre-curve y0(x):
+gamma+/gamma-); a channel with an undefined side (sign 0, at a zero of phi) bends nothing.
+Integrated twice and added to the pre-curve y0(x):
 
     y_raw(x, t) = y0(x) - (gamma / E) sum_k s_k p_{n_k}(t) (x - x_k)_+     (y_raw - y0 = 0 at x = 0)
 

@@ -89,3 +89,24 @@ def phase_sweep(design: Design, layout: Layout, n: int = 19) -> PhaseSweep:
         pr = predict(design, layout, theta_rad=float(t), trajectory_cycles=1)
         twr[i], spd[i] = pr.twr, pr.speed_mm_per_cycle
     return PhaseSweep(th, twr, analytic_twr(th), spd)
+
+
+def working_point(design: Design, layout: Layout,
+                  theta_rad: float = np.pi / 2) -> tuple[float, float] | None:
+    """Common p1_hat = p2_hat (mbar) with the least deviation D, and that D (mm), from the
+    affine dependence of d1 on p_hat (closed-form 1-D least squares); None when the body is
+    straight (D does not depend on p_hat)."""
+    if design.actuation.mode != "precurved":
+        return None
+    p0 = nominal_pressure_of(design, layout)
+
+    def dvec(p: float) -> NDArray[np.float64]:
+        return _first_harmonic(predict(design, layout, p1_hat_mbar=p, p2_hat_mbar=p,
+                                       theta_rad=theta_rad, trajectory_cycles=1))[4:]
+
+    d0 = dvec(0.0)
+    slope = dvec(p0) - d0
+    if not np.dot(slope, slope) > 0:
+        return None
+    r = -float(np.dot(d0, slope) / np.dot(slope, slope))
+    return r * p0, float(np.hypot(*(d0 + r * slope)))

@@ -68,7 +68,9 @@ def summary_rows(design: Design, layout: Layout, figures: dict[str, Any]) -> lis
              ("rigid_slope_std", "rigid-body tilt b(t), std", ""),
              ("map_best_p1_hat_mbar", "lowest-TWR map point p1_hat", "mbar"),
              ("map_best_p2_hat_mbar", "lowest-TWR map point p2_hat", "mbar"),
-             ("map_best_twr", "lowest map TWR", "")]
+             ("map_best_twr", "lowest map TWR", ""),
+             ("p_hat_min_deviation_mbar", "working point p1_hat = p2_hat of least D", "mbar"),
+             ("min_deviation_mm", "least D on that diagonal", "mm")]
     rows += [(label, figures[key], unit) for key, label, unit in names if key in figures]
     return rows
 
