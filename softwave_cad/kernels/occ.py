@@ -184,9 +184,15 @@ def occ_solids(shape: Any) -> int:
     return len(shape.Solids())
 
 
-def tessellate(shape: Any, tol: float, angular_tol: float = 0.1) -> MeshData:
+def tessellate(shape: Any, tol: float, angular_tol: float = 0.1,
+               relative: bool = True) -> MeshData:
     """Triangle mesh of an OCC shape at the chordal tolerance (vertices of shared edges
-    merged), outward wound."""
+    merged), outward wound. ``relative`` (cadquery's default) scales ``tol`` by each edge's
+    size; ``relative=False`` makes ``tol`` an absolute deflection in mm (added for the bench)."""
+    if not relative:
+        from OCP.BRepMesh import BRepMesh_IncrementalMesh  # noqa: PLC0415
+
+        BRepMesh_IncrementalMesh(shape.wrapped, tol, False, angular_tol, False)
     verts, tris = shape.tessellate(tol, angular_tol)
     v = np.array([[p.x, p.y, p.z] for p in verts], dtype=float)
     f = np.asarray(tris, dtype=np.int64).reshape(-1, 3)
