@@ -138,6 +138,9 @@ def test_bad_data_errors():
     msg = _err(y=y)
     assert "all NaN" in msg and "x = 35" in msg
     assert "shape" in _err(y=np.zeros((3, 3)))
+    assert "same time" in _err(t=np.zeros(T.size))
+    assert "ill-conditioned" in _err(x=np.full(X.size, 5.0))
+    assert "no oscillation" in _err(y=np.ones((T.size, X.size)))
 
 
 def _write_record(path, t, x, y):

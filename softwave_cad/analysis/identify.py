@@ -288,7 +288,7 @@ def search_frequency(t: NDArray[np.float64], series: NDArray[np.float64],
                      bounds: tuple[float, float] | None = None) -> float:
     """f (Hz) minimising the single-harmonic temporal residual of series (n_t, m)."""
     duration = float(np.ptp(t))
-    dt = float(np.median(np.diff(np.sort(t))))
+    dt = float(np.median(np.diff(np.unique(t))))
     lo, hi = bounds if bounds else (1.0 / duration, 0.5 / dt)
     if not lo < hi:
         raise FieldError("frequency bounds", (lo, hi), "lower bound must be < upper bound")
@@ -322,6 +322,11 @@ def _validate(t: NDArray[np.float64], x: NDArray[np.float64], y: NDArray[np.floa
     if empty.size:
         raise InputError(f"column x = {x[empty[0]]:g} mm (column {empty[0] + 1}) has no valid "
                          f"sample (all NaN); {empty.size} such column(s): remove them")
+    if t.size > 1 and np.ptp(t) == 0:
+        raise InputError("record shorter than one period: every frame has the same time")
+    if np.ptp(x) == 0:
+        raise InputError(f"ill-conditioned spatial model matrix: every sample lies at x = "
+                         f"{x[0]:g} mm; a wave needs positions along the body")
     p = 2 + 2 * nx
     if x.size < p:
         raise InputError(f"fewer samples than unknowns: {x.size} x positions < {p} unknowns per "
@@ -379,6 +384,11 @@ def identify(t: ArrayLike, x: ArrayLike, y: ArrayLike, *, frequency_hz: float | 
     series = coef[used]                       # (n_used, 2 + 2 nx)
     harm = series[:, 2:]
     if frequency_hz is None:
+        osc = harm[:, :2] - harm[:, :2].mean(axis=0)
+        if not np.max(np.abs(osc)) > 1e-12 * max(float(np.nanmax(np.abs(y))), 1e-300):
+            raise InputError(f"no oscillation to identify: the first spatial harmonic "
+                             f"(k = {k:.6g} rad/mm) is constant in time; give `frequency_hz` "
+                             f"or check the data")
         f = search_frequency(tu, harm[:, :2], frequency_bounds)
         if f * float(np.ptp(tu)) < 1.0 + 1e-6:
             raise InputError(f"record shorter than one period: the best frequency {f:g} Hz is "
