@@ -209,11 +209,12 @@ def _seats(design: Design, core_paths: dict[int, Path], plan_x: tuple[float, flo
     return tuple(seats)
 
 
-def _bed_len(design: Design, width: float) -> float:
-    """Longest section footprint the bed takes, with the mold width across the other axis."""
+def _bed_len(design: Design, width: float) -> tuple[float, str]:
+    """Longest section footprint the bed takes with the mold width across the other axis,
+    and the bed field it runs along."""
     pr = design.fabrication.printer
-    fits = [a for a, b in ((pr.bed_x_mm, pr.bed_y_mm), (pr.bed_y_mm, pr.bed_x_mm))
-            if width <= b + 1e-9]
+    fits = [(a, f) for a, b, f in ((pr.bed_x_mm, pr.bed_y_mm, "bed_x_mm"),
+                                   (pr.bed_y_mm, pr.bed_x_mm, "bed_y_mm")) if width <= b + 1e-9]
     if not fits:
         raise FieldError("fabrication.printer.bed_y_mm", pr.bed_y_mm,
                          f"must be >= {width:.2f} mm (with bed_x_mm >= {width:.2f}): the mold "
@@ -316,18 +317,22 @@ def mold_plan(design: Design, core_paths: dict[int, Path]) -> MoldPlan:
 
     pmax_all = float(max(p_ext.max(), curve.a0))
     pin_height = float(min(1.5 * m.pin_diameter_mm, y_ceil - pmax_all - 1.0))
-    bed_len = _bed_len(design, 2.0 * z_half)
+    bed_len, bed_field = _bed_len(design, 2.0 * z_half)
     # a section must hold its groove (left), a pin clear of it, walls
     min_len = t_len + m.pin_clearance_mm + 2.0 * wall + 2.0 * r_hole
     cuts, feasible = _sections(x_lo, x_hi, bed_len, t_len, min_len,
                                _forbidden(holes_t, wall), m.split)
     if m.split and not feasible:
+        bad = _forbidden(holes_t, wall)
         need = min_len + t_len
+        while need < x_hi - x_lo and not _sections(x_lo, x_hi, need, t_len, min_len, bad,
+                                                   True)[1]:
+            need += 0.5  # the shortest bed the cuts (clear of pour and vents) can use
         pr = design.fabrication.printer
-        field = "bed_x_mm" if pr.bed_x_mm >= pr.bed_y_mm else "bed_y_mm"
-        raise FieldError(f"fabrication.printer.{field}", getattr(pr, field),
-                         f"must be >= {need:.2f} mm: the smallest mold section (tongue, groove, "
-                         f"pin and walls) is {need:.2f} x {2 * z_half:.2f} mm")
+        raise FieldError(f"fabrication.printer.{bed_field}", getattr(pr, bed_field),
+                         f"must be >= {need:.2f} mm: the shortest mold sections (tongue, groove, "
+                         f"pins and walls, cuts clear of pour and vents) need "
+                         f"{need:.2f} x {2 * z_half:.2f} mm")
     edges = [x_lo] + cuts + [x_hi]
     sections = []
     n = len(edges) - 1

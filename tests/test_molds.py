@@ -1,0 +1,369 @@
+"""Body, molds, bed sections and the assembly proof: closed forms, read-back of every file,
+and the places where booleans and planning break."""
+
+from __future__ import annotations
+
+import copy
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import trimesh
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.integrate import quad
+
+from softwave_cad.build import stage_molds
+from softwave_cad.build.context import BuildContext
+from softwave_cad.design.load import load_design, parse_design
+from softwave_cad.errors import DesignCheckError, FieldError, ProofError
+from softwave_cad.kernels.mesh import build_mesh, mesh_boolean
+from softwave_cad.layout.windows import make_layout
+from softwave_cad.parts.assembly_proof import assembly_proof, overhang_area, thickness_mm
+from softwave_cad.parts.body import body_part, body_volume_mm3, mid_length_mm
+from softwave_cad.parts.cores import core_parts
+from softwave_cad.parts.molds import mold_checks, mold_plan, parts_of_plan
+from softwave_cad.proof.mesh_proof import abs_volume_error_bound
+from softwave_cad.routing import route_networks
+
+ROOT = Path(__file__).resolve().parents[1]
+TOL = 0.02
+
+
+def design(name: str = "precurved", **changes):
+    """Template with changes keyed by ``section__field`` paths."""
+    data = copy.deepcopy(load_design(ROOT / "templates" / f"{name}.toml").model_dump())
+    for key, val in changes.items():
+        node = data
+        *head, last = key.split("__")
+        for h in head:
+            node = node[h]
+        node[last] = val
+    return parse_design(data)
+
+
+def a_max(d) -> float:
+    """Largest pre-curve amplitude before the faces at h/2 cusp."""
+    k = 2 * np.pi / d.wave.wavelength_mm
+    return 2 / (np.sqrt(2) * d.body.height_mm * k**2)
+
+
+def paths_of(d):
+    return route_networks(d, make_layout(d))
+
+
+def mesh_ok(m) -> trimesh.Trimesh:
+    tm = trimesh.Trimesh(m.vertices, m.faces)
+    assert tm.is_watertight and tm.is_winding_consistent and tm.body_count == 1
+    return tm
+
+
+# ---------------------------------------------------------------- body
+@pytest.mark.parametrize("name,amp", [("precurved", None), ("straight", None),
+                                      ("precurved", "near_cusp")])
+def test_body_exact_volume_vs_mesh(name, amp):
+    d = design(name)
+    if amp:
+        d = design(name, wave__amplitude_mm=0.97 * a_max(d))
+    a0 = np.sqrt(2) * d.wave.amplitude_mm if d.actuation.mode == "precurved" else 0.0
+    k = 2 * np.pi / d.wave.wavelength_mm
+    l_mid = quad(lambda x: np.sqrt(1 + (a0 * k * np.cos(k * x + np.pi / 4)) ** 2), 0,
+                 d.body.length_mm, limit=200, epsabs=1e-11)[0]
+    assert mid_length_mm(d) == pytest.approx(l_mid, rel=1e-10)
+    b = d.body
+    assert body_volume_mm3(d) == pytest.approx(b.width_mm * b.height_mm * l_mid, rel=1e-10)
+    part = body_part(d)
+    errs = []
+    for tol in (0.2, TOL):
+        m = build_mesh(part.solid, tol)
+        mesh_ok(m)
+        err = abs(m.volume - part.exact_volume_mm3)
+        assert err <= abs_volume_error_bound(part.solid, tol)
+        errs.append(err)
+    if a0:
+        assert errs[1] < errs[0]  # converges with the tolerance
+
+
+def test_body_beyond_cusp_is_refused():
+    d = design("precurved")
+    bad = design("precurved", wave__amplitude_mm=1.01 * a_max(d))
+    with pytest.raises(FieldError, match=r"`wave.amplitude_mm` = .*must be < "):
+        body_part(bad)
+    with pytest.raises(FieldError, match="wave.amplitude_mm"):
+        mold_plan(bad, {})
+
+
+# ---------------------------------------------------------------- planning (pure numpy)
+def test_plan_dimensions_closed_form():
+    d = design("precurved")
+    plan = mold_plan(d, paths_of(d))
+    a0 = np.sqrt(2) * d.wave.amplitude_mm
+    wall, h, w = d.fabrication.mold.wall_mm, d.body.height_mm, d.body.width_mm
+    # floor and ceiling one wall beyond the lowest / highest face point (trough / crest)
+    assert plan.y_floor == pytest.approx(-a0 - h / 2 - wall)
+    assert plan.y_ceil == pytest.approx(a0 + h / 2 + wall)
+    m = d.fabrication.mold
+    r_hole = m.pin_diameter_mm / 2 + m.pin_clearance_mm
+    assert plan.z_half == pytest.approx(w / 2 + 2 * wall + 2 * r_hole)
+    # end faces lie along the normals: their outer points reach h/2 |sin t(0)| beyond x = 0
+    t0 = np.arctan(a0 * 2 * np.pi / d.wave.wavelength_mm * np.cos(np.pi / 4))
+    assert plan.x_lo == pytest.approx(-h / 2 * np.sin(t0) - wall)
+    # vents at each crest of the top face (5 lambda / 8 + n lambda) and near x = l; pour near 0
+    lam = d.wave.wavelength_mm
+    vents = sorted(hh.x for hh in plan.holes if hh.kind == "vent")
+    assert vents[:2] == pytest.approx([5 * lam / 8, 5 * lam / 8 + lam])
+    assert vents[-1] > d.body.length_mm - 5
+    assert [hh.kind for hh in plan.holes].count("pour") == 1
+    assert next(hh.x for hh in plan.holes if hh.kind == "pour") < 10
+    # seats: half-round about the stub axis, on the parting surface
+    for s in plan.seats:   # outside the body P is the end tangent; p0 is 0.5 mm inside
+        assert s.p1[1] == pytest.approx(float(plan.parting_y(s.p1[0])), abs=1e-9)
+        xe = 0.0 if s.p1[0] < 0 else d.body.length_mm
+        slope = (s.p1[1] - s.p0[1]) / (s.p1[0] - s.p0[0])
+        assert slope == pytest.approx(float(plan.curve.dy(xe)), abs=1e-12)
+        assert s.radius == pytest.approx(d.channels.radius_mm + m.seat_clearance_mm)
+    assert all(c.passed for c in mold_checks(d, plan=plan))
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.floats(110.0, 400.0), st.floats(100.0, 400.0))
+def test_split_sections_fit_the_bed(bed_x, bed_y):
+    d = design("precurved", fabrication__printer__bed_x_mm=bed_x,
+               fabrication__printer__bed_y_mm=bed_y)
+    try:
+        plan = mold_plan(d, {})
+    except FieldError as exc:  # a bed narrower than the mold, or shorter than any section
+        assert exc.field.startswith("fabrication.printer.bed_")
+        assert "must be >=" in exc.bound
+        return
+    secs = plan.sections
+    assert secs[0].x0 == plan.x_lo and secs[-1].x1 == plan.x_hi
+    for a, b in zip(secs[:-1], secs[1:]):
+        assert a.x1 == b.x0 and a.tongue and b.groove
+    for s in secs:
+        assert plan.section_footprint(s) <= plan.bed_len + 1e-9
+        assert s.pin_x[1] >= s.pin_x[0]
+    cuts = [s.x1 for s in secs[:-1]]
+    for c in cuts:  # no cut through the pour or a vent, nor their walls
+        for hh in plan.holes:
+            assert abs(c - hh.x) >= hh.radius + plan.wall - 1e-9
+    # as few sections as the bed allows (within one of the lower bound)
+    total = plan.x_hi - plan.x_lo
+    n_min = 1 if total <= plan.bed_len else int(np.ceil((total - plan.tongue_len)
+                                                       / (plan.bed_len - plan.tongue_len)))
+    assert n_min <= len(secs) <= n_min + 1
+    assert all(c.passed for c in mold_checks(d, plan=plan) if c.name == "mold_fits_bed")
+
+
+def test_bed_smaller_than_any_section_is_refused():
+    d = design("precurved", fabrication__printer__bed_x_mm=30.0,
+               fabrication__printer__bed_y_mm=100.0)
+    m = d.fabrication.mold
+    # groove + pin clear of it + walls, plus the tongue into the next section
+    need = (2 * m.pin_diameter_mm + m.pin_clearance_mm + 2 * m.wall_mm
+            + m.pin_diameter_mm + 2 * m.pin_clearance_mm + 2 * m.pin_diameter_mm)
+    with pytest.raises(FieldError) as exc:
+        mold_plan(d, {})
+    msg = str(exc.value)
+    assert "`fabrication.printer.bed_x_mm` = 30.0: must be >= " in msg and "\n" not in msg
+    got = float(msg.split("must be >= ")[1].split(" mm")[0])
+    assert got >= need - 1e-9   # never below the smallest possible section
+    ok = mold_plan(design("precurved", fabrication__printer__bed_x_mm=got,
+                          fabrication__printer__bed_y_mm=100.0), {})
+    assert max(ok.section_footprint(s) for s in ok.sections) <= got + 1e-9
+    res = {c.name: c for c in mold_checks(d)}
+    assert not res["mold_sections_fit"].passed
+    narrow = design("precurved", fabrication__printer__bed_x_mm=90.0,
+                    fabrication__printer__bed_y_mm=90.0)
+    with pytest.raises(FieldError, match=r"must be >= 96.80 mm"):
+        mold_plan(narrow, {})
+
+
+def test_split_off_fails_check_with_size_needed(tmp_path):
+    d = design("precurved", fabrication__mold__split=False)
+    plan = mold_plan(d, {})
+    assert len(plan.sections) == 1
+    fit = next(c for c in mold_checks(d, plan=plan) if c.name == "mold_fits_bed")
+    need = plan.x_hi - plan.x_lo
+    assert not fit.passed and fit.figure == pytest.approx(need)
+    assert f"needs a bed of {need:.2f} x {plan.footprint_width:.2f} mm" in fit.detail
+    ctx = BuildContext(design=d, layout=make_layout(d), out_dir=tmp_path, formats=("stl",))
+    with pytest.raises(DesignCheckError, match="mold_fits_bed"):
+        stage_molds.run(ctx)
+    assert not any(tmp_path.iterdir())
+
+
+# ---------------------------------------------------------------- solids and the stage
+def _build(d, tmp_path, formats=("stl",)) -> BuildContext:
+    ctx = BuildContext(design=d, layout=make_layout(d), out_dir=tmp_path, formats=formats)
+    stage_molds.run(ctx)
+    return ctx
+
+
+def test_stage_precurved_files_read_back_and_assembly_figures(tmp_path):
+    d = design("precurved")
+    ctx = _build(d, tmp_path, ("stl", "3mf"))
+    pr = d.fabrication.printer
+    names = sorted(s["name"] for s in ctx.solids)
+    assert names == ["mold_bottom_1", "mold_bottom_2", "mold_top_1", "mold_top_2"]
+    paths = paths_of(d)
+    cores = {p.name: build_mesh(p.solid, TOL) for p in core_parts(d, paths)}
+    plan = mold_plan(d, paths)
+    design_meshes = {p.name: build_mesh(p.solid, TOL) for p in parts_of_plan(d, plan)}
+    for rec in ctx.solids:
+        tm = trimesh.load(tmp_path / f"{rec['name']}.stl")
+        tm.merge_vertices()
+        assert tm.is_watertight and tm.body_count == 1
+        lo, hi = tm.bounds
+        assert lo[2] == pytest.approx(0.0, abs=1e-6)            # flat face on the bed
+        assert np.all(lo >= -1e-6) and hi[0] <= pr.bed_x_mm and hi[1] <= pr.bed_y_mm
+        # the manifest transform maps the design-coordinate part onto the printed file
+        m = np.asarray(rec["transform_design_to_print"])
+        moved = design_meshes[rec["name"]].transformed(m)
+        assert np.allclose(moved.bbox, tm.bounds, atol=1e-3)
+        assert tm.volume == pytest.approx(moved.volume, rel=1e-5)
+        assert overhang_area(moved) == 0.0
+        tm3 = trimesh.load(tmp_path / f"{rec['name']}.3mf", force="mesh")
+        assert tm3.volume == pytest.approx(moved.volume, rel=1e-5)
+    # assembly.3mf: every part in design coordinates, named
+    scene = trimesh.load(tmp_path / "assembly.3mf", force="scene")
+    assert set(scene.geometry) == set(names) | set(cores)
+    for n, m in {**design_meshes, **cores}.items():
+        g = scene.geometry[n]
+        assert np.allclose(g.bounds, m.bbox, atol=1e-3)
+    # halves of one section sum to the closed block minus the cavity, within the openings
+    f = ctx.figures
+    exact = body_volume_mm3(d)
+    assert f["body_exact_volume_mm3"] == pytest.approx(exact)
+    assert abs(f["cavity_volume_mm3"] - exact) <= abs_volume_error_bound(body_part(d).solid, TOL)
+    # silicone: body minus the cores inside it (Pappus volume minus both stubs outside)
+    r, stub = d.channels.radius_mm, d.fabrication.core.stub_length_mm
+    cores_in = sum(p.exact_volume_mm3 - 2 * np.pi * r**2 * stub for p in core_parts(d, paths))
+    sil = (exact - cores_in) * d.body.density_kg_m3 * 1e-6
+    assert f["silicone_mass_g"] == pytest.approx(sil, rel=2e-3)
+    asm = f["assembly"]
+    assert all(c["passed"] for c in asm["checks"])
+    assert asm["core_min_face_wall_mm"] >= d.channels.face_wall_mm - TOL
+    assert asm["core_min_side_wall_mm"] >= d.channels.side_wall_mm - TOL
+    assert any("silicone to mix" in msg for msg in ctx.messages)
+    json.dumps(ctx.figures, default=float)
+
+
+def test_mold_volume_within_analytic_bounds():
+    d = design("straight", fabrication__printer__bed_x_mm=400.0)
+    plan = mold_plan(d, paths_of(d))
+    assert len(plan.sections) == 1
+    parts = parts_of_plan(d, plan)
+    vol = {p.name: build_mesh(p.solid, TOL).volume for p in parts}
+    b, m = d.body, d.fabrication.mold
+    block = (plan.x_hi - plan.x_lo) * (plan.y_ceil - plan.y_floor) * 2 * plan.z_half
+    body = b.length_mm * b.height_mm * b.width_mm
+    seats = sum(np.pi * s.radius**2 * np.linalg.norm(np.subtract(s.p1, s.p0))
+                for s in plan.seats)
+    openings = sum(np.pi * hh.radius**2 * (plan.y_ceil - hh.y0) for hh in plan.holes)
+    pins = 4 * np.pi * plan.r_pin**2 * (plan.pin_height + 1.0)
+    holes = 4 * np.pi * plan.r_hole**2 * (plan.y_ceil - plan.y_floor)
+    total = vol["mold_bottom"] + vol["mold_top"]
+    assert block - body - seats - openings - holes <= total <= block - body + pins
+    # flat body: each half is exactly half the block minus half the body, less its features
+    half_block = block / 2
+    assert vol["mold_bottom"] == pytest.approx(half_block - body / 2, rel=0.01)
+
+
+def test_thin_walls_at_the_minimum():
+    d = design("precurved", fabrication__mold__wall_mm=0.6, fabrication__printer__bed_x_mm=400)
+    plan = mold_plan(d, paths_of(d))
+    res = {c.name: c for c in mold_checks(d, plan=plan)}
+    assert res["mold_min_wall"].passed and res["mold_min_wall"].figure == pytest.approx(0.6)
+    a0, h = np.sqrt(2) * d.wave.amplitude_mm, d.body.height_mm
+    for p in parts_of_plan(d, plan):
+        m = build_mesh(p.solid, TOL)
+        mesh_ok(m)
+        lo, hi = m.bbox
+        if "bottom" in p.name:   # floor under the deepest trough of the bottom face
+            assert (-a0 - h / 2) - lo[1] == pytest.approx(0.6, abs=1e-6)
+        else:
+            assert hi[1] - (a0 + h / 2) == pytest.approx(0.6, abs=1e-6)
+
+
+@pytest.mark.parametrize("case", ["stub_flush", "stub_short", "seat_tangent"])
+def test_coincident_faces_give_valid_parts_and_a_passing_proof(case):
+    if case == "stub_flush":      # straight: stub end exactly on the outer end face
+        d = design("straight", fabrication__core__stub_length_mm=4.0)
+    elif case == "stub_short":    # stub ends inside the end wall: blind seat
+        d = design("straight", fabrication__core__stub_length_mm=2.0)
+    else:                          # seat (r + clearance) tangent to the cavity side face
+        d = design("precurved", channels__side_wall_mm=0.15)
+    paths = paths_of(d)
+    plan = mold_plan(d, paths)
+    if case == "stub_flush":
+        assert all(s.through and abs(s.p1[0]) > abs(plan.x_lo) for s in plan.seats)
+    if case == "stub_short":
+        assert not any(s.through for s in plan.seats)
+    if case == "seat_tangent":
+        zmax = max(abs(s.p0[2]) + s.radius for s in plan.seats)
+        assert zmax == pytest.approx(d.body.width_mm / 2, abs=1e-12)
+    meshes = {}
+    for p in parts_of_plan(d, plan):
+        meshes[p.name] = build_mesh(p.solid, TOL)
+        mesh_ok(meshes[p.name])
+    cores = {i + 1: build_mesh(p.solid, TOL) for i, p in enumerate(core_parts(d, paths))}
+    proof = assembly_proof(d, plan, meshes, cores, TOL)
+    assert proof.passed, proof.failed()
+
+
+def test_assembly_proof_fails_on_purpose_built_faults():
+    d = design("straight", fabrication__printer__bed_x_mm=400.0)
+    paths = paths_of(d)
+    plan = mold_plan(d, paths)
+    meshes = {p.name: build_mesh(p.solid, TOL) for p in parts_of_plan(d, plan)}
+    cores = {i + 1: build_mesh(p.solid, TOL) for i, p in enumerate(core_parts(d, paths))}
+    # a top half moved down 0.5 mm overlaps the bottom half and squeezes the cavity
+    bad = dict(meshes)
+    bad["mold_top"] = meshes["mold_top"].transformed(np.diag([1.0, 1, 1, 1]) + np.array(
+        [[0, 0, 0, 0], [0, 0, 0, -0.5], [0, 0, 0, 0], [0, 0, 0, 0]]))
+    res = assembly_proof(d, plan, bad, cores, TOL)
+    failed = {c.name for c in res.failed()}
+    assert {"mold_parts_disjoint", "cavity_closed_by_halves"} <= failed
+    assert res.figures["mold_parts_overlap_thickness_mm"] > TOL
+    # a core shifted 3 mm in z enters the side wall zone and the mold
+    shift = np.eye(4)
+    shift[2, 3] = 3.0
+    res = assembly_proof(d, plan, meshes, {1: cores[1].transformed(shift), 2: cores[2]}, TOL)
+    failed = {c.name for c in res.failed()}
+    assert {"cores_keep_silicone_walls", "cores_touch_mold_only_in_seats"} <= failed
+
+
+def test_overhang_and_thickness_measures():
+    d = design("straight", fabrication__printer__bed_x_mm=400.0)
+    plan = mold_plan(d, paths_of(d))
+    top = next(p for p in parts_of_plan(d, plan) if p.name == "mold_top")
+    m = build_mesh(top.solid, TOL)
+    placed = m.transformed(top.print_transform)
+    assert overhang_area(placed) == 0.0
+    # printed the wrong way up the cavity roof overhangs: about the body's footprint
+    wrong = m.transformed(np.diag([1.0, 1, 1, 1]))
+    wrong = wrong.transformed(np.array([[1.0, 0, 0, 0], [0, 0, -1, 0], [0, 1, 0,
+                                        -wrong.bbox[0][1]], [0, 0, 0, 1]]))
+    area = overhang_area(wrong)
+    assert area >= 0.9 * d.body.length_mm * d.body.width_mm
+    # thickness of a 10 x 10 x 0.1 slab is 2V/A = 2 * 10 / 200.4 ~ 0.0998
+    from softwave_cad.parts.description import Box
+    slab = build_mesh(Box((0, 0, 0), (10, 10, 0.1)), TOL)
+    assert thickness_mm(slab) == pytest.approx(2 * 10.0 / (200 + 4.0), rel=1e-12)
+    assert thickness_mm(mesh_boolean([slab, slab.transformed(np.array(
+        [[1.0, 0, 0, 20], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]))], "intersection")) == 0.0
+
+
+def test_tampered_stl_fails_its_proof(tmp_path):
+    d = design("straight", fabrication__printer__bed_x_mm=400.0)
+    ctx = _build(d, tmp_path)
+    stl = tmp_path / "mold_bottom.stl"
+    data = bytearray(stl.read_bytes())
+    n = int.from_bytes(data[80:84], "little")
+    data[80:84] = (n - 1).to_bytes(4, "little")   # drop the last triangle: a hole
+    stl.write_bytes(bytes(data[:84 + 50 * (n - 1)]))
+    rec = next(s for s in ctx.solids if s["name"] == "mold_bottom")
+    with pytest.raises(ProofError, match="watertight"):
+        stage_molds._mesh_proof(stl, rec["volume_mm3"], rec["bbox_mm"], 0)
