@@ -14,7 +14,7 @@ def prediction_checks(design: Design, layout: Layout,
     pr = prediction if prediction is not None else predict(design, layout)
     bound = design.actuation.max_predicted_twr
     out = [check("predicted_twr", pr.twr, "<=", bound, "",
-                 f"predicted TWR {pr.twr:.3f} of the {layout.rule} layout exceeds "
+                 f"predicted TWR {pr.twr:.4g} of the {layout.rule} layout exceeds "
                  f"actuation.max_predicted_twr = {bound:g} (|U+| = {pr.fit.u_plus_abs:.3f}, "
                  f"|U-| = {pr.fit.u_minus_abs:.3f} mm)", group="prediction")]
     want = design.wave.direction
