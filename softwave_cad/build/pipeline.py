@@ -23,6 +23,8 @@ from .context import BuildContext
 STAGES: list[tuple[str, str]] = [
     ("tables", "stage_tables"),
     ("strain_layers", "stage_strain_layers"),
+    ("cores", "stage_cores"),
+    ("molds", "stage_molds"),   # after cores: uses ctx.artifacts core_paths / core_meshes
     ("prediction", "stage_prediction"),
     ("report", "stage_report"),
 ]

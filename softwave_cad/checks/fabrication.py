@@ -23,8 +23,21 @@ def _routing(design: Design, layout: Layout) -> list[CheckResult]:
     return routing_checks(design, layout, route_networks(design, layout))
 
 
+def _mold(design: Design, layout: Layout) -> list[CheckResult]:
+    from ..parts.molds import mold_checks  # noqa: PLC0415  (issue 4)
+    from ..routing.serpentine import route_networks  # noqa: PLC0415
+
+    return mold_checks(design, core_paths=route_networks(design, layout))
+
+
+def _strain(design: Design, layout: Layout) -> list[CheckResult]:
+    from ..strain.checks import strain_checks  # noqa: PLC0415  (issue 4)
+
+    return strain_checks(design, layout)
+
+
 def _contributors() -> list[tuple[str, Contributor]]:
-    return [("routing", _routing)]
+    return [("routing", _routing), ("mold", _mold), ("strain_layers", _strain)]
 
 
 def fabrication_checks(design: Design, layout: Layout) -> list[CheckResult]:
