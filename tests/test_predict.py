@@ -109,7 +109,8 @@ def test_pressure_map_closed_forms():
     assert m.deviation_mm[0, 0] == pytest.approx(0.2 * np.sqrt(2) * a, rel=5e-3)
     assert m.deviation_mm[2, 2] == pytest.approx(0.2 * np.sqrt(2) * a, rel=5e-3)
     assert m.amplitude_mm[2, 2] == pytest.approx(1.2 * a, rel=5e-3)
-    assert m.best()[2] == m.twr.min()
+    # lowest TWR (ties within 1e-6 along the diagonal) with the least D: the centre, p0
+    assert m.best() == pytest.approx((m.p0_mbar, m.p0_mbar, m.twr.min()), abs=1e-6)
 
 
 def test_equivalent_mixed_wave():

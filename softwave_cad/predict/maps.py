@@ -32,8 +32,16 @@ class PressureMap:
     p0_mbar: float
 
     def best(self) -> tuple[float, float, float]:
-        """(p1_hat, p2_hat, twr) of the grid point with the lowest TWR."""
-        i, j = np.unravel_index(int(np.argmin(self.twr)), self.twr.shape)
+        """(p1_hat, p2_hat, twr) of the grid point with the lowest TWR; TWR is constant along
+        rays p1/p2 = const, so ties (within 1e-6) go to the least D, then the point nearest
+        p0."""
+        n1, n2 = self.twr.shape
+        i1, i2 = np.meshgrid(np.arange(n1), np.arange(n2), indexing="ij")
+        dist = np.abs(self.p1_hat_mbar[i1] - self.p0_mbar) + np.abs(self.p2_hat_mbar[i2]
+                                                                    - self.p0_mbar)
+        order = np.lexsort((dist.ravel(), np.round(self.deviation_mm.ravel(), 6),
+                            np.round(self.twr.ravel(), 6)))
+        i, j = np.unravel_index(int(order[0]), self.twr.shape)
         return float(self.p1_hat_mbar[i]), float(self.p2_hat_mbar[j]), float(self.twr[i, j])
 
 
