@@ -196,3 +196,17 @@ def test_working_point_of_the_precurved_body():
     for q in (0.95 * pw, 1.05 * pw):
         assert predict(dw, lw, p1_hat_mbar=q, p2_hat_mbar=q).deviation_mm > dminw
     assert working_point(_design("straight"), make_layout(_design("straight"))) is None
+
+
+def test_prediction_check_fails_cleanly_when_not_identifiable(monkeypatch):
+    import softwave_cad.predict.checks as pc
+    from softwave_cad.errors import InputError
+
+    def boom(design, layout):
+        raise InputError("ill-conditioned spatial model matrix: condition number 1e+09")
+
+    monkeypatch.setattr(pc, "predict", boom)
+    d = _design("straight")
+    (res,) = pc.prediction_checks(d, make_layout(d))
+    assert res.name == "predicted_twr" and not res.passed and res.group == "prediction"
+    assert "not identifiable" in res.detail and "ill-conditioned" in res.detail

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from ..checks.result import CheckResult, check
 from ..design.schema import Design
+from ..errors import InputError
 from ..layout.types import Layout
 from .discrete import Prediction, predict
 
@@ -11,8 +12,14 @@ from .discrete import Prediction, predict
 def prediction_checks(design: Design, layout: Layout,
                       prediction: Prediction | None = None) -> list[CheckResult]:
     """predicted_twr <= actuation.max_predicted_twr, and the wave runs the asked direction."""
-    pr = prediction if prediction is not None else predict(design, layout)
     bound = design.actuation.max_predicted_twr
+    if prediction is None:
+        try:
+            prediction = predict(design, layout)
+        except InputError as exc:  # e.g. a body too short to separate the wave from a + b x
+            return [CheckResult("predicted_twr", False, None, bound, "<=", "",
+                                f"predicted wave not identifiable: {exc}", "prediction")]
+    pr = prediction
     out = [check("predicted_twr", pr.twr, "<=", bound, "",
                  f"predicted TWR {pr.twr:.4g} of the {layout.rule} layout exceeds "
                  f"actuation.max_predicted_twr = {bound:g} (|U+| = {pr.fit.u_plus_abs:.3f}, "
