@@ -287,14 +287,16 @@ def test_thin_walls_at_the_minimum():
             assert hi[1] - (a0 + h / 2) == pytest.approx(0.6, abs=1e-6)
 
 
-@pytest.mark.parametrize("case", ["stub_flush", "stub_short", "seat_tangent"])
+@pytest.mark.parametrize("case", ["stub_flush", "stub_short", "seat_tangent", "teardrop"])
 def test_coincident_faces_give_valid_parts_and_a_passing_proof(case):
     if case == "stub_flush":      # straight: stub end exactly on the outer end face
         d = design("straight", fabrication__core__stub_length_mm=4.0)
     elif case == "stub_short":    # stub ends inside the end wall: blind seat
         d = design("straight", fabrication__core__stub_length_mm=2.0)
-    else:                          # seat (r + clearance) tangent to the cavity side face
+    elif case == "seat_tangent":   # seat (r + clearance) tangent to the cavity side face
         d = design("precurved", channels__side_wall_mm=0.15)
+    else:                          # teardrop cores sit in teardrop seats (tip up)
+        d = design("precurved", fabrication__core__profile="teardrop")
     paths = paths_of(d)
     plan = mold_plan(d, paths)
     if case == "stub_flush":
@@ -367,3 +369,20 @@ def test_tampered_stl_fails_its_proof(tmp_path):
     rec = next(s for s in ctx.solids if s["name"] == "mold_bottom")
     with pytest.raises(ProofError, match="watertight"):
         stage_molds._mesh_proof(stl, rec["volume_mm3"], rec["bbox_mm"], 0)
+
+
+@pytest.mark.occ
+def test_step_molds_read_back(tmp_path):
+    from softwave_cad.proof.step_proof import diagnose_step
+
+    d = design("straight", fabrication__printer__bed_x_mm=400.0)
+    ctx = _build(d, tmp_path, ("stl", "step"))
+    for rec in ctx.solids:
+        diag = diagnose_step(tmp_path / f"{rec['name']}.step")
+        assert diag.solids == 1 and diag.valid
+        tm = trimesh.load(tmp_path / f"{rec['name']}.stl")
+        # exact B-rep volume vs the mesh: within the chordal-tolerance bound
+        assert abs(diag.volume_mm3 - tm.volume) <= abs_volume_error_bound(
+            next(p for p in parts_of_plan(d, mold_plan(d, paths_of(d)))
+                 if p.name == rec["name"]).solid, TOL)
+        assert np.allclose(diag.bbox, tm.bounds, atol=2 * TOL + 1e-3)

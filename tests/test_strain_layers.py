@@ -253,3 +253,16 @@ def test_stage_records_file_and_figures(tmp_path):
     doc = ezdxf.readfile(str(tmp_path / "strain_layers.dxf"))
     assert len(doc.modelspace().query('LWPOLYLINE[layer=="CUT"]')) == len(lengths) == 5
     assert ctx.figures["strain_length_max_error_mm"] < 0.01
+
+
+def test_strain_check_figure_and_failure():
+    from softwave_cad.strain.checks import strain_checks
+
+    d = design("precurved")
+    (ok,) = strain_checks(d, layout_of(d))
+    longest = max(s.length_mm for s in strain_strips(d, layout_of(d)))
+    assert ok.passed and ok.figure == pytest.approx(longest + 2 * 5.0)
+    small = design("precurved", fabrication__strain_layer__sheet_x_mm=60.0,
+                   fabrication__strain_layer__sheet_y_mm=60.0)
+    (bad,) = strain_checks(small, layout_of(small))
+    assert not bad.passed and "fabrication.strain_layer.sheet_x_mm" in bad.detail

@@ -103,10 +103,12 @@ def _inner_body(design: Design, curve: PreCurve) -> Prism:
 
 
 def corridor_radius(plan: MoldPlan, design: Design, grow: float) -> float:
-    """Radius around a stub axis holding the lane over the end wall: r + grow plus the most
+    """Radius around a stub axis holding the lane over the end wall: r (the teardrop tip
+    sqrt(2) r) + grow plus the most
     the pre-curved lane bends away from the end tangent there, kappa_max L^2 / 2."""
     e = end_wall_bound(design)
-    return (design.channels.radius_mm + grow
+    tip = np.sqrt(2.0) if design.fabrication.core.profile == "teardrop" else 1.0
+    return (tip * design.channels.radius_mm + grow
             + 0.5 * plan.curve.max_curvature() * (e + 1.0 + 2 * 0.5) ** 2)
 
 
