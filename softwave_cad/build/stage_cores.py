@@ -38,16 +38,17 @@ def _prove_mesh_file(path, part: Part, bound: float, bbox, tol: float) -> dict[s
 def _step(ctx: BuildContext, part: Part, matrix: np.ndarray, bbox, tol: float
           ) -> tuple[dict[str, Any], float, float]:
     from ..export.step_file import transformed, write_step  # noqa: PLC0415
-    from ..kernels.occ import build_occ, occ_volume  # noqa: PLC0415
+    from ..kernels.occ import build_occ, occ_volume, volume_rule  # noqa: PLC0415
     from ..proof.step_proof import diagnose_step, step_proof_checks  # noqa: PLC0415
 
     t0 = time.perf_counter()
     shape = build_occ(part.solid)
     t_occ = time.perf_counter() - t0
-    vol = occ_volume(shape)
+    rule = volume_rule(part.solid)
+    vol = occ_volume(shape, rule)
     path = ctx.out_dir / f"{part.name}.step"
     write_step(path, transformed(shape, matrix), part.name)
-    diag = diagnose_step(path)
+    diag = diagnose_step(path, rule)
     proof = step_proof_checks(diag, part.exact_volume_mm3, STEP_VOLUME_REL_TOL, bbox,
                               bbox_tolerance(tol))
     bad = [k for k, v in proof["checks"].items() if not v["passed"]]

@@ -82,21 +82,18 @@ def _profile_wire(sw: Sweep) -> Any:
 
 
 def _sweep(sw: Sweep) -> Any:
-    """Pipe shell of the profile along the path wire: corrected Frenet for a circle, constant
-    binormal = Sweep.tip for a teardrop (the tip made normal to the tangent, as the mesh)."""
+    """Pipe shell of the profile along the path wire in corrected-Frenet mode (no twist: the
+    same rotation-minimising frame as the mesh kernel; a teardrop starts with its tip along
+    Sweep.tip made normal to the first tangent). OCC's constant-binormal mode was measured to
+    disagree with Pappus by 1 % on the pre-curve and is not used."""
     cq = _cq()
     from OCP.BRepBuilderAPI import BRepBuilderAPI_TransitionMode  # noqa: PLC0415
     from OCP.BRepOffsetAPI import BRepOffsetAPI_MakePipeShell  # noqa: PLC0415
-    from OCP.gp import gp_Dir  # noqa: PLC0415
-
     if sw.path.min_bend_radius() <= sw.radius:
         raise InputError(f"Argument `Sweep.radius` = {sw.radius} has to be less than the "
                          f"path's minimal bend radius {sw.path.min_bend_radius():.6g} mm.")
     builder = BRepOffsetAPI_MakePipeShell(path_wire(sw.path).wrapped)
-    if sw.profile == "teardrop":
-        builder.SetMode(gp_Dir(*map(float, sw.tip)))
-    else:
-        builder.SetMode(False)
+    builder.SetMode(False)
     builder.SetTransitionMode(BRepBuilderAPI_TransitionMode.BRepBuilderAPI_RightCorner)
     builder.Add(_profile_wire(sw).wrapped, False, False)
     builder.Build()
@@ -170,13 +167,38 @@ def build_occ(node: Node) -> Any:
                      f"{type(node).__name__}.")
 
 
-def occ_volume(shape: Any, eps: float = 1e-10) -> float:
-    """Volume by adaptive Gauss integration over the exact faces, mm^3."""
+def _has_spline_prism(node: Node) -> bool:
+    if isinstance(node, Prism):
+        return any(isinstance(e, OffsetCurve2D) for e in node.profile.edges)
+    if isinstance(node, (Union_, Intersection)):
+        return any(_has_spline_prism(c) for c in node.children)
+    if isinstance(node, Difference):
+        return _has_spline_prism(node.base) or any(_has_spline_prism(c) for c in node.tools)
+    return False
+
+
+def volume_rule(node: Node) -> str:
+    """Integration rule for a node's B-rep: "fixed" when it holds a prism of a spline profile,
+    else "adaptive". Measured: OCC's fixed Gauss rule is off by 5e-6 on a 140 mm swept
+    pre-curve; its adaptive rule is off by 1e-4 (with a tiny error estimate) on a prism whose
+    planar end faces are bounded by splines."""
+    return "fixed" if _has_spline_prism(node) else "adaptive"
+
+
+def occ_volume(shape: Any, rule: str = "adaptive", eps: float = 1e-9) -> float:
+    """Volume of the exact B-rep by OCC's Gauss integration ("adaptive" to ``eps``, or
+    "fixed"), mm^3. Choose the rule with :func:`volume_rule`."""
     from OCP.BRepGProp import BRepGProp  # noqa: PLC0415
     from OCP.GProp import GProp_GProps  # noqa: PLC0415
 
+    topo = getattr(shape, "wrapped", shape)
     props = GProp_GProps()
-    BRepGProp.VolumeProperties_s(shape.wrapped, props, eps, True)
+    if rule == "fixed":
+        BRepGProp.VolumeProperties_s(topo, props, True)
+    elif rule == "adaptive":
+        BRepGProp.VolumeProperties_s(topo, props, eps, True)
+    else:
+        raise InputError(f"Argument `rule` has to be \"fixed\" or \"adaptive\", not {rule!r}.")
     return float(props.Mass())
 
 

@@ -134,12 +134,12 @@ def polygon_area(poly: NDArray[np.float64]) -> float:
 
 def sweep_mesh(sweep: Sweep, tol: float) -> MeshData:
     """One closed, outward-wound tube mesh of the sweep: profile rings on the sampled path
-    (rotation-minimising frames; tip frames for a teardrop) and flat end caps."""
+    on rotation-minimising frames (a teardrop's tip starts along ``Sweep.tip`` made normal to
+    the first tangent and is carried along without twist, as OCC's corrected-Frenet pipe) and
+    flat end caps."""
     pts, tans, _ = path_samples(sweep.path, sweep.radius, tol)
-    if sweep.profile == "teardrop":
-        a = tip_frames(tans, sweep.tip)
-    else:
-        a = rotation_minimising_frames(pts, tans)
+    first = tip_frames(tans[:1], sweep.tip)[0] if sweep.profile == "teardrop" else None
+    a = rotation_minimising_frames(pts, tans, first)
     b = np.cross(tans, a)
     poly = profile_polygon(sweep, tol)
     k, m = len(poly), len(pts)

@@ -10,7 +10,7 @@ from numpy.typing import NDArray
 from ..checks.result import CheckResult, check
 from ..design.schema import Design
 from ..geometry.path import Arc, Line, Path, PrecurveRun
-from ..kernels.tube import profile_area, tip_frames
+from ..kernels.tube import profile_area, rotation_minimising_frames, tip_frames
 from .description import Part, Sweep
 
 TIP = (0.0, 1.0, 0.0)  # teardrop tip up (design +y), i.e. up on the bed
@@ -27,48 +27,49 @@ def teardrop_centroid_offset(radius: float) -> float:
     return float(np.sqrt(2.0) / 6.0 * radius / (0.75 * np.pi + 1.0))
 
 
-def _curvature_terms(seg, n_pieces: int = 64
-                     ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-    """Unit tangents, curvature vectors dt/ds (1/mm) and arc-length weights ds (mm) at
-    Gauss-Legendre nodes along one segment (exact tangent and curvature per segment type)."""
-    gx, gw = np.polynomial.legendre.leggauss(8)
-    edges = np.linspace(0.0, 1.0, n_pieces + 1)
-    s = (0.5 * (edges[:-1, None] + edges[1:, None])
-         + 0.5 * (edges[1:, None] - edges[:-1, None]) * gx[None, :]).ravel()
-    w = (0.5 * (edges[1:, None] - edges[:-1, None]) * gw[None, :]).ravel()
-    t = np.array([seg.tangent(x) for x in s])
-    if isinstance(seg, Arc):
-        a = s * seg.angle
-        kap = -(np.cos(a)[:, None] * np.asarray(seg.u) + np.sin(a)[:, None]
-                * np.asarray(seg.v)) / seg.radius
-        return t, kap, w * seg.length
-    if isinstance(seg, PrecurveRun):
-        x = seg.x0 + s * (seg.x1 - seg.x0)
-        th = seg.curve.tangent_angle(x)
-        kap = seg.curve.curvature(x)[:, None] * np.stack(
-            [-np.sin(th), np.cos(th), np.zeros_like(th)], axis=1)
-        ds = np.sqrt(1.0 + seg.curve.dy(x) ** 2) * abs(seg.x1 - seg.x0)
-        return t, kap, w * ds
-    return t, np.zeros_like(t), w * seg.length
-
-
 def sweep_exact_volume(sweep: Sweep) -> float:
-    """Pappus: profile area x length of the centroid's path. For a circle that is A L exactly;
-    a teardrop whose centroid sits e off the path along the frame normal a (the tip direction
-    made normal to the path) gives A (L - e integral(dt/ds . a) ds), by Gauss quadrature."""
+    """Pappus: profile area x length of the centroid's path, in closed form.
+
+    A circle gives A L. A teardrop's centroid sits e off the path along its frame normal a
+    (the tip, carried without twist): V = A (L - e sum_seg integral(dt/ds . a) ds), with, for
+    a = alpha n + beta (radial/in-plane normal): an arc, -beta angle (a rotates with the arc);
+    a pre-curve run (plane curve, z const), beta (theta(x1) - theta(x0)) sign(x1 - x0);
+    a line, 0.
+    """
     area = profile_area(sweep)
     length = sweep.path.length
     if sweep.profile == "circle":
         return float(area * length)
     e = teardrop_centroid_offset(sweep.radius)
+    first = sweep.path.segments[0]
+    a = tip_frames(first.tangent(0.0)[None, :], sweep.tip)[0]
     corr = 0.0
     for seg in sweep.path.segments:
-        if isinstance(seg, Line):
-            continue
-        t, kap, w = _curvature_terms(seg)
-        a = tip_frames(t, sweep.tip)
-        corr += float(np.einsum("ij,ij->i", kap, a) @ w)
+        t0 = seg.tangent(0.0)
+        a = a - (a @ t0) * t0
+        a /= np.linalg.norm(a)
+        if isinstance(seg, Arc):
+            n = seg.normal
+            u, v = np.asarray(seg.u), np.asarray(seg.v)
+            alpha, beta = float(a @ n), float(a @ u)
+            corr += -beta * seg.angle
+            a = alpha * n + beta * (np.cos(seg.angle) * u + np.sin(seg.angle) * v)
+        elif isinstance(seg, PrecurveRun):
+            cv = seg.curve
+            th0, th1 = float(cv.tangent_angle(seg.x0)), float(cv.tangent_angle(seg.x1))
+            n0 = np.array([-np.sin(th0), np.cos(th0), 0.0])
+            n1 = np.array([-np.sin(th1), np.cos(th1), 0.0])
+            alpha, beta = float(a[2]), float(a @ n0)
+            corr += beta * (th1 - th0) * np.sign(seg.x1 - seg.x0)
+            a = alpha * np.array([0.0, 0.0, 1.0]) + beta * n1
     return float(area * (length - e * corr))
+
+
+def _frame_normals(sweep: Sweep, t: NDArray[np.float64], p: NDArray[np.float64]
+                   ) -> NDArray[np.float64]:
+    """Teardrop tip directions at samples: rotation-minimising, starting along the tip."""
+    first = tip_frames(t[:1], sweep.tip)[0]
+    return rotation_minimising_frames(p, t, first)
 
 
 def sweep_support(sweep: Sweep, directions: NDArray[np.float64], ds: float = 0.05
@@ -84,7 +85,7 @@ def sweep_support(sweep: Sweep, directions: NDArray[np.float64], ds: float = 0.0
     p, t = np.asarray(pts), np.asarray(tans)
     out = []
     r = sweep.radius
-    a = tip_frames(t, sweep.tip) if sweep.profile == "teardrop" else None
+    a = _frame_normals(sweep, t, p) if sweep.profile == "teardrop" else None
     for d in np.asarray(directions, float).reshape(-1, 3):
         perp = np.sqrt(np.clip(1.0 - (t @ d) ** 2, 0.0, None))
         h = r * perp

@@ -25,13 +25,12 @@ class StepDiagnosis:
         return asdict(self)
 
 
-def diagnose_step(path: str | FsPath) -> StepDiagnosis:
-    """Import a STEP file with a fresh STEPControl_Reader and measure it."""
+def diagnose_step(path: str | FsPath, rule: str = "adaptive") -> StepDiagnosis:
+    """Import a STEP file with a fresh STEPControl_Reader and measure it (volume by the given
+    integration rule, see ``kernels.occ.volume_rule``)."""
     from OCP.BRepBndLib import BRepBndLib  # noqa: PLC0415
     from OCP.BRepCheck import BRepCheck_Analyzer  # noqa: PLC0415
-    from OCP.BRepGProp import BRepGProp  # noqa: PLC0415
     from OCP.Bnd import Bnd_Box  # noqa: PLC0415
-    from OCP.GProp import GProp_GProps  # noqa: PLC0415
     from OCP.IFSelect import IFSelect_ReturnStatus  # noqa: PLC0415
     from OCP.STEPControl import STEPControl_Reader  # noqa: PLC0415
     from OCP.TopAbs import TopAbs_SOLID  # noqa: PLC0415
@@ -53,12 +52,13 @@ def diagnose_step(path: str | FsPath) -> StepDiagnosis:
         solids += 1
         exp.Next()
     valid = bool(BRepCheck_Analyzer(shape).IsValid())
-    props = GProp_GProps()
-    BRepGProp.VolumeProperties_s(shape, props, 1e-10, True)
+    from ..kernels.occ import occ_volume  # noqa: PLC0415  (same integration rule, fresh shape)
+
+    volume = occ_volume(shape, rule)
     box = Bnd_Box()
     BRepBndLib.AddOptimal_s(shape, box, False, False)
     x0, y0, z0, x1, y1, z1 = box.Get()
-    return StepDiagnosis(p.name, solids, valid, float(props.Mass()),
+    return StepDiagnosis(p.name, solids, valid, volume,
                          ((x0, y0, z0), (x1, y1, z1)), unit.lower())
 
 

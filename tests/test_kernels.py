@@ -1,0 +1,289 @@
+"""Both kernels on every node type: closed-form volumes, Pappus, the chordal-tolerance bound,
+kernel agreement (volume, Hausdorff distance), status/validity errors."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import design_from
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from softwave_cad.errors import InputError, ProofError
+from softwave_cad.geometry.path import Arc, Line, Path, PrecurveRun
+from softwave_cad.geometry.profile import OffsetCurve2D, Polyline2D, Profile2D
+from softwave_cad.kernels.mesh import build_mesh, to_manifold
+from softwave_cad.kernels.meshdata import MeshData
+from softwave_cad.kernels.tube import (circle_segments, path_samples,
+                                       rotation_minimising_frames, sweep_mesh, teardrop_area)
+from softwave_cad.layout.windows import make_layout
+from softwave_cad.parts.cores import core_parts, sweep_exact_volume
+from softwave_cad.parts.description import (Box, Cylinder, Difference, Intersection, Part,
+                                            Prism, Sweep, Union_)
+from softwave_cad.proof.mesh_proof import abs_volume_error_bound, volume_bound
+from softwave_cad.routing import route_networks
+from softwave_cad.wave.precurve import PreCurve
+
+TOL = 0.02
+
+
+def hairpin(radius: float = 5.0, leg: float = 10.0) -> Path:
+    arc = Arc((0, 0, 0), radius, (1, 0, 0), (0, 1, 0), np.pi)
+    return Path((Line((radius, -leg, 0), (radius, 0, 0)), arc,
+                 Line((-radius, 0, 0), (-radius, -leg, 0))))
+
+
+def body_profile(curve: PreCurve, l: float, h: float) -> Profile2D:
+    """Body section between the offset faces +-h/2, closed by the end normals."""
+    (b0, b1), (t0, t1) = (curve.offset_points([0.0, l], s * h / 2) for s in (-1, 1))
+    return Profile2D((OffsetCurve2D(curve, 0.0, l, -h / 2),
+                      Polyline2D((tuple(b1), tuple(t1))),
+                      OffsetCurve2D(curve, l, 0.0, h / 2),
+                      Polyline2D((tuple(t0), tuple(b0)))))
+
+
+def polygon_cylinder_volume(r: float, h: float, n: int) -> float:
+    return 0.5 * n * r * r * np.sin(2 * np.pi / n) * h
+
+
+def test_segments_per_circle_formula():
+    # n = ceil(pi / acos(1 - tol/r)); r = 1, tol = 0.02: acos(0.98) = 0.20033 -> 16
+    assert circle_segments(1.0, 0.02) == 16
+    n = circle_segments(3.0, 0.001)
+    assert 3.0 * (1 - np.cos(np.pi / n)) <= 0.001 < 3.0 * (1 - np.cos(np.pi / (n - 1)))
+
+
+def test_mesh_primitives_closed_forms():
+    assert build_mesh(Box((0, 0, 0), (1, 2, 3)), TOL).volume == pytest.approx(6.0, rel=1e-12)
+    cyl = Cylinder((1, 2, 3), (4, 6, 3), 2.0)   # length 5, oblique
+    m = build_mesh(cyl, TOL)
+    n = circle_segments(2.0, TOL)
+    assert m.volume == pytest.approx(polygon_cylinder_volume(2.0, 5.0, n), rel=1e-12)
+    lo, hi = m.bbox
+    assert lo[2] == pytest.approx(1.0, abs=TOL) and hi[2] == pytest.approx(5.0, abs=TOL)
+    # two overlapping boxes: inclusion-exclusion
+    a, b = Box((0, 0, 0), (2, 2, 2)), Box((1, 1, 1), (3, 3, 3))
+    assert build_mesh(Union_((a, b)), TOL).volume == pytest.approx(15.0, rel=1e-12)
+    assert build_mesh(Intersection((a, b)), TOL).volume == pytest.approx(1.0, rel=1e-12)
+    assert build_mesh(Difference(a, (b,)), TOL).volume == pytest.approx(7.0, rel=1e-12)
+    # box with a through hole: genus 1 by manifold3d's own count
+    ring = Difference(Box((0, 0, 0), (10, 10, 4)), (Cylinder((5, 5, -1), (5, 5, 5), 2.0),))
+    mr = build_mesh(ring, TOL)
+    n2 = circle_segments(2.0, TOL)
+    assert mr.volume == pytest.approx(400 - polygon_cylinder_volume(2.0, 4.0, n2), rel=1e-12)
+    assert to_manifold(mr).genus() == 1
+
+
+@pytest.mark.parametrize("amp", [0.0, 2.0])
+def test_mesh_prism_of_offset_faces(amp):
+    curve = PreCurve(amp, 2 * np.pi / 140)
+    prism = Prism(body_profile(curve, 280.0, 9.0), -35.0, 35.0)
+    exact = 9.0 * float(curve.arc_length(0.0, 280.0)) * 70.0  # h x mid length x width
+    m = build_mesh(prism, TOL)
+    err = abs(m.volume - exact)
+    assert err <= abs_volume_error_bound(prism, TOL)
+    if amp == 0.0:
+        assert m.volume == pytest.approx(exact, rel=1e-12)
+    else:
+        assert err > 0.0
+
+
+def test_sweep_mesh_pappus_within_bound_and_below():
+    for profile, area in (("circle", np.pi), ("teardrop", teardrop_area(1.0))):
+        sw = Sweep(hairpin(), 1.0, profile, (0.0, 0.0, 1.0))
+        exact = area * sw.path.length
+        assert sweep_exact_volume(sw) == pytest.approx(exact, rel=1e-12)  # planar, tip on axis
+        m = build_mesh(sw, TOL)
+        bound = volume_bound(Part("t", "core", "PVA", sw, exact_volume_mm3=exact), TOL)
+        deficit = (exact - m.volume) / exact
+        assert 0.0 < deficit <= bound
+        assert deficit > 0.9 * bound  # the bound is tight, not a blanket
+        assert to_manifold(m).genus() == 0
+
+
+@settings(max_examples=15, deadline=None)
+@given(big_r=st.floats(1.2, 40.0), angle=st.floats(0.3, 2 * np.pi - 0.3),
+       r=st.floats(0.3, 1.0), tol=st.sampled_from([0.005, 0.02, 0.1]))
+def test_torus_segment_volume_bound(big_r, angle, r, tol):
+    r = min(r, big_r / 1.1)
+    sw = Sweep(Path((Arc((0, 0, 0), big_r, (1, 0, 0), (0, 1, 0), angle),)), r)
+    exact = np.pi * r * r * big_r * angle
+    m = build_mesh(sw, tol)
+    deficit = (exact - m.volume) / exact
+    assert -1e-12 <= deficit <= volume_bound(Part("t", "core", "PVA", sw), tol) * (1 + 1e-9)
+
+
+def test_rotation_minimising_frames_do_not_twist_on_a_plane_curve():
+    sw = Sweep(hairpin(), 1.0)
+    p, t, _ = path_samples(sw.path, 1.0, TOL)
+    a = rotation_minimising_frames(p, t)
+    assert np.allclose(np.einsum("ij,ij->i", a, t), 0.0, atol=1e-12)
+    # on a plane curve the RMF normal keeps a constant angle with the plane normal (+z)
+    assert np.allclose(a[:, 2], a[0, 2], atol=1e-9)
+
+
+def test_sweep_below_bend_radius_refused():
+    with pytest.raises(InputError, match="Sweep.radius"):
+        build_mesh(Sweep(hairpin(radius=1.0), 1.0), TOL)
+
+
+def test_open_mesh_raises_proof_error_naming_operation():
+    sw = sweep_mesh(Sweep(hairpin(), 1.0), TOL)
+    holed = MeshData(sw.vertices, sw.faces[1:])
+    with pytest.raises(ProofError, match="`holed`.*NotManifold"):
+        to_manifold(holed, "holed")
+
+
+def test_hundreds_of_channels_mesh_only():
+    """200 crossings per network over a 3.2 m body: routing, clearance and one tube each."""
+    from softwave_cad.layout.types import Channel, Layout
+    from softwave_cad.routing import routing_checks
+
+    d = design_from("straight", body__length_mm=3200.0)
+    chs, g = [], 0
+    x = 10.0
+    for blk in range(100):
+        n = 1 + blk % 2
+        for i in range(4):
+            chs.append(Channel(n, 0, x, 0.0, 1, x, blk))
+            x += 4.0
+        x += 15.0
+    lay = Layout("hand", 0.1, tuple(chs), ())
+    paths = route_networks(d, lay)
+    res = {c.name: c for c in routing_checks(d, lay, paths)}
+    assert all(c.passed for c in res.values())
+    assert res["tube_clearance"].figure == pytest.approx(2.0, abs=1e-6)
+    for part in core_parts(d, paths):
+        m = build_mesh(part.solid, TOL)
+        rel = abs(m.volume - part.exact_volume_mm3) / part.exact_volume_mm3
+        assert rel <= volume_bound(part, TOL)
+        assert to_manifold(m).genus() == 0
+
+
+# ---------------------------------------------------------------- OCC (cadquery) ----------
+
+@pytest.mark.occ
+@pytest.mark.parametrize("name", ["straight", "precurved"])
+def test_occ_core_volume_is_pappus(name):
+    from softwave_cad.kernels.occ import build_occ, occ_solids, occ_volume
+
+    d = design_from(name)
+    part = core_parts(d, route_networks(d, make_layout(d)))[0]
+    shape = build_occ(part.solid)
+    assert shape.isValid() and occ_solids(shape) == 1
+    assert occ_volume(shape) == pytest.approx(np.pi * part.solid.path.length, rel=1e-6)
+
+
+@pytest.mark.occ
+def test_occ_primitives_and_teardrop():
+    from softwave_cad.kernels.occ import build_occ, occ_volume, volume_rule
+
+    a, b = Box((0, 0, 0), (2, 2, 2)), Box((1, 1, 1), (3, 3, 3))
+    assert occ_volume(build_occ(Difference(a, (b,)))) == pytest.approx(7.0, rel=1e-9)
+    assert occ_volume(build_occ(Union_((a, b)))) == pytest.approx(15.0, rel=1e-9)
+    assert occ_volume(build_occ(Intersection((a, b)))) == pytest.approx(1.0, rel=1e-9)
+    cyl = Cylinder((1, 2, 3), (4, 6, 3), 2.0)
+    assert occ_volume(build_occ(cyl)) == pytest.approx(np.pi * 4 * 5, rel=1e-9)
+    curve = PreCurve(2.0, 2 * np.pi / 140)
+    prism = Prism(body_profile(curve, 280.0, 9.0), -35.0, 35.0)
+    exact = 9.0 * float(curve.arc_length(0.0, 280.0)) * 70.0
+    assert volume_rule(prism) == "fixed"
+    assert occ_volume(build_occ(prism), "fixed") == pytest.approx(exact, rel=1e-6)
+    # teardrop along a pre-curve run plus arcs: constant-binormal frame, Pappus with the
+    # centroid term
+    run = PrecurveRun(curve, 0.0, 100.0, 0.0)   # 100 mm: the tangent turns, Pappus term != 0
+    t1 = run.tangent(1.0)
+    p1 = run.point(1.0)
+    c = p1 + 5.0 * np.array([0, 0, 1.0])
+    path = Path((run, Arc(tuple(c), 5.0, (0, 0, -1.0), tuple(t1), np.pi / 2)))
+    sw = Sweep(path, 1.0, "teardrop", (0.0, 1.0, 0.0))
+    exact = sweep_exact_volume(sw)
+    assert exact != pytest.approx(teardrop_area(1.0) * path.length, rel=1e-9)
+    assert occ_volume(build_occ(sw)) == pytest.approx(exact, rel=1e-6)
+
+
+@pytest.mark.occ
+def test_kernels_agree_volume_and_hausdorff():
+    """Same description, both kernels: volumes within the mesh bound of each other, and the
+    meshes within 2.5 x the chordal tolerance of each other, both ways (the ring mesh sits
+    inside the exact surface by at most the profile sag plus the path sag, each <= tol; the
+    OCC tessellation, asked for tol / 2, by at most that)."""
+    from softwave_cad.kernels.occ import build_occ, occ_volume, tessellate
+
+    curve = PreCurve(2.0, 2 * np.pi / 140)
+    run = PrecurveRun(curve, 0.0, 30.0, 0.0)
+    t1, p1 = run.tangent(1.0), run.point(1.0)
+    c = p1 + 4.0 * np.array([0, 0, 1.0])
+    fillet = Arc(tuple(c), 4.0, (0, 0, -1.0), tuple(t1), np.pi / 2)
+    q = fillet.point(1.0)
+    cross = Line(tuple(q), tuple(q + np.array([0, 0, 10.0])))
+    path = Path((run, fillet, cross))
+    sw = Sweep(path, 1.0)
+    part = Part("p", "core", "PVA", sw, exact_volume_mm3=np.pi * path.length)
+    mesh = build_mesh(sw, TOL)
+    shape = build_occ(sw)
+    v_occ = occ_volume(shape)
+    assert v_occ == pytest.approx(part.exact_volume_mm3, rel=1e-6)
+    assert abs(mesh.volume - v_occ) / v_occ <= volume_bound(part, TOL)
+    occ_mesh = tessellate(shape, TOL / 2)
+    rng = np.random.default_rng(1)
+    d_ab = point_mesh_distance(sample_surface(mesh, 400, rng), occ_mesh).max()
+    d_ba = point_mesh_distance(sample_surface(occ_mesh, 400, rng), mesh).max()
+    hausdorff = max(d_ab, d_ba)
+    assert hausdorff <= 2.5 * TOL
+    assert hausdorff > 0.1 * TOL  # two different tessellations, really compared
+
+
+def sample_surface(m: MeshData, n: int, rng) -> np.ndarray:
+    """Area-weighted random points on a mesh."""
+    tri = m.vertices[m.faces]
+    area = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
+    idx = rng.choice(len(tri), n, p=area / area.sum())
+    u, v = rng.random(n), rng.random(n)
+    flip = u + v > 1
+    u[flip], v[flip] = 1 - u[flip], 1 - v[flip]
+    t = tri[idx]
+    return t[:, 0] + u[:, None] * (t[:, 1] - t[:, 0]) + v[:, None] * (t[:, 2] - t[:, 0])
+
+
+def point_mesh_distance(pts: np.ndarray, m: MeshData) -> np.ndarray:
+    """Exact distance of each point to the nearest triangle (Ericson's closest point on a
+    triangle, vectorised; candidates pre-selected by a KD-tree on triangle centroids)."""
+    from scipy.spatial import cKDTree
+
+    tri = m.vertices[m.faces]
+    cen = tri.mean(axis=1)
+    reach = np.linalg.norm(tri - cen[:, None, :], axis=2).max()
+    tree = cKDTree(cen)
+    out = np.empty(len(pts))
+    for i, p in enumerate(pts):
+        d0, _ = tree.query(p)
+        cand = tree.query_ball_point(p, d0 + 2 * reach)
+        out[i] = _closest_on_triangles(p, tri[cand]).min()
+    return out
+
+
+def _closest_on_triangles(p: np.ndarray, t: np.ndarray) -> np.ndarray:
+    a, b, c = t[:, 0], t[:, 1], t[:, 2]
+    ab, ac, ap = b - a, c - a, p - a
+    d1, d2 = np.einsum("ij,ij->i", ab, ap), np.einsum("ij,ij->i", ac, ap)
+    bp, cp = p - b, p - c
+    d3, d4 = np.einsum("ij,ij->i", ab, bp), np.einsum("ij,ij->i", ac, bp)
+    d5, d6 = np.einsum("ij,ij->i", ab, cp), np.einsum("ij,ij->i", ac, cp)
+    va, vb, vc = d3 * d6 - d5 * d4, d5 * d2 - d1 * d6, d1 * d4 - d3 * d2
+    den = va + vb + vc
+    with np.errstate(divide="ignore", invalid="ignore"):
+        v, w = vb / den, vc / den
+        q = a + v[:, None] * ab + w[:, None] * ac                       # interior
+        cases = [
+            ((d1 <= 0) & (d2 <= 0), a),
+            ((d3 >= 0) & (d4 <= d3), b),
+            ((d6 >= 0) & (d5 <= d6), c),
+            ((vc <= 0) & (d1 >= 0) & (d3 <= 0), a + (d1 / (d1 - d3))[:, None] * ab),
+            ((vb <= 0) & (d2 >= 0) & (d6 <= 0), a + (d2 / (d2 - d6))[:, None] * ac),
+            ((va <= 0) & (d4 - d3 >= 0) & (d5 - d6 >= 0),
+             b + ((d4 - d3) / ((d4 - d3) + (d5 - d6)))[:, None] * (c - b)),
+        ]
+    for mask, val in reversed(cases):
+        q = np.where(mask[:, None], val, q)
+    return np.linalg.norm(q - p, axis=1)
