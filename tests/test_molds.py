@@ -23,7 +23,7 @@ from softwave_cad.layout.windows import make_layout
 from softwave_cad.parts.assembly_proof import assembly_proof, overhang_area, thickness_mm
 from softwave_cad.parts.body import body_part, body_volume_mm3, mid_length_mm
 from softwave_cad.parts.cores import core_parts
-from softwave_cad.parts.molds import mold_checks, mold_plan, parts_of_plan
+from softwave_cad.parts.molds import mold_checks, mold_plan, parts_of_plan, placed_bounds
 from softwave_cad.proof.mesh_proof import abs_volume_error_bound
 from softwave_cad.routing import route_networks
 
@@ -184,7 +184,11 @@ def test_split_off_fails_check_with_size_needed(tmp_path):
     d = design("precurved", fabrication__mold__split=False)
     plan = mold_plan(d, {})
     assert len(plan.sections) == 1
-    fit = next(c for c in mold_checks(d, plan=plan) if c.name == "mold_fits_bed")
+    res = {c.name: c for c in mold_checks(d, plan=plan)}
+    assert not res["mold_bottom_on_bed"].passed and not res["mold_top_on_bed"].passed
+    assert res["mold_bottom_on_bed"].figure == pytest.approx(
+        (plan.x_hi - plan.x_lo) - d.fabrication.printer.bed_x_mm)
+    fit = res["mold_fits_bed"]
     need = plan.x_hi - plan.x_lo
     assert not fit.passed and fit.figure == pytest.approx(need)
     assert f"needs a bed of {need:.2f} x {plan.footprint_width:.2f} mm" in fit.detail
@@ -224,6 +228,10 @@ def test_stage_precurved_files_read_back_and_assembly_figures(tmp_path):
         assert np.allclose(moved.bbox, tm.bounds, atol=1e-3)
         assert tm.volume == pytest.approx(moved.volume, rel=1e-5)
         assert overhang_area(moved) == 0.0
+        part = next(p for p in parts_of_plan(d, plan) if p.name == rec["name"])
+        plo, phi = placed_bounds(plan, part)   # the plan's box holds the printed part
+        assert np.all(lo >= plo - 1e-4) and np.all(hi <= phi + 1e-4)   # float32 STL
+        assert lo[:2] == pytest.approx(plo[:2], abs=1e-4)
         tm3 = trimesh.load(tmp_path / f"{rec['name']}.3mf", force="mesh")
         assert tm3.volume == pytest.approx(moved.volume, rel=1e-5)
     # assembly.3mf: every part in design coordinates, named

@@ -133,14 +133,14 @@ def run(ctx: BuildContext) -> None:
     core_meshes: dict[str, MeshData] = ctx.artifacts.get("core_meshes") or {
         p.name: build_mesh(p.solid, tol) for p in core_parts(d, paths)}
     plan = mold_plan(d, paths)
-    checks = mold_checks(d, plan=plan)
+    parts = parts_of_plan(d, plan)
+    checks = mold_checks(d, parts, plan=plan)
     ctx.figures["mold_checks"] = [c.as_dict() for c in checks]
     failed = [c for c in checks if not c.passed]
     if failed:
         raise DesignCheckError("mold check failed: " + "; ".join(
             f"{c.name} = {c.figure} (bound {c.relation} {c.bound}): {c.detail}" for c in failed),
             [c.name for c in failed])
-    parts = parts_of_plan(d, plan)
 
     meshes: dict[str, MeshData] = {}
     sizes = []

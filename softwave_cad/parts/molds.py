@@ -78,6 +78,7 @@ class Section:
     tongue: bool
     groove: bool
     pin_x: tuple[float, float]   # x of the pin at +z_flange and at -z_flange
+    pin_room: float = 0.0        # length of the x range the pins may use (< 0: no room)
 
 
 @dataclass(frozen=True)
@@ -340,9 +341,10 @@ def mold_plan(design: Design, core_paths: dict[int, Path]) -> MoldPlan:
         x0, x1 = edges[i], edges[i + 1]
         lo = x0 + (t_len + m.pin_clearance_mm if i > 0 else 0.0) + wall + r_hole
         hi = x1 - wall - r_hole
+        room = hi - lo
         if hi < lo:
             hi = lo = 0.5 * (lo + hi)
-        sections.append(Section(i + 1, x0, x1, i < n - 1, i > 0, (lo, hi)))
+        sections.append(Section(i + 1, x0, x1, i < n - 1, i > 0, (lo, hi), room))
     return MoldPlan(curve, l, x_lo, x_hi, y_floor, y_ceil, z_half, z_flange, wall, r_pin, r_hole,
                     pin_height, t_len, m.pin_clearance_mm, seats, holes_t, tuple(sections),
                     bed_len, m.split)
@@ -477,11 +479,34 @@ def parts_of_plan(design: Design, plan: MoldPlan) -> list[Part]:
     return out
 
 
+def design_bounds(plan: MoldPlan, part: Part) -> tuple[np.ndarray, np.ndarray]:
+    """Design-coordinate bounding box of a mold part from the plan (pins included)."""
+    half = "bottom" if "bottom" in part.name else "top"
+    idx = int(part.name.rsplit("_", 1)[1]) if part.name[-1].isdigit() else 1
+    s = plan.sections[idx - 1]
+    x1 = s.x1 + (plan.tongue_len if s.tongue else 0.0)
+    pmin, pmax = plan.parting_range(s.x0, x1)
+    y0, y1 = ((plan.y_floor, pmax + plan.pin_height) if half == "bottom"
+              else (pmin, plan.y_ceil))
+    return (np.array([s.x0, y0, -plan.z_half]), np.array([x1, y1, plan.z_half]))
+
+
+def placed_bounds(plan: MoldPlan, part: Part) -> tuple[np.ndarray, np.ndarray]:
+    """Bounding box of the plan's box of a part moved by its print transform."""
+    lo, hi = design_bounds(plan, part)
+    corners = np.array([[a, b, c] for a in (lo[0], hi[0]) for b in (lo[1], hi[1])
+                        for c in (lo[2], hi[2])])
+    m = np.asarray(part.print_transform, float)
+    q = corners @ m[:3, :3].T + m[:3, 3]
+    return q.min(axis=0), q.max(axis=0)
+
+
 def mold_checks(design: Design, parts: list[Part] | None = None,
                 plan: MoldPlan | None = None,
                 core_paths: dict[int, Path] | None = None) -> list[CheckResult]:
     """Bed fit (per section, or the size needed when splitting is off), print height, walls,
-    pin engagement and the stub seats, each with its figure.
+    pin engagement, the stub seats and, for ``parts``, each part's print placement inside the
+    build volume (the plan's bounding box moved by its print transform), each with its figure.
 
     A bed smaller than any possible section fails ``mold_sections_fit`` with the size needed.
     """
@@ -518,9 +543,17 @@ def mold_checks(design: Design, parts: list[Part] | None = None,
                      "mm", f"pins stand only {plan.pin_height:.2f} mm above the parting surface",
                      GROUP))
     for s in plan.sections:
-        span = s.pin_x[1] - s.pin_x[0]
-        out.append(check(f"mold_section_{s.index}_pins", span, ">=", 0.0, "mm",
+        out.append(check(f"mold_section_{s.index}_pins", s.pin_room, ">=", 0.0, "mm",
                          f"section {s.index} has no room for pins clear of its joint", GROUP))
+    for p in parts if parts is not None else parts_of_plan(design, plan):
+        lo, hi = placed_bounds(plan, p)
+        over = max(-lo.min(), hi[0] - pr.bed_x_mm, hi[1] - pr.bed_y_mm,
+                   hi[2] - pr.max_height_mm, abs(lo[2]))
+        out.append(check(f"{p.name}_on_bed", over, "<=", 0.0, "mm",
+                         f"{p.name} placed at [{lo[0]:.1f}, {hi[0]:.1f}] x [{lo[1]:.1f}, "
+                         f"{hi[1]:.1f}] x [{lo[2]:.1f}, {hi[2]:.1f}] mm leaves the "
+                         f"{pr.bed_x_mm:g} x {pr.bed_y_mm:g} x {pr.max_height_mm:g} mm "
+                         f"build volume", GROUP, eps=1e-6))
     if plan.seats:
         r = design.channels.radius_mm
         out.append(check("mold_seat_clearance", plan.seats[0].radius - r, ">=", 0.0, "mm",
