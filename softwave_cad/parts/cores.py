@@ -120,7 +120,9 @@ def _footprint(sweep: Sweep) -> NDArray[np.float64]:
 
 def bed_fit(sweep: Sweep, bed_x: float, bed_y: float) -> tuple[float, float, float, float]:
     """Best in-plane rotation on the bed: (angle rad, footprint x, footprint y, overhang mm).
-    overhang = how much the best orientation exceeds the bed (<= 0: fits); angle 0 preferred."""
+    overhang = how much the best orientation exceeds the bed (<= 0: fits); angle 0 preferred.
+    Angles are searched on the centreline footprint (+- r), the chosen one measured on the
+    exact solid (support function)."""
     xy = _footprint(sweep)
     r = sweep.radius
     best = None
@@ -131,9 +133,16 @@ def bed_fit(sweep: Sweep, bed_x: float, bed_y: float) -> tuple[float, float, flo
         over = max(wx - bed_x, wy - bed_y)
         key = (max(over, 0.0), ang != 0.0 and ang != np.pi / 2, ang)
         if best is None or key < best[0]:
-            best = (key, ang, wx, wy, over)
-    _, ang, wx, wy, over = best
-    return float(ang), float(wx), float(wy), float(over)
+            best = (key, ang)
+    ang = best[1]
+    lo, hi = exact_bbox(sweep, _rz(ang) @ TO_BED)
+    wx, wy = hi[0] - lo[0], hi[1] - lo[1]
+    return float(ang), float(wx), float(wy), float(max(wx - bed_x, wy - bed_y))
+
+
+def _rz(ang: float) -> NDArray[np.float64]:
+    c, s = np.cos(ang), np.sin(ang)
+    return np.array([[c, -s, 0, 0], [s, c, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1.0]])
 
 
 def print_transform(design: Design, sweep: Sweep) -> NDArray[np.float64]:
@@ -141,9 +150,7 @@ def print_transform(design: Design, sweep: Sweep) -> NDArray[np.float64]:
     lowest point at z = 0."""
     pr = design.fabrication.printer
     ang, *_ = bed_fit(sweep, pr.bed_x_mm, pr.bed_y_mm)
-    c, s = np.cos(ang), np.sin(ang)
-    rz = np.array([[c, -s, 0, 0], [s, c, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1.0]])
-    m = rz @ TO_BED
+    m = _rz(ang) @ TO_BED
     lo, hi = exact_bbox(sweep, m)
     centre = 0.5 * (np.asarray(lo) + np.asarray(hi))
     shift = np.array([pr.bed_x_mm / 2 - centre[0], pr.bed_y_mm / 2 - centre[1], -lo[2]])

@@ -1,0 +1,202 @@
+"""Core files: every format written by the cores stage is read back independently and proved;
+bed placement; proofs and refusals that fail on purpose."""
+
+from __future__ import annotations
+
+import zipfile
+
+import numpy as np
+import pytest
+from conftest import design_from
+from test_routing import TWO, hand_layout
+
+from softwave_cad.build import stage_cores
+from softwave_cad.build.context import BuildContext
+from softwave_cad.errors import DesignCheckError, ProofError
+from softwave_cad.export.mesh_files import write_stl
+from softwave_cad.kernels.meshdata import MeshData
+from softwave_cad.layout.windows import make_layout
+from softwave_cad.parts.cores import bed_fit, core_parts, exact_bbox
+from softwave_cad.proof.mesh_proof import diagnose_file, proof_checks, require, volume_bound
+from softwave_cad.routing import route_networks
+from softwave_cad.routing.serpentine import routing_frame
+
+
+def run_stage(tmp_path, design, layout=None, formats=("stl",)) -> BuildContext:
+    ctx = BuildContext(design=design, layout=layout or make_layout(design), out_dir=tmp_path,
+                       formats=formats)
+    stage_cores.run(ctx)
+    return ctx
+
+
+def read_binary_stl(path) -> np.ndarray:
+    """Independent STL parse: (n, 3, 3) float32 triangles."""
+    data = path.read_bytes()
+    n = int(np.frombuffer(data[80:84], "<u4")[0])
+    assert len(data) == 84 + 50 * n
+    rec = np.frombuffer(data[84:], dtype=np.dtype([("n", "<f4", 3), ("v", "<f4", (3, 3)),
+                                                   ("a", "<u2")]))
+    return rec["v"].astype(float)
+
+
+@pytest.mark.occ
+def test_every_format_written_read_back_and_proved(tmp_path):
+    d = design_from("straight")
+    ctx = run_stage(tmp_path, d, formats=("stl", "3mf", "step"))
+    from softwave_cad.proof.step_proof import diagnose_step
+
+    tol = d.fabrication.core.chordal_tolerance_mm
+    names = sorted(f["path"] for f in ctx.files)
+    assert names == sorted(f"core_net{n}.{e}" for n in (1, 2) for e in ("stl", "3mf", "step"))
+    solids = {s["name"]: s for s in ctx.solids}
+    for part in ctx.artifacts["core_parts"]:
+        rec = solids[part.name]
+        exact = np.pi * d.channels.radius_mm ** 2 * part.solid.path.length
+        assert rec["exact_volume_mm3"] == pytest.approx(exact, rel=1e-12)
+        m = np.asarray(rec["transform_design_to_print"])
+        design_mesh = ctx.artifacts["core_meshes"][part.name]
+        # STL: our own parse gives the design mesh moved by the recorded transform
+        tris = read_binary_stl(tmp_path / f"{part.name}.stl")
+        assert len(tris) == rec["triangles"] == design_mesh.triangles
+        moved = design_mesh.transformed(m).vertices[design_mesh.faces]
+        assert np.abs(tris - moved).max() < 1e-4
+        # STL + 3MF through trimesh: closed, one shell, genus 0, volume within the bound
+        bound = volume_bound(part, tol)
+        for ext in ("stl", "3mf"):
+            diag = diagnose_file(tmp_path / f"{part.name}.{ext}")
+            assert diag.watertight and diag.winding_consistent
+            assert (diag.shells, diag.genus) == (1, 0)
+            assert abs(diag.volume_mm3 - exact) / exact <= bound
+            assert np.allclose(diag.bbox, rec["bbox_mm"], atol=1e-4)
+            assert diag.bbox[0][2] == pytest.approx(0.0, abs=1e-4)  # on the bed
+        assert diagnose_file(tmp_path / f"{part.name}.3mf").objects == (part.name,)
+        with zipfile.ZipFile(tmp_path / f"{part.name}.3mf") as z:
+            model = z.read("3D/3dmodel.model").decode()
+        assert 'unit="millimeter"' in model and f'name="{part.name}"' in model
+        assert "transform=" in model
+        # STEP: a fresh OCC import, one valid solid, Pappus to 1e-6
+        sd = diagnose_step(tmp_path / f"{part.name}.step")
+        assert sd.solids == 1 and sd.valid and sd.length_unit.startswith("mil")
+        assert sd.volume_mm3 == pytest.approx(exact, rel=1e-6)
+        assert rec["occ_volume_mm3"] == pytest.approx(exact, rel=1e-6)
+        assert np.allclose(sd.bbox, rec["bbox_mm"], atol=2 * tol + 1e-3)
+        assert all(all(v.values()) for v in rec["checks"].values())
+    # design-coordinate meshes for the mold stage, routing figures for the manifest
+    assert set(ctx.artifacts["core_paths"]) == {1, 2}
+    assert {c["name"] for c in ctx.figures["routing_checks"]} >= {"tube_clearance",
+                                                                  "bend_radius"}
+
+
+def test_precurved_template_stl_proofs(tmp_path):
+    d = design_from("precurved")
+    ctx = run_stage(tmp_path, d)
+    for rec in ctx.solids:
+        p = rec["proofs"]["stl"]["checks"]
+        assert p["volume"]["figure"] <= p["volume"]["bound"] < 0.03
+        assert rec["volume_mm3"] < rec["exact_volume_mm3"]          # inscribed
+        lo, hi = rec["bbox_mm"]
+        assert lo[2] == pytest.approx(0.0, abs=d.fabrication.core.chordal_tolerance_mm)
+        # the pre-curved core rises and falls with y0: height 2 (a0 + r) minus the end sag
+        assert hi[2] - lo[2] > 2 * routing_frame(d).curve.a0
+
+
+def test_bed_placement_flat_rotated_and_overhang():
+    d = design_from("straight", fabrication__printer__bed_x_mm=400.0,
+                    fabrication__printer__bed_y_mm=400.0)
+    paths = route_networks(d, make_layout(d))
+    part = core_parts(d, paths)[0]
+    m = np.asarray(part.print_transform)
+    lo, hi = exact_bbox(part.solid, m)
+    assert np.allclose(m[:3, :3], [[1, 0, 0], [0, 0, -1], [0, 1, 0]])   # no rotation needed
+    assert lo[2] == pytest.approx(0.0, abs=1e-12) and hi[2] == pytest.approx(2.0, abs=1e-9)
+    assert 0 <= lo[0] and hi[0] <= 400 and 0 <= lo[1] and hi[1] <= 400
+    # a long narrow bed across: fits only turned by 90 degrees
+    d2 = design_from("straight", fabrication__printer__bed_x_mm=70.0,
+                     fabrication__printer__bed_y_mm=330.0)
+    part2 = core_parts(d2, paths)[0]
+    m2 = np.asarray(part2.print_transform)
+    lo2, hi2 = exact_bbox(part2.solid, m2)
+    assert abs(m2[0, 0]) < 1e-12 and abs(abs(m2[1, 0]) - 1) < 1e-12
+    assert -1e-9 <= lo2[0] and hi2[0] <= 70 + 1e-9 and -1e-9 <= lo2[1] and hi2[1] <= 330 + 1e-9
+    # the template's 220 mm bed: best at 45 degrees, overhang = bbox of the rotated core
+    d3 = design_from("straight")
+    part3 = core_parts(d3, paths)[0]
+    ang, wx, wy, over = bed_fit(part3.solid, 220.0, 220.0)
+    lo3, hi3 = exact_bbox(part3.solid, np.asarray(part3.print_transform))
+    assert over > 0
+    assert max(hi3[0] - lo3[0], hi3[1] - lo3[1]) - 220.0 == pytest.approx(over, abs=1e-9)
+    assert ang == pytest.approx(np.pi / 4, abs=0.01)
+    # the written mesh agrees with the exact footprint to the chordal tolerance
+    from softwave_cad.kernels.mesh import build_mesh
+
+    printed = build_mesh(part3.solid, 0.02).transformed(np.asarray(part3.print_transform))
+    (mlo, mhi) = printed.bbox
+    assert max(mhi[0] - mlo[0], mhi[1] - mlo[1]) - 220.0 == pytest.approx(over, abs=0.05)
+
+
+def test_corrupt_file_fails_its_proof(tmp_path, straight):
+    part = core_parts(straight, route_networks(straight, hand_layout(TWO)))[0]
+    from softwave_cad.kernels.mesh import build_mesh
+
+    mesh = build_mesh(part.solid, 0.02)
+    bad = MeshData(mesh.vertices, mesh.faces[:-3])
+    p = write_stl(tmp_path / "core_net1.stl", bad)
+    proof = proof_checks(diagnose_file(p), part.exact_volume_mm3, volume_bound(part, 0.02),
+                         exact_bbox(part.solid), 0.05)
+    assert not proof["passed"] and not proof["checks"]["watertight"]["passed"]
+    with pytest.raises(ProofError, match="core_net1.stl.*watertight"):
+        require(proof, p.name)
+
+
+def test_bend_radius_at_tube_radius_refused_before_any_kernel(tmp_path, monkeypatch):
+    d = design_from("straight", fabrication__core__bend_radius_mm=1.0)
+
+    def no_kernel(*a, **k):
+        raise AssertionError("a kernel ran")
+
+    monkeypatch.setattr(stage_cores, "build_mesh", no_kernel)
+    with pytest.raises(DesignCheckError) as ei:
+        run_stage(tmp_path, d, hand_layout(TWO))
+    assert "bend_radius" in ei.value.checks
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_flush_stub_refused_short_stub_builds(tmp_path):
+    d0 = design_from("precurved")
+    t0 = abs(float(routing_frame(d0).curve.tangent_angle(0.0)))
+    flush = float(d0.channels.radius_mm * np.tan(t0))
+    d = design_from("precurved", fabrication__core__stub_length_mm=flush)
+    with pytest.raises(DesignCheckError) as ei:
+        run_stage(tmp_path / "a", d, hand_layout(TWO))
+    assert "stub_exit_start" in ei.value.checks and "stub_exit_end" in ei.value.checks
+    (tmp_path / "b").mkdir()
+    d = design_from("straight", fabrication__core__stub_length_mm=0.05)
+    ctx = run_stage(tmp_path / "b", d, hand_layout(TWO))
+    for rec in ctx.solids:
+        lo, hi = rec["bbox_design_mm"]
+        assert lo[0] == pytest.approx(-0.05, abs=1e-9) and hi[0] == pytest.approx(280.05)
+
+
+def test_precurve_near_cusp_limit_builds_valid_files(tmp_path):
+    k = 2 * np.pi / 140.0
+    a0 = 1.0 / (1.05 * 4.5 * k * k)             # min radius of y0 = 1.05 h/2
+    d = design_from("precurved", wave__amplitude_mm=float(a0 / np.sqrt(2)))
+    assert routing_frame(d).curve.min_radius_mm() == pytest.approx(1.05 * 4.5)
+    steep = hand_layout([(20.0, 1), (24.0, 1), (40.0, 2), (44.0, 2)])   # where |y0'| is large
+    ctx = run_stage(tmp_path, d, steep)
+    figs = {c["name"]: c for c in ctx.figures["routing_checks"]}
+    assert figs["midsurface_deviation"]["figure"] > 0.5        # U-turns leave the surface
+    assert figs["face_wall"]["passed"]
+    assert all(all(v.values()) for rec in ctx.solids for v in rec["checks"].values())
+
+
+def test_teardrop_core_prints_with_tip_up(tmp_path):
+    d = design_from("straight", fabrication__core__profile="teardrop")
+    ctx = run_stage(tmp_path, d, hand_layout(TWO))
+    r = d.channels.radius_mm
+    for rec in ctx.solids:
+        lo, hi = rec["bbox_mm"]
+        assert hi[2] - lo[2] == pytest.approx(r + np.sqrt(2) * r, abs=1e-6)
+        assert rec["exact_volume_mm3"] == pytest.approx(r * r * (0.75 * np.pi + 1)
+                                                        * rec["path_length_mm"], rel=1e-12)
+        assert rec["checks"]["stl"]["volume"]
