@@ -295,7 +295,8 @@ def test_thin_walls_at_the_minimum():
             assert hi[1] - (a0 + h / 2) == pytest.approx(0.6, abs=1e-6)
 
 
-@pytest.mark.parametrize("case", ["stub_flush", "stub_short", "seat_tangent", "teardrop"])
+@pytest.mark.parametrize("case", ["stub_flush", "stub_short", "seat_tangent", "teardrop",
+                                  "near_cusp"])
 def test_coincident_faces_give_valid_parts_and_a_passing_proof(case):
     if case == "stub_flush":      # straight: stub end exactly on the outer end face
         d = design("straight", fabrication__core__stub_length_mm=4.0)
@@ -303,8 +304,10 @@ def test_coincident_faces_give_valid_parts_and_a_passing_proof(case):
         d = design("straight", fabrication__core__stub_length_mm=2.0)
     elif case == "seat_tangent":   # seat (r + clearance) tangent to the cavity side face
         d = design("precurved", channels__side_wall_mm=0.15)
-    else:                          # teardrop cores sit in teardrop seats (tip up)
+    elif case == "teardrop":       # teardrop cores sit in teardrop seats (tip up)
         d = design("precurved", fabrication__core__profile="teardrop")
+    else:                          # pre-curve at 97 % of the amplitude where the faces cusp
+        d = design("precurved", wave__amplitude_mm=0.97 * a_max(design("precurved")))
     paths = paths_of(d)
     plan = mold_plan(d, paths)
     if case == "stub_flush":

@@ -102,25 +102,35 @@ def _inner_body(design: Design, curve: PreCurve) -> Prism:
     return Prism(prof, -zs, zs)
 
 
+def corridor_length(plan: MoldPlan, design: Design) -> float:
+    """Length along a stub axis, from the body end face inwards, that reaches past the end
+    wall: the mid-curve arc length over the end wall (the larger end) + 1 mm."""
+    e, l = end_wall_bound(design), design.body.length_mm
+    c = plan.curve
+    return float(max(c.arc_length(0.0, e), c.arc_length(l - e, l))) + 1.0
+
+
 def corridor_radius(plan: MoldPlan, design: Design, grow: float) -> float:
     """Radius around a stub axis holding the lane over the end wall: r (the teardrop tip
-    sqrt(2) r) + grow plus the most
-    the pre-curved lane bends away from the end tangent there, kappa_max L^2 / 2."""
-    e = end_wall_bound(design)
+    sqrt(2) r) + grow plus the most the pre-curved lane bends away from the end tangent
+    there, kappa L^2 / 2 with kappa the largest curvature over the end walls."""
+    e, l = end_wall_bound(design), design.body.length_mm
+    xs = np.concatenate([np.linspace(0.0, e, 201), np.linspace(l - e, l, 201)])
+    kappa = float(np.max(np.abs(plan.curve.curvature(xs))))
     tip = np.sqrt(2.0) if design.fabrication.core.profile == "teardrop" else 1.0
     return (tip * design.channels.radius_mm + grow
-            + 0.5 * plan.curve.max_curvature() * (e + 1.0 + 2 * 0.5) ** 2)
+            + 0.5 * kappa * corridor_length(plan, design) ** 2)
 
 
 def _corridors(plan: MoldPlan, design: Design, grow: float) -> list[Cylinder]:
-    """Stub axes from outside the mold to the end wall depth inside the body."""
+    """Stub axes from outside the mold to past the end wall inside the body."""
     out = []
-    e = end_wall_bound(design)
+    length = corridor_length(plan, design)
     rc = corridor_radius(plan, design, grow)
     for s in plan.seats:
         p0, p1 = np.array(s.p0), np.array(s.p1)
         u = (p1 - p0) / np.linalg.norm(p1 - p0)
-        a = p0 - (e + 1.0) * u
+        a = p0 - (length - 0.5) * u   # p0 lies 0.5 mm inside the body end face
         out.append(Cylinder(tuple(map(float, a)), tuple(map(float, p1 + u)), rc))
     return out
 
