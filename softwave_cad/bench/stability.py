@@ -1,0 +1,293 @@
+"""Stability map: seeded sweeps over the design space, each point classified by where it stops.
+
+Groups of parameters are varied around a template (the others keep the template's values):
+amplitude and wavelength; channel radius, gap and count; bend radius; bed and sheet sizes.
+Each point ends in exactly one outcome:
+
+- ``input``: the schema refuses a field (FieldError, exit 2);
+- ``refused``: ``run_checks`` fails a named check -- before any kernel runs;
+- ``stage_refused``: a build stage raises DesignCheckError after the checks passed (a check
+  that runs too late: kernels may already have run) -- a finding;
+- ``broken``: a kernel or read-back proof fails (ProofError) -- a bug;
+- ``crash``: any other exception -- a bug;
+- ``built``: the build finished; every file in the manifest is then re-read independently
+  (sizes and sha256, STL watertight / consistently wound / positive volume with trimesh, DXF
+  with ezdxf, CSV headers); a bad file turns the point into ``invalid_file`` -- a bug.
+
+Optionally (``occ=True``) the built cores are also swept in OCC and an invalid or failed OCC
+solid is recorded as ``occ_broken`` on the point (the method breaking, not the build).
+"""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import json
+import math
+import tempfile
+import traceback
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import DesignCheckError, InputError, ProofError
+from .designs import design_data
+from .timing import write_csv
+
+# group -> template, {field: (low, high, "lin"|"log"|"int")}
+GROUPS: dict[str, tuple[str, dict[str, tuple[float, float, str]]]] = {
+    "wave": ("precurved", {"wave.amplitude_mm": (0.3, 12.0, "log"),
+                           "wave.wavelength_mm": (40.0, 400.0, "log")}),
+    "channels": ("straight", {"channels.radius_mm": (0.3, 3.0, "log"),
+                              "channels.min_gap_mm": (0.2, 5.0, "log"),
+                              "channels.count_per_network": (2, 48, "int")}),
+    "bend": ("precurved", {"fabrication.core.bend_radius_mm": (0.5, 12.0, "log")}),
+    "sizes": ("straight", {"fabrication.printer.bed_x_mm": (120.0, 400.0, "lin"),
+                           "fabrication.printer.bed_y_mm": (120.0, 400.0, "lin"),
+                           "fabrication.strain_layer.sheet_x_mm": (60.0, 600.0, "log"),
+                           "fabrication.strain_layer.sheet_y_mm": (40.0, 400.0, "log")}),
+}
+BUGS = ("stage_refused", "broken", "crash", "invalid_file")
+COLUMNS = ("group", "index", "outcome", "stage", "check", "overrides", "detail")
+
+
+@dataclass
+class Point:
+    """One design of the sweep and what became of it."""
+
+    group: str
+    index: int
+    template: str
+    overrides: dict[str, Any]
+    outcome: str = ""
+    stage: str = ""
+    check: str = ""
+    detail: str = ""
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    def reproducer(self) -> str:
+        """Python one-liner reproducing the point."""
+        return (f"from softwave_cad.bench.stability import reproduce; "
+                f"reproduce({self.template!r}, {json.dumps(self.overrides)})")
+
+
+def sample_points(group: str, n: int, seed: int) -> list[Point]:
+    """n seeded points of a group: a stratified (Latin hypercube) sample of its ranges."""
+    template, ranges = GROUPS[group]
+    rng = np.random.default_rng(seed)
+    pts = []
+    perms = {k: rng.permutation(n) for k in ranges}
+    for i in range(n):
+        ov: dict[str, Any] = {"name": f"stab_{group}_{i}"}
+        for k, (lo, hi, kind) in ranges.items():
+            u = (perms[k][i] + rng.random()) / n
+            if kind == "log":
+                v = float(math.exp(math.log(lo) + u * (math.log(hi) - math.log(lo))))
+            elif kind == "int":
+                v = int(round(lo + u * (hi - lo)))
+            else:
+                v = float(lo + u * (hi - lo))
+            ov[k] = round(v, 4) if isinstance(v, float) else v
+        pts.append(Point(group, i, template, ov))
+    return pts
+
+
+def reproduce(template: str, overrides: dict[str, Any], out_root: Path | None = None) -> Path:
+    """Build a point of the map for real (raises what the map recorded)."""
+    from ..build.pipeline import build  # noqa: PLC0415
+    from ..design.load import parse_design  # noqa: PLC0415
+
+    d = parse_design(design_data(template, overrides))
+    return build(d, Path(out_root or tempfile.mkdtemp(prefix="swrepro-")), ("stl",))
+
+
+def validate_output(folder: Path) -> list[str]:
+    """Problems found re-reading every file a build recorded (empty when all are valid)."""
+    import ezdxf  # noqa: PLC0415
+    import trimesh  # noqa: PLC0415
+
+    problems = []
+    man = json.loads((folder / "manifest.json").read_text())
+    for rec in man["files"]:
+        p = folder / rec["path"]
+        if not p.is_file():
+            problems.append(f"{rec['path']}: missing")
+            continue
+        data = p.read_bytes()
+        if len(data) != rec["size_bytes"] or hashlib.sha256(data).hexdigest() != rec["sha256"]:
+            problems.append(f"{rec['path']}: size/sha256 differ from the manifest")
+        fmt = rec["format"]
+        try:
+            if fmt == "stl":
+                m = trimesh.load(str(p), force="mesh")
+                m.merge_vertices()
+                if not (m.is_watertight and m.is_winding_consistent and m.volume > 0):
+                    problems.append(f"{rec['path']}: watertight={m.is_watertight} winding="
+                                    f"{m.is_winding_consistent} volume={m.volume:.4g}")
+            elif fmt == "dxf":
+                doc = ezdxf.readfile(str(p))
+                if len(doc.modelspace()) == 0:
+                    problems.append(f"{rec['path']}: empty modelspace")
+            elif fmt == "csv":
+                with p.open(newline="") as fh:
+                    rows = list(csv.reader(fh))
+                if len(rows) < 2 or any(len(r) != len(rows[0]) for r in rows):
+                    problems.append(f"{rec['path']}: ragged or empty table")
+            elif fmt == "json":
+                json.loads(data)
+        except Exception as exc:  # noqa: BLE001 - a file that cannot be read is the finding
+            problems.append(f"{rec['path']}: cannot be read ({type(exc).__name__}: {exc})")
+    return problems
+
+
+def occ_check(folder_design: Any) -> str:
+    """Sweep both cores in OCC; '' when valid, else what broke."""
+    from ..kernels import occ  # noqa: PLC0415
+    from .geometry import template_cores  # noqa: PLC0415
+
+    out = []
+    for part in template_cores(folder_design):
+        try:
+            shape = occ.build_occ(part.solid)
+            if len(shape.Solids()) != 1:
+                out.append(f"{part.name}: {len(shape.Solids())} solids")
+        except Exception as exc:  # noqa: BLE001 - OCC failing is what is recorded
+            out.append(f"{part.name}: {type(exc).__name__}: {str(exc)[:120]}")
+    return "; ".join(out)
+
+
+def classify(pt: Point, build_all: bool = True, occ: bool = False) -> Point:
+    """Run the point through schema, checks and (when ``build_all``) the whole build."""
+    from ..build.pipeline import build  # noqa: PLC0415
+    from ..checks.run import run_checks  # noqa: PLC0415
+    from ..design.load import parse_design  # noqa: PLC0415
+
+    try:
+        d = parse_design(design_data(pt.template, pt.overrides))
+    except InputError as exc:
+        pt.outcome, pt.stage, pt.detail = "input", "schema", str(exc)
+        pt.check = getattr(exc, "field", "")
+        return pt
+    try:
+        rep = run_checks(d)
+    except Exception as exc:  # noqa: BLE001 - checks must never raise: a crash
+        pt.outcome, pt.stage = "crash", "checks"
+        pt.detail = f"{type(exc).__name__}: {exc} | {traceback.format_exc(limit=-2)}"
+        return pt
+    if not rep.passed:
+        pt.outcome, pt.stage = "refused", "checks"
+        pt.check = rep.failed[0].name
+        pt.detail = "; ".join(r.name for r in rep.failed)
+        return pt
+    if not build_all:
+        pt.outcome, pt.stage = "passed_checks", "checks"
+        return pt
+    stage = {"name": "start"}
+    with tempfile.TemporaryDirectory(prefix="swstab-") as tmp:
+        try:
+            out = build(d, Path(tmp), ("stl",), progress=lambda s: stage.update(name=s))
+        except DesignCheckError as exc:
+            pt.outcome, pt.stage = "stage_refused", stage["name"]
+            pt.check = exc.checks[0] if exc.checks else ""
+            pt.detail = str(exc)[:300]
+            return pt
+        except ProofError as exc:
+            pt.outcome, pt.stage, pt.detail = "broken", stage["name"], str(exc)[:300]
+            return pt
+        except Exception as exc:  # noqa: BLE001 - anything else is a crash: a bug
+            pt.outcome, pt.stage = "crash", stage["name"]
+            pt.detail = f"{type(exc).__name__}: {exc} | {traceback.format_exc(limit=-2)}"[:600]
+            return pt
+        problems = validate_output(out)
+    if problems:
+        pt.outcome, pt.stage, pt.detail = "invalid_file", "read-back", "; ".join(problems)[:600]
+        return pt
+    pt.outcome, pt.stage = "built", "done"
+    if occ:
+        pt.extra["occ"] = occ_check(d) or "valid"
+    return pt
+
+
+def run_map(n_per_group: int, seed: int = 1, build_all: bool = True, occ: bool = False,
+            groups: tuple[str, ...] | None = None) -> list[Point]:
+    """Sample and classify every group (seed + group index seeds each group)."""
+    pts = []
+    for gi, g in enumerate(groups or tuple(GROUPS)):
+        for p in sample_points(g, n_per_group, seed + gi):
+            pts.append(classify(p, build_all=build_all, occ=occ))
+    return pts
+
+
+def plot(points: list[Point], path: Path) -> Path:
+    """One panel per group on its first two parameters (or parameter against index);
+    colour = outcome / first failed check."""
+    import matplotlib  # noqa: PLC0415
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt  # noqa: PLC0415
+
+    def label(p: Point) -> str:
+        return p.outcome if p.outcome not in ("refused", "input") else f"{p.outcome}: {p.check}"
+
+    labels = sorted({label(p) for p in points})
+    cmap = plt.get_cmap("tab20")
+    colour = {lab: cmap(i % 20) for i, lab in enumerate(labels)}
+    groups = list(dict.fromkeys(p.group for p in points))
+    fig, axes = plt.subplots(1, len(groups), figsize=(3.3 * len(groups) + 2.6, 3.4),
+                             squeeze=False)
+    for ax, g in zip(axes[0], groups):
+        keys = list(GROUPS[g][1])
+        sub = [p for p in points if p.group == g]
+        for p in sub:
+            x = p.overrides[keys[0]]
+            y = p.overrides[keys[1]] if len(keys) > 1 else p.overrides.get(
+                "channels.radius_mm", 0) or p.index
+            if len(keys) == 1:
+                y = p.index
+            marker = "x" if p.outcome in BUGS else ("o" if p.outcome == "built" else "s")
+            ax.scatter([x], [y], color=colour[label(p)], marker=marker, s=22)
+        ax.set_xlabel(keys[0].split(".")[-1], fontsize=8)
+        ax.set_ylabel(keys[1].split(".")[-1] if len(keys) > 1 else "sample", fontsize=8)
+        ax.set_title(f"{g} ({GROUPS[g][0]})", fontsize=9)
+        from matplotlib.ticker import NullFormatter, ScalarFormatter  # noqa: PLC0415
+
+        for i, k in enumerate(keys[:2]):
+            if GROUPS[g][1][k][2] == "log":
+                axis = ax.xaxis if i == 0 else ax.yaxis
+                (ax.set_xscale if i == 0 else ax.set_yscale)("log")
+                axis.set_major_formatter(ScalarFormatter())
+                axis.set_minor_formatter(NullFormatter())
+        ax.tick_params(labelsize=7)
+    handles = [plt.Line2D([], [], color=colour[lab], marker="o", ls="", label=lab)
+               for lab in labels]
+    fig.legend(handles=handles, loc="center right", fontsize=6, frameon=False)
+    fig.tight_layout(rect=(0, 0, 1 - 2.4 / (3.3 * len(groups) + 2.6), 1))
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
+
+
+def run(out_dir: Path, quick: bool = False, seed: int = 1) -> dict[str, Any]:
+    """Write stability.csv and stability.png; summary of outcomes and every bug with its
+    reproducer."""
+    out_dir = Path(out_dir)
+    n = 4 if quick else 14
+    pts = run_map(n, seed=seed, build_all=True, occ=not quick)
+    rows = [dict(group=p.group, index=p.index, outcome=p.outcome, stage=p.stage,
+                 check=p.check, overrides=json.dumps(p.overrides), detail=p.detail,
+                 occ=p.extra.get("occ", "")) for p in pts]
+    write_csv(out_dir / "stability.csv", rows, COLUMNS + ("occ",))
+    plot(pts, out_dir / "stability.png")
+    counts: dict[str, int] = {}
+    checks: dict[str, int] = {}
+    for p in pts:
+        counts[p.outcome] = counts.get(p.outcome, 0) + 1
+        if p.check:
+            checks[p.check] = checks.get(p.check, 0) + 1
+    return {"points": len(pts), "seed": seed, "outcomes": counts, "refusing_checks": checks,
+            "bugs": [{"outcome": p.outcome, "stage": p.stage, "detail": p.detail[:300],
+                      "reproducer": p.reproducer()} for p in pts if p.outcome in BUGS],
+            "occ_broken": [{"overrides": p.overrides, "occ": p.extra["occ"]} for p in pts
+                           if p.extra.get("occ") not in (None, "valid")],
+            "files": ["stability.csv", "stability.png"]}
