@@ -258,25 +258,52 @@ def test_stage_precurved_files_read_back_and_assembly_figures(tmp_path):
     json.dumps(ctx.figures, default=float)
 
 
-def test_mold_volume_within_analytic_bounds():
+def test_straight_mold_volumes_closed_form():
+    """Flat body, one section: every feature is a box or a cylinder cut by the plane y = 0."""
     d = design("straight", fabrication__printer__bed_x_mm=400.0)
     plan = mold_plan(d, paths_of(d))
     assert len(plan.sections) == 1
-    parts = parts_of_plan(d, plan)
-    vol = {p.name: build_mesh(p.solid, TOL).volume for p in parts}
+    vol = {p.name: build_mesh(p.solid, TOL).volume for p in parts_of_plan(d, plan)}
     b, m = d.body, d.fabrication.mold
+    wall, l, h, w = m.wall_mm, b.length_mm, b.height_mm, b.width_mm
+    lm, zz = l + 2 * wall, 2 * plan.z_half
+    assert plan.x_lo == pytest.approx(-wall) and plan.y_floor == pytest.approx(-h / 2 - wall)
+    r_s, n_seats = plan.seats[0].radius, len(plan.seats)      # seats cross the end walls
+    pins = 2 * np.pi * plan.r_pin**2 * plan.pin_height         # one pin per flange side
+    holes = 2 * np.pi * plan.r_hole**2 * plan.y_ceil           # through the top half
+    openings = sum(np.pi * hh.radius**2 * wall for hh in plan.holes)   # through the ceiling
+    bottom = lm * (h / 2 + wall) * zz - l * (h / 2) * w - n_seats * np.pi * r_s**2 / 2 * wall
+    top = lm * (h / 2 + wall) * zz - l * (h / 2) * w - n_seats * np.pi * r_s**2 / 2 * wall
+    bottom += pins
+    top -= holes + openings
+    # tessellation: inscribed polygons lose at most (pi r^2 - A_n) per unit length
+    from softwave_cad.kernels.tube import circle_segments
+
+    def deficit(r, length):
+        n = circle_segments(r, TOL)
+        return (np.pi * r**2 - 0.5 * n * r**2 * np.sin(2 * np.pi / n)) * length
+
+    tol_b = n_seats * deficit(r_s, wall) + 2 * deficit(plan.r_pin, plan.pin_height + 1)
+    tol_t = (n_seats * deficit(r_s, wall) + 2 * deficit(plan.r_hole, plan.y_ceil)
+             + sum(deficit(hh.radius, wall) for hh in plan.holes))
+    assert abs(vol["mold_bottom"] - bottom) <= tol_b + 1e-6 * bottom
+    assert abs(vol["mold_top"] - top) <= tol_t + 1e-6 * top
+    assert tol_b < 1e-3 * bottom   # the closed form, not the tolerance, decides
+
+
+def test_precurved_mold_volume_within_analytic_bounds():
+    d = design("precurved", fabrication__printer__bed_x_mm=400.0)
+    plan = mold_plan(d, paths_of(d))
+    vol = {p.name: build_mesh(p.solid, TOL).volume for p in parts_of_plan(d, plan)}
     block = (plan.x_hi - plan.x_lo) * (plan.y_ceil - plan.y_floor) * 2 * plan.z_half
-    body = b.length_mm * b.height_mm * b.width_mm
+    body = body_volume_mm3(d)
     seats = sum(np.pi * s.radius**2 * np.linalg.norm(np.subtract(s.p1, s.p0))
                 for s in plan.seats)
     openings = sum(np.pi * hh.radius**2 * (plan.y_ceil - hh.y0) for hh in plan.holes)
-    pins = 4 * np.pi * plan.r_pin**2 * (plan.pin_height + 1.0)
-    holes = 4 * np.pi * plan.r_hole**2 * (plan.y_ceil - plan.y_floor)
+    pins = 2 * np.pi * plan.r_pin**2 * (plan.pin_height + 1.0)
+    holes = 2 * np.pi * plan.r_hole**2 * (plan.y_ceil - plan.y_floor)
     total = vol["mold_bottom"] + vol["mold_top"]
     assert block - body - seats - openings - holes <= total <= block - body + pins
-    # flat body: each half is exactly half the block minus half the body, less its features
-    half_block = block / 2
-    assert vol["mold_bottom"] == pytest.approx(half_block - body / 2, rel=0.01)
 
 
 def test_thin_walls_at_the_minimum():
