@@ -17,7 +17,7 @@ from .timing import loglog_exponent, measure, write_csv
 LENGTHS_MM = (140.0, 280.0, 560.0, 1120.0, 2240.0, 4480.0)
 QUICK_LENGTHS_MM = (140.0, 280.0, 560.0)
 CHANNELS_PER_MM = 32 / 280.0  # per network: twice the templates' 16 per 280 mm
-COLUMNS = ("stage", "channels", "length_mm", "median_s", "peak_bytes")
+COLUMNS = ("stage", "channels", "length_mm", "median_s", "min_s", "peak_bytes")
 
 
 def scaled_design(length_mm: float) -> Design:
@@ -74,7 +74,7 @@ def bench_scaling(lengths: tuple[float, ...], repeat: int = 1, memory: bool = Tr
             if stage == "layout":
                 n = len(t.value.channels)
             rows.append(dict(stage=stage, channels=n, length_mm=length, median_s=t.median_s,
-                             peak_bytes=t.peak_bytes))
+                             min_s=t.min_s, peak_bytes=t.peak_bytes))
     return rows
 
 
@@ -102,7 +102,7 @@ def plot(rows: list[dict[str, Any]], path: Path) -> Path:
         n = [r["channels"] for r in sub]
         a1.loglog(n, [r["median_s"] for r in sub], "o-",
                   label=f"{stage} (n^{bt.get(stage, float('nan')):.2f})")
-        if all(r["peak_bytes"] for r in sub):
+        if all(r.get("peak_bytes") for r in sub):
             a2.loglog(n, [r["peak_bytes"] / 2**20 for r in sub], "o-",
                       label=f"{stage} (n^{bm.get(stage, float('nan')):.2f})")
     a1.set_ylabel("median time, s")
@@ -120,10 +120,12 @@ def plot(rows: list[dict[str, Any]], path: Path) -> Path:
 def run(out_dir: Path, quick: bool = False) -> dict[str, Any]:
     """Write scaling.csv and scaling.png; summary of the exponents."""
     out_dir = Path(out_dir)
-    rows = bench_scaling(QUICK_LENGTHS_MM if quick else LENGTHS_MM, repeat=1 if quick else 3)
+    rows = bench_scaling(QUICK_LENGTHS_MM if quick else LENGTHS_MM, repeat=1 if quick else 3,
+                         memory=not quick)
     write_csv(out_dir / "scaling.csv", rows, COLUMNS)
     plot(rows, out_dir / "scaling.png")
-    return {"time_exponent": exponents(rows), "memory_exponent": exponents(rows, "peak_bytes"),
+    return {"time_exponent": exponents(rows), "time_exponent_min": exponents(rows, "min_s"),
+            "memory_exponent": exponents(rows, "peak_bytes"),
             "max_channels": max(r["channels"] for r in rows),
             "largest_s": {r["stage"]: r["median_s"] for r in rows
                           if r["length_mm"] == max(x["length_mm"] for x in rows)},

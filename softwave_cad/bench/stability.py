@@ -272,7 +272,7 @@ def run(out_dir: Path, quick: bool = False, seed: int = 1) -> dict[str, Any]:
     """Write stability.csv and stability.png; summary of outcomes and every bug with its
     reproducer."""
     out_dir = Path(out_dir)
-    n = 4 if quick else 14
+    n = 2 if quick else 14
     pts = run_map(n, seed=seed, build_all=True, occ=not quick)
     rows = [dict(group=p.group, index=p.index, outcome=p.outcome, stage=p.stage,
                  check=p.check, overrides=json.dumps(p.overrides), detail=p.detail,

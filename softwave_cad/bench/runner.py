@@ -1,0 +1,138 @@
+"""Run the selected benches into one folder, with the machine stated, and summarise them."""
+
+from __future__ import annotations
+
+import importlib
+import json
+import os
+import platform
+import time
+from datetime import datetime, timezone
+from importlib import metadata
+from pathlib import Path
+from typing import Any, Callable
+
+from ..errors import InputError
+from . import BENCHES
+
+
+def machine() -> dict[str, Any]:
+    """nproc, CPU model (/proc/cpuinfo), memory, python and library versions."""
+    cpu = platform.processor() or ""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    mem = None
+    try:
+        for line in Path("/proc/meminfo").read_text().splitlines():
+            if line.startswith("MemTotal"):
+                mem = int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    libs = {}
+    for lib in ("numpy", "scipy", "manifold3d", "trimesh", "cadquery", "cadquery-ocp"):
+        try:
+            libs[lib] = metadata.version(lib)
+        except metadata.PackageNotFoundError:
+            libs[lib] = None
+    return {"nproc": os.cpu_count(), "cpu": cpu, "memory_bytes": mem,
+            "python": platform.python_version(), "platform": platform.platform(),
+            "libraries": libs}
+
+
+def run_benches(out_dir: Path, names: tuple[str, ...] = BENCHES, quick: bool = False,
+                progress: Callable[[str], None] | None = None) -> dict[str, Any]:
+    """Run each bench module's ``run(out_dir, quick)``; write and return bench.json."""
+    out_dir = Path(out_dir)
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"{out_dir}: cannot create output folder ({exc.strerror})") from None
+    summary: dict[str, Any] = {"machine": machine(), "quick": quick,
+                               "started": datetime.now(timezone.utc).isoformat(
+                                   timespec="seconds"), "benches": {}, "wall_s": {}}
+    for name in names:
+        if progress:
+            progress(name)
+        mod = importlib.import_module(f"{__package__}.{name}")
+        t0 = time.perf_counter()
+        summary["benches"][name] = mod.run(out_dir, quick=quick)
+        summary["wall_s"][name] = time.perf_counter() - t0
+    (out_dir / "bench.json").write_text(json.dumps(summary, indent=2, default=_default))
+    json.loads((out_dir / "bench.json").read_text())
+    return summary
+
+
+def _default(o: Any) -> Any:
+    import numpy as np  # noqa: PLC0415
+
+    if isinstance(o, (np.floating, np.integer, np.bool_)):
+        return o.item()
+    if isinstance(o, Path):
+        return str(o)
+    raise TypeError(f"not JSON serialisable: {type(o).__name__}")
+
+
+def key_figures(summary: dict[str, Any]) -> list[tuple[str, str, str]]:
+    """(bench, figure, value) rows for the printed table."""
+    b = summary["benches"]
+    rows: list[tuple[str, str, str]] = []
+    if "math" in b:
+        m = b["math"]
+        rows += [("math", "positions closed form / numeric",
+                  f"{m['positions_closed_form_s'] * 1e6:.1f} us / "
+                  f"{m['positions_numeric_s'] * 1e3:.1f} ms (x{m['positions_speedup']:.0f})"),
+                 ("math", "arc length elliptic / quad",
+                  f"{m['arc_elliptic_s'] * 1e6:.1f} us / {m['arc_quad_s'] * 1e6:.0f} us")]
+    if "geometry" in b:
+        for k, v in b["geometry"].items():
+            if "|" in k:
+                part, kern, tol = k.split("|")
+                rows.append(("geometry", f"{part} {kern} tol {tol}",
+                             f"{v['median_s'] * 1e3:.1f} ms, {v['triangles']} tri, "
+                             f"dV {100 * v['volume_rel_error']:.2f} %, "
+                             f"H {v['hausdorff_mm']:.4f} mm"))
+        for e in b["geometry"].get("errors", []):
+            rows.append(("geometry", "error", e))
+    if "pipeline" in b:
+        p = b["pipeline"]
+        for name, st in p["stages_s"].items():
+            rows.append(("pipeline", f"{name} build total", f"{st.get('total', 0):.2f} s"))
+        for name, r in p["plain_occ"].items():
+            if r:
+                rows.append(("pipeline", f"{name} solids mesh / plain OCC",
+                             f"{r['mesh_s']:.3f} s / {r['occ_s']:.2f} s (x{r['ratio']:.0f})"))
+    if "scaling" in b:
+        s = b["scaling"]
+        rows.append(("scaling", f"time exponents (to {s['max_channels']} channels)",
+                     ", ".join(f"{k} {v:.2f}" for k, v in s["time_exponent"].items())))
+    if "coldstart" in b:
+        c = b["coldstart"]
+        rows += [("coldstart", "build STL / STL+STEP",
+                  f"{c['build_stl_s']:.2f} s / {c['build_stl_step_s']:.2f} s"),
+                 ("coldstart", "STL-only run imports cadquery/OCP",
+                  "no" if c["stl_only_kernel_free"] else "YES (bug)")]
+    if "stability" in b:
+        st = b["stability"]
+        rows.append(("stability", f"{st['points']} points",
+                     ", ".join(f"{k} {v}" for k, v in sorted(st["outcomes"].items()))))
+        for bug in st["bugs"]:
+            rows.append(("stability", f"BUG {bug['outcome']} in {bug['stage']}",
+                         bug["detail"][:100]))
+    return rows
+
+
+def format_table(summary: dict[str, Any]) -> str:
+    """Plain-text table of :func:`key_figures`, machine first."""
+    m = summary["machine"]
+    lines = [f"machine: {m['cpu']}, {m['nproc']} cores, python {m['python']}"]
+    rows = key_figures(summary)
+    w1 = max([len(r[0]) for r in rows] + [5])
+    w2 = max([len(r[1]) for r in rows] + [6])
+    for a, b_, c in rows:
+        lines.append(f"{a:<{w1}}  {b_:<{w2}}  {c}")
+    return "\n".join(lines)

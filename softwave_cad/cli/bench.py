@@ -1,0 +1,41 @@
+"""`softwave-cad bench [-o DIR] [--quick] [--only geometry,pipeline,...]`: speed against
+accuracy, scaling, cold start and the stability map; CSVs, PNG charts and bench.json in DIR."""
+
+from __future__ import annotations
+
+import click
+
+from ..errors import FieldError
+
+
+def _parse_only(text: str | None) -> tuple[str, ...]:
+    from ..bench import BENCHES  # noqa: PLC0415
+
+    if not text:
+        return BENCHES
+    names = tuple(dict.fromkeys(n.strip().lower() for n in text.split(",") if n.strip()))
+    for n in names:
+        if n not in BENCHES:
+            raise FieldError("--only", n, f"must be one of {', '.join(BENCHES)}")
+    if not names:
+        raise FieldError("--only", text, f"must name at least one of {', '.join(BENCHES)}")
+    return names
+
+
+@click.command("bench")
+@click.option("-o", "--out", "out", default="output/bench", show_default=True,
+              type=click.Path(file_okay=False), help="folder for CSVs, PNGs and bench.json")
+@click.option("--quick", is_flag=True, help="small inputs and single runs (about a minute)")
+@click.option("--only", default=None,
+              help="comma list of benches: math,geometry,pipeline,scaling,coldstart,stability")
+def command(out: str, quick: bool, only: str | None) -> None:
+    """Benchmark the kernels, the pipeline, scaling and cold start; map where designs stop."""
+    from pathlib import Path  # noqa: PLC0415
+
+    from ..bench.runner import format_table, run_benches  # noqa: PLC0415
+
+    names = _parse_only(only)
+    summary = run_benches(Path(out), names, quick,
+                          progress=lambda s: click.echo(f"  {s} ...", err=True))
+    click.echo(format_table(summary))
+    click.echo(f"wrote {Path(out) / 'bench.json'}")
