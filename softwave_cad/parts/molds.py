@@ -161,7 +161,7 @@ def stub_lines(core_paths: dict[int, Path]) -> list[tuple[int, Line, bool]]:
 
 
 def _top_face_y(curve: PreCurve, x, h: float) -> np.ndarray:
-    """y of the top face above body x (parametrised by the normal foot x; here x itself)."""
+    """y of the top-face points whose normals start at mid-curve x (mm)."""
     return curve.offset_points(np.atleast_1d(x), h / 2.0)[:, 1]
 
 
@@ -283,11 +283,10 @@ def mold_plan(design: Design, core_paths: dict[int, Path]) -> MoldPlan:
     xs = np.linspace(0.0, l, 2001)
     bot = curve.offset_points(xs, -h / 2)[:, 1]
     top = curve.offset_points(xs, h / 2)[:, 1]
-    crest_x = np.array(_crests(curve, l) + [l / 2])
-    trough_top = curve.offset_points(crest_x, -h / 2)[:, 1] if curve.a0 else bot[:1]
     p_ext = np.array([curve.y(0.0) + curve.dy(0.0) * x_lo,
                       curve.y(l) + curve.dy(l) * (x_hi - l)])
-    y_floor = float(min(bot.min(), -curve.a0 - h / 2, trough_top.min(),
+    # lowest / highest face points: -a0 - h/2 under a trough, a0 + h/2 over a crest
+    y_floor = float(min(bot.min(), -curve.a0 - h / 2,
                         (p_ext - r_seat).min())) - wall
     y_ceil = float(max(top.max(), curve.a0 + h / 2, (p_ext + r_seat).max())) + wall
     r_pin = m.pin_diameter_mm / 2.0
@@ -554,6 +553,11 @@ def mold_checks(design: Design, parts: list[Part] | None = None,
                          f"{hi[1]:.1f}] x [{lo[2]:.1f}, {hi[2]:.1f}] mm leaves the "
                          f"{pr.bed_x_mm:g} x {pr.bed_y_mm:g} x {pr.max_height_mm:g} mm "
                          f"build volume", GROUP, eps=1e-6))
+    widest = max(hh.radius for hh in plan.holes)
+    out.append(check("mold_openings_inside_cavity", 2 * widest, "<=",
+                     min(design.body.width_mm, plan.length / 2), "mm",
+                     f"a pour/vent opening of {2 * widest:g} mm does not fit over the cavity",
+                     GROUP))
     if plan.seats:
         r = design.channels.radius_mm
         out.append(check("mold_seat_clearance", plan.seats[0].radius - r, ">=", 0.0, "mm",
