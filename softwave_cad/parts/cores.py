@@ -72,27 +72,44 @@ def _frame_normals(sweep: Sweep, t: NDArray[np.float64], p: NDArray[np.float64]
     return rotation_minimising_frames(p, t, first)
 
 
-def sweep_support(sweep: Sweep, directions: NDArray[np.float64], ds: float = 0.05
-                  ) -> NDArray[np.float64]:
+def path_frames(path: Path, ds: float = 0.2, arc_err: float = 1e-5
+                ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Points and unit tangents along the path, vectorised per segment: line end points (a
+    tube's support is linear along a line), arcs at angle steps with chord error <= arc_err,
+    pre-curve runs every <= ds mm."""
+    ps, ts = [], []
+    for seg in path.segments:
+        if isinstance(seg, Arc):
+            n = max(2, int(np.ceil(seg.angle / (2 * np.arccos(1 - arc_err / seg.radius)))) + 1)
+            a = np.linspace(0.0, seg.angle, n)[:, None]
+            u, v = np.asarray(seg.u), np.asarray(seg.v)
+            ps.append(np.asarray(seg.center) + seg.radius * (np.cos(a) * u + np.sin(a) * v))
+            ts.append(-np.sin(a) * u + np.cos(a) * v)
+        elif isinstance(seg, PrecurveRun):
+            n = max(2, int(np.ceil(abs(seg.x1 - seg.x0) / ds)) + 1)
+            x = np.linspace(seg.x0, seg.x1, n)
+            th = seg.curve.tangent_angle(x)
+            sg = np.sign(seg.x1 - seg.x0)
+            ps.append(np.stack([x, seg.curve.y(x) + seg.dy, np.full_like(x, seg.z)], 1))
+            ts.append(sg * np.stack([np.cos(th), np.sin(th), np.zeros_like(th)], 1))
+        else:
+            ps.append(np.array([seg.point(0.0), seg.point(1.0)]))
+            ts.append(np.array([seg.tangent(0.0), seg.tangent(1.0)]))
+    return np.vstack(ps), np.vstack(ts)
+
+
+def sweep_support(sweep: Sweep, directions: NDArray[np.float64]) -> NDArray[np.float64]:
     """Support function max over the solid of (x . d) for each unit direction d (mm): the
-    profile's support in the normal plane, maximised over densely sampled path points."""
-    pts, tans = [], []
-    for seg in sweep.path.segments:
-        n = max(2, int(np.ceil(seg.length / ds)) + 1)
-        for s in np.linspace(0.0, 1.0, n):
-            pts.append(seg.point(s))
-            tans.append(seg.tangent(s))
-    p, t = np.asarray(pts), np.asarray(tans)
-    out = []
+    profile's support in the normal plane, maximised over the path samples."""
+    p, t = path_frames(sweep.path)
     r = sweep.radius
     a = _frame_normals(sweep, t, p) if sweep.profile == "teardrop" else None
-    for d in np.asarray(directions, float).reshape(-1, 3):
-        perp = np.sqrt(np.clip(1.0 - (t @ d) ** 2, 0.0, None))
-        h = r * perp
-        if a is not None:
-            h = np.maximum(h, np.sqrt(2.0) * r * (a @ d))
-        out.append(float((p @ d + h).max()))
-    return np.asarray(out)
+    d = np.asarray(directions, float).reshape(-1, 3)
+    td = t @ d.T                                         # (n, k)
+    h = r * np.sqrt(np.clip(1.0 - td**2, 0.0, None))
+    if a is not None:
+        h = np.maximum(h, np.sqrt(2.0) * r * (a @ d.T))
+    return (p @ d.T + h).max(axis=0)
 
 
 def exact_bbox(sweep: Sweep, matrix: NDArray[np.float64] | None = None
@@ -109,13 +126,9 @@ def exact_bbox(sweep: Sweep, matrix: NDArray[np.float64] | None = None
 
 
 def _footprint(sweep: Sweep) -> NDArray[np.float64]:
-    """Design (x, z) of path samples: the core's outline on the bed is this plus the radius."""
-    pts = []
-    for seg in sweep.path.segments:
-        n = max(2, int(np.ceil(seg.length / 0.5)) + 1)
-        pts.extend(seg.point(s) for s in np.linspace(0.0, 1.0, n))
-    p = np.asarray(pts) @ TO_BED[:3, :3].T
-    return p[:, :2]
+    """Bed (x, y) of path samples: the core's outline on the bed is this plus the radius."""
+    p, _ = path_frames(sweep.path, ds=0.5, arc_err=1e-3)
+    return (p @ TO_BED[:3, :3].T)[:, :2]
 
 
 def bed_fit(sweep: Sweep, bed_x: float, bed_y: float) -> tuple[float, float, float, float]:
