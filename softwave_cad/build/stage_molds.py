@@ -142,12 +142,15 @@ def run(ctx: BuildContext) -> None:
             f"{c.name} = {c.figure} (bound {c.relation} {c.bound}): {c.detail}" for c in failed),
             [c.name for c in failed])
 
+    ctx.timings_s["molds_planning"] = time.perf_counter() - t0
     meshes: dict[str, MeshData] = {}
     sizes = []
+    t_kernel, t_files = 0.0, time.perf_counter()
     for part in parts:
         ts = time.perf_counter()
         mesh = build_mesh(part.solid, tol)
         t_mesh = time.perf_counter() - ts
+        t_kernel += t_mesh
         meshes[part.name] = mesh
         m = np.asarray(part.print_transform, float)
         printed = mesh.transformed(m)
@@ -175,7 +178,8 @@ def run(ctx: BuildContext) -> None:
                               for fmt, pr in proofs.items()}, proofs=proofs)
         sizes.append(f"{part.name} {place['footprint_mm'][0]:.1f} x "
                      f"{place['footprint_mm'][1]:.1f} x {place['height_mm']:.1f} mm")
-    ctx.timings_s["molds_mesh_kernel"] = time.perf_counter() - t0
+    ctx.timings_s["molds_mesh_kernel"] = t_kernel
+    ctx.timings_s["molds_files_and_proofs"] = time.perf_counter() - t_files - t_kernel
 
     ts = time.perf_counter()
     proof = assembly_proof(d, plan, meshes, {i + 1: core_meshes[k] for i, k in
