@@ -1,0 +1,156 @@
+"""Regression pins: figures of each design of ``tests/regression/designs.json`` (layout counts
+and spacing, core path lengths and exact volumes, mesh-kernel volumes and bounding boxes of
+cores and mold halves, predicted TWR), written to ``pinned.json`` and compared with
+tolerances by ``tests/test_regression.py``. Mesh kernel only (no OCC). Lengths mm, volumes mm^3.
+
+    python -m softwave_cad.bench.pin            # regenerate tests/regression/pinned.json
+    python -m softwave_cad.bench.pin --check    # compare, exit 1 on a difference
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..design.load import parse_design
+from ..design.schema import Design
+from ..errors import DesignCheckError
+from .designs import design_data
+
+REGRESSION_DIR = Path(__file__).resolve().parents[2] / "tests" / "regression"
+# figure key suffix -> (relative, absolute) tolerance; counts and names compare exactly
+TOLERANCES: dict[str, tuple[float, float]] = {
+    "_mm": (1e-7, 1e-6), "_mm3": (1e-6, 1e-4), "twr": (0.0, 1e-4), "phi0_per_mm": (1e-9, 0.0),
+}
+
+
+def load_designs(path: Path | None = None) -> list[dict[str, Any]]:
+    """Entries of designs.json: name, template, overrides, expect."""
+    return json.loads(Path(path or REGRESSION_DIR / "designs.json").read_text())["designs"]
+
+
+def entry_design(entry: dict[str, Any]) -> Design:
+    """Validated design of a regression entry (its ``name`` becomes the design name)."""
+    return parse_design(design_data(entry["template"],
+                                    {"name": entry["name"], **entry["overrides"]}))
+
+
+def _bbox(mesh) -> list[list[float]]:
+    lo, hi = mesh.bbox
+    return [list(lo), list(hi)]
+
+
+def figures(design: Design) -> dict[str, Any]:
+    """Pinned figures of a design that passes its checks (mesh kernel at its tolerance)."""
+    from ..checks.run import run_checks  # noqa: PLC0415
+    from ..kernels.mesh import build_mesh  # noqa: PLC0415
+    from ..parts.cores import sweep_exact_volume  # noqa: PLC0415
+    from ..parts.description import Sweep  # noqa: PLC0415
+    from ..parts.molds import mold_parts  # noqa: PLC0415
+    from ..predict.discrete import predict  # noqa: PLC0415
+    from ..routing.serpentine import route_networks  # noqa: PLC0415
+
+    rep = run_checks(design)
+    if not rep.passed:
+        return {"refused": [r.name for r in rep.failed]}
+    lay = rep.layout
+    assert lay is not None
+    tol = design.fabrication.core.chordal_tolerance_mm
+    xs = np.array([c.x_mm for c in lay.channels])
+    out: dict[str, Any] = {
+        "layout": {"channels_per_network": {str(n): len(lay.network(n)) for n in lay.networks},
+                   "groups_per_network": {str(n): len(lay.groups(n)) for n in lay.networks},
+                   "min_spacing_mm": float(np.diff(xs).min()),
+                   "max_abs_shift_mm": float(max(abs(c.shift_mm) for c in lay.channels)),
+                   "phi0_per_mm": lay.phi0_per_mm},
+        "solids": {},
+    }
+    paths = route_networks(design, lay)
+    for n, path in sorted(paths.items()):
+        sw = Sweep(path, design.channels.radius_mm, design.fabrication.core.profile,
+                   (0.0, 1.0, 0.0))
+        m = build_mesh(sw, tol)
+        out["solids"][f"core_net{n}"] = {
+            "path_length_mm": path.length, "exact_volume_mm3": sweep_exact_volume(sw),
+            "mesh_volume_mm3": m.volume, "triangles": m.triangles, "bbox_mm": _bbox(m)}
+    for part in mold_parts(design, paths):
+        m = build_mesh(part.solid, tol)
+        out["solids"][part.name] = {"mesh_volume_mm3": m.volume, "triangles": m.triangles,
+                                    "bbox_mm": _bbox(m)}
+    out["prediction"] = {"twr": float(predict(design, lay).twr)}
+    return out
+
+
+def entry_figures(entry: dict[str, Any]) -> dict[str, Any]:
+    return figures(entry_design(entry))
+
+
+def _tol(key: str) -> tuple[float, float] | None:
+    for suffix, tol in TOLERANCES.items():
+        if key.endswith(suffix):
+            return tol
+    return None
+
+
+def compare(pinned: Any, got: Any, where: str = "", tol: tuple[float, float] | None = None
+            ) -> list[str]:
+    """Differences between pinned and measured figures (empty when within tolerance).
+    Floats under a key ending in a TOLERANCES suffix use |a - b| <= abs + rel |a|; other
+    values must be equal."""
+    if isinstance(pinned, dict):
+        if not isinstance(got, dict) or set(pinned) != set(got):
+            return [f"{where}: keys {sorted(pinned) if isinstance(pinned, dict) else pinned} "
+                    f"!= {sorted(got) if isinstance(got, dict) else got}"]
+        out = []
+        for k in pinned:
+            out += compare(pinned[k], got[k], f"{where}.{k}" if where else k, _tol(k) or tol)
+        return out
+    if isinstance(pinned, list):
+        if not isinstance(got, list) or len(pinned) != len(got):
+            return [f"{where}: {pinned} != {got}"]
+        out = []
+        for i, (a, b) in enumerate(zip(pinned, got)):
+            out += compare(a, b, f"{where}[{i}]", tol)
+        return out
+    if isinstance(pinned, float) and isinstance(got, (int, float)) and tol is not None:
+        rel, ab = tol
+        if abs(pinned - got) <= ab + rel * abs(pinned):
+            return []
+        return [f"{where}: pinned {pinned!r}, got {got!r} (tolerance {ab:g} + {rel:g} rel)"]
+    return [] if pinned == got else [f"{where}: pinned {pinned!r}, got {got!r}"]
+
+
+def regenerate(path: Path | None = None) -> dict[str, Any]:
+    """Figures of every 'built' entry, written to pinned.json."""
+    pins = {e["name"]: entry_figures(e) for e in load_designs() if e["expect"] == "built"}
+    bad = {k: v["refused"] for k, v in pins.items() if "refused" in v}
+    if bad:
+        raise DesignCheckError(f"regression designs expected to build are refused: {bad}",
+                               sorted({c for v in bad.values() for c in v}))
+    p = Path(path or REGRESSION_DIR / "pinned.json")
+    p.write_text(json.dumps(pins, indent=1, sort_keys=True) + "\n")
+    return json.loads(p.read_text())
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = sys.argv[1:] if argv is None else argv
+    if "--check" in args:
+        pins = json.loads((REGRESSION_DIR / "pinned.json").read_text())
+        diffs = []
+        for e in load_designs():
+            if e["expect"] == "built":
+                diffs += [f"{e['name']}: {d}" for d in compare(pins[e["name"]],
+                                                               entry_figures(e))]
+        print("\n".join(diffs) or "all pins hold")
+        return 1 if diffs else 0
+    pins = regenerate()
+    print(f"pinned {len(pins)} designs into {REGRESSION_DIR / 'pinned.json'}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
