@@ -76,22 +76,25 @@ def _guide(msp, g: GuidePiece, p: Placement, org: np.ndarray) -> None:
     x0, y0 = org + np.array([p.x, p.y])
     _rect(msp, x0, y0, p.dx, p.dy, "GUIDE_CUT")
     w = g.width_mm
-    for m in g.marks:
+    for m in g.marks:   # mark lines over the lower half, their text above, the title on top
         s = m.s_mm - g.s0_mm
+        th = min(2.5, 0.12 * w)
+        est = 0.75 * th * len(m.text)           # text length estimate, mm
+        st = s + 0.5 if s + 0.5 + est <= g.length_mm - 0.5 else s - 0.5 - est
         if p.rotated:
-            a, b = (x0, y0 + s), (x0 + 0.6 * w, y0 + s)
-            tpos, rot = (x0 + 0.65 * w, y0 + s + 0.5), 90.0
+            a, b = (x0, y0 + s), (x0 + 0.5 * w, y0 + s)
+            tpos, rot = (x0 + 0.55 * w + th, y0 + st), 90.0
         else:
-            a, b = (x0 + s, y0), (x0 + s, y0 + 0.6 * w)
-            tpos, rot = (x0 + s + 0.5, y0 + 0.65 * w), 0.0
+            a, b = (x0 + s, y0), (x0 + s, y0 + 0.5 * w)
+            tpos, rot = (x0 + st, y0 + 0.55 * w), 0.0
         msp.add_line(a, b, dxfattribs={"layer": "GUIDE_ENGRAVE"})
-        msp.add_text(m.text, height=min(2.5, 0.3 * w), rotation=rot,
+        msp.add_text(m.text, height=th, rotation=rot,
                      dxfattribs={"layer": "GUIDE_ENGRAVE", "insert": tpos})
-    title_h = min(2.5, 0.15 * w)
+    title_h = min(2.5, 0.12 * w)
     if p.rotated:
-        tpos, rot = (x0 + 0.25 * w, y0 + 1.0), 90.0
+        tpos, rot = (x0 + 0.95 * w, y0 + 1.0), 90.0
     else:
-        tpos, rot = (x0 + 1.0, y0 + 0.75 * w), 0.0
+        tpos, rot = (x0 + 1.0, y0 + 0.78 * w), 0.0
     msp.add_text(g.label, height=title_h, rotation=rot,
                  dxfattribs={"layer": "GUIDE_ENGRAVE", "insert": tpos})
 

@@ -17,7 +17,7 @@ from ..errors import FieldError
 from ..parts.body import body_curve
 from .strips import Strip, face_length_mm, face_offset_mm
 
-GUIDE_WIDTH_MM = 15.0
+GUIDE_WIDTH_MM = 20.0
 
 
 @dataclass(frozen=True)
