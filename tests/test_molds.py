@@ -424,3 +424,37 @@ def test_step_molds_read_back(tmp_path):
             next(p for p in parts_of_plan(d, mold_plan(d, paths_of(d)))
                  if p.name == rec["name"]).solid, TOL)
         assert np.allclose(diag.bbox, tm.bounds, atol=2 * TOL + 1e-3)
+
+
+@settings(max_examples=40, deadline=None)
+@given(length=st.floats(60.0, 600.0), lam_frac=st.floats(0.25, 1.0), amp=st.floats(0.0, 1.0),
+       wall=st.floats(0.5, 10.0), pin=st.floats(2.0, 10.0), pour=st.floats(2.0, 20.0),
+       bed=st.floats(60.0, 400.0))
+def test_mold_plan_is_valid_or_refused(length, lam_frac, amp, wall, pin, pour, bed):
+    """Random bodies, walls, pins and beds: a consistent plan, or a one-line FieldError."""
+    lam = lam_frac * length
+    d = design("precurved", body__length_mm=length, wave__wavelength_mm=lam,
+               fabrication__mold__wall_mm=wall, fabrication__mold__pin_diameter_mm=pin,
+               fabrication__mold__pour_diameter_mm=pour, fabrication__printer__bed_x_mm=bed)
+    d = design("precurved", body__length_mm=length, wave__wavelength_mm=lam,
+               wave__amplitude_mm=min(100.0, max(1e-3, 0.95 * amp * a_max(d))),
+               fabrication__mold__wall_mm=wall, fabrication__mold__pin_diameter_mm=pin,
+               fabrication__mold__pour_diameter_mm=pour, fabrication__printer__bed_x_mm=bed)
+    try:
+        plan = mold_plan(d, {})
+    except FieldError as exc:
+        assert exc.field.startswith("fabrication.printer.bed_") and "\n" not in str(exc)
+        return
+    secs = plan.sections
+    assert secs[0].x0 == plan.x_lo and secs[-1].x1 == plan.x_hi
+    assert all(a.x1 == b.x0 for a, b in zip(secs[:-1], secs[1:]))
+    assert all(plan.section_footprint(s) <= plan.bed_len + 1e-9 for s in secs)
+    assert all(s.pin_room >= -1e-9 for s in secs)
+    for s in secs[:-1]:
+        assert all(abs(s.x1 - hh.x) >= hh.radius + wall - 1e-9 for hh in plan.holes)
+    res = {c.name: c for c in mold_checks(d, plan=plan)}
+    assert res["mold_min_wall"].passed and res["mold_fits_bed"].passed
+    names = ([f"mold_{h}" for h in ("bottom", "top")] if len(secs) == 1 else
+             [f"mold_{h}_{s.index}" for h in ("bottom", "top") for s in secs])
+    # the footprint always fits; a part is off the build volume only when it is too tall
+    assert all(res[f"{p}_on_bed"].passed for p in names) == res["mold_print_height"].passed
