@@ -301,3 +301,16 @@ def test_parse_only_refuses_unknown_names():
     assert _parse_only("Math, geometry,math") == ("math", "geometry")
     with pytest.raises(FieldError, match="--only"):
         _parse_only("math,fast")
+
+
+def test_equal_accuracy_ratio_interpolates_the_slow_kernel_log_log():
+    def row(kernel, tol, t, h):
+        return geometry.GeometryRow("p", kernel, tol, t, 1, 134, 1.0, 1.0, 0.0, h)
+
+    # slow kernel: t = 1e-3 / H (a power law, so log-log interpolation is exact)
+    rows = [row("occ", 0.1, 1e-3 / 0.1, 0.1), row("occ", 0.01, 1e-3 / 0.01, 0.01),
+            row("mesh", 0.05, 2e-3, 0.04), row("mesh", 0.2, 1e-3, 0.3)]
+    got = geometry.equal_accuracy_ratios(rows)
+    assert len(got) == 1  # H = 0.3 lies outside the slow kernel's range
+    assert got[0]["occ_s"] == pytest.approx(1e-3 / 0.04, rel=1e-12)
+    assert got[0]["ratio"] == pytest.approx(1e-3 / 0.04 / 2e-3, rel=1e-12)

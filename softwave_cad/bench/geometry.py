@@ -201,6 +201,30 @@ def bench_part(part: Part, tolerances: tuple[float, ...], ref_tol: float,
     return rows
 
 
+def equal_accuracy_ratios(rows: list[GeometryRow], fast: str = "mesh", slow: str = "occ"
+                          ) -> list[dict[str, float]]:
+    """For each part and each Hausdorff distance H reached by ``fast``, the time ``slow``
+    needs for the same H, interpolated log-log along its own tolerance sweep (only where H
+    lies inside the range ``slow`` covered); ratio = slow time / fast time."""
+    out = []
+    for part in dict.fromkeys(r.part for r in rows):
+        f = [r for r in rows if r.part == part and r.kernel == fast and not r.error]
+        sl = sorted((r for r in rows if r.part == part and r.kernel == slow and not r.error),
+                    key=lambda r: r.hausdorff_mm)
+        if len(sl) < 2:
+            continue
+        lh = np.log([r.hausdorff_mm for r in sl])
+        lt = np.log([r.median_s for r in sl])
+        for r in f:
+            h = np.log(r.hausdorff_mm)
+            if lh[0] <= h <= lh[-1]:
+                t_slow = float(np.exp(np.interp(h, lh, lt)))
+                out.append({"part": part, "tol_mm": r.tol_mm, "hausdorff_mm": r.hausdorff_mm,
+                            f"{fast}_s": r.median_s, f"{slow}_s": t_slow,
+                            "ratio": t_slow / r.median_s})
+    return out
+
+
 def plot(rows: list[GeometryRow], path: Path) -> Path:
     """Two panels: time against Hausdorff distance and against volume error, one curve per
     kernel (and part), tolerances annotated."""
@@ -257,6 +281,7 @@ def run(out_dir: Path, quick: bool = False) -> dict[str, Any]:
                                "kernels": sorted({r.kernel for r in rows}),
                                "errors": [f"{r.part} {r.kernel} tol={r.tol_mm}: {r.error}"
                                           for r in rows if r.error]}
+    summary["equal_hausdorff_ratios"] = equal_accuracy_ratios(rows)
     for r in rows:
         if not r.error:
             summary[f"{r.part}|{r.kernel}|{r.tol_mm:g}"] = {
