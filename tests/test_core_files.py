@@ -200,3 +200,36 @@ def test_teardrop_core_prints_with_tip_up(tmp_path):
         assert rec["exact_volume_mm3"] == pytest.approx(r * r * (0.75 * np.pi + 1)
                                                         * rec["path_length_mm"], rel=1e-12)
         assert rec["checks"]["stl"]["volume"]
+
+
+@pytest.mark.occ
+def test_comb_cores_both_kernels_and_steinmetz_volume(tmp_path):
+    """Straight comb: OCC's fused lane + fingers equals pi r^2 (L_lane + sum L_f) - n 8r^3/3
+    (half a Steinmetz solid per junction) to 1e-6; the mesh files prove."""
+    d = design_from("straight", channels__topology="comb")
+    lay = hand_layout([(60.0, 1), (66.0, 1), (72.0, 1), (120.0, 2), (126.0, 2)])
+    ctx = run_stage(tmp_path, d, lay, formats=("stl", "step"))
+    r = d.channels.radius_mm
+    for rec, n_f in zip(sorted(ctx.solids, key=lambda s: s["name"]), (3, 2)):
+        lanes = ctx.artifacts["core_paths"]
+        fingers = ctx.artifacts["core_fingers"]
+        n = int(rec["name"][-1])
+        assert len(fingers[n]) == n_f
+        total = lanes[n].length + sum(f.length for f in fingers[n])
+        exact = np.pi * r * r * total - n_f * 8 * r**3 / 3
+        assert rec["exact_volume_mm3"] == pytest.approx(exact, rel=1e-12)
+        assert rec["occ_volume_mm3"] == pytest.approx(exact, rel=1e-6)
+        assert all(all(v.values()) for v in rec["checks"].values())
+
+
+def test_comb_precurved_mesh_proves_step_refused(tmp_path, monkeypatch):
+    d = design_from("precurved", channels__topology="comb")
+    (tmp_path / "a").mkdir()
+    ctx = run_stage(tmp_path / "a", d)
+    assert all(all(v.values()) for rec in ctx.solids for v in rec["checks"].values())
+    monkeypatch.setattr(stage_cores, "build_mesh", lambda *a, **k: 1 / 0)
+    (tmp_path / "b").mkdir()
+    with pytest.raises(DesignCheckError) as ei:
+        run_stage(tmp_path / "b", d, formats=("stl", "step"))
+    assert ei.value.checks == ["comb_step"]
+    assert list((tmp_path / "b").iterdir()) == []

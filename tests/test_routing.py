@@ -187,3 +187,31 @@ def test_uturns_are_exact_semicircles_with_g1_joints(precurved):
     for a, b in zip(p.segments[:-1], p.segments[1:]):
         assert np.linalg.norm(a.point(1.0) - b.point(0.0)) < 1e-12
         assert np.linalg.norm(a.tangent(1.0) - b.tangent(0.0)) < 1e-9
+
+
+def test_comb_lanes_fingers_and_checks():
+    from softwave_cad.routing.comb import comb_fingers
+
+    d = design_from("straight", channels__topology="comb")
+    odd = hand_layout([(60.0, 1), (66.0, 1), (72.0, 1), (120.0, 2)])   # no parity constraint
+    lanes = route_networks(d, odd)
+    fingers = comb_fingers(d, odd)
+    l, w, r = d.body.length_mm, d.body.width_mm, d.channels.radius_mm
+    stub = d.fabrication.core.stub_length_mm
+    lane_gap = w - 2 * (d.channels.side_wall_mm + r)
+    for n in (1, 2):
+        assert lanes[n].length == pytest.approx(l + 2 * stub, rel=1e-14)
+        for f in fingers[n]:
+            assert f.length == pytest.approx(lane_gap - 2 * r - d.channels.min_gap_mm)
+    assert [len(fingers[1]), len(fingers[2])] == [3, 1]
+    res = by_name(routing_checks(d, odd, lanes))
+    assert all(c.passed for c in res.values()), [c for c in res.values() if not c.passed]
+    # fingers 6 mm apart: 4 mm of wall; finger ends 2 mm (the gap) from the other lane
+    assert res["tube_clearance"].figure == pytest.approx(2.0, abs=1e-9)
+    close = hand_layout([(60.0, 1), (63.5, 1), (120.0, 2)])
+    c = by_name(routing_checks(d, close, route_networks(d, close)))["tube_clearance"]
+    assert not c.passed and c.figure == pytest.approx(1.5, abs=1e-9)
+    with pytest.raises(DesignCheckError) as ei:
+        route_networks(design_from("straight", channels__topology="comb",
+                                   fabrication__core__profile="teardrop"), odd)
+    assert ei.value.checks == ["comb_profile"]

@@ -12,10 +12,11 @@ import numpy as np
 from ..errors import DesignCheckError, ProofError
 from ..export.mesh_files import write_3mf, write_stl
 from ..kernels.mesh import build_mesh
-from ..parts.cores import core_fit_checks, core_parts, exact_bbox
-from ..parts.description import Part, Sweep
+from ..parts.cores import core_fit_checks, core_length, core_parts, exact_bbox
+from ..parts.description import Part
 from ..proof.mesh_proof import diagnose_file, proof_checks, require, volume_bound
 from ..routing import route_networks, routing_checks
+from ..routing.serpentine import routing_frame
 from .context import BuildContext
 
 STEP_VOLUME_REL_TOL = 1e-6
@@ -74,7 +75,20 @@ def run(ctx: BuildContext) -> None:
             "routing check failed: " + "; ".join(f"{c.name} = {c.figure} (bound {c.relation} "
                                                  f"{c.bound}): {c.detail}" for c in failed),
             [c.name for c in failed])
-    parts = core_parts(d, paths)
+    fingers = None
+    if d.channels.topology == "comb" and "step" in ctx.formats and \
+            np.isfinite(routing_frame(d).curve.min_radius_mm()):
+        raise DesignCheckError(
+            "Check `comb_step` failed: STEP of comb cores on a pre-curved body is refused: "
+            "each finger meets its lane as two equal-radius tubes with crossing axes, whose "
+            "surfaces touch tangentially at two points, and OCC's fuse of such junctions on "
+            "the pre-curve's spline faces gives invalid solids (measured). Write STL/3MF, or "
+            "use channels.topology = \"serpentine\".", ["comb_step"])
+    if d.channels.topology == "comb":
+        from ..routing.comb import comb_fingers  # noqa: PLC0415
+
+        fingers = comb_fingers(d, ctx.layout)
+    parts = core_parts(d, paths, fingers)
     fit = core_fit_checks(d, parts)
     ctx.figures["core_fit_checks"] = [c.as_dict() for c in fit]
     for c in fit:
@@ -85,7 +99,6 @@ def run(ctx: BuildContext) -> None:
     meshes = {}
     t_mesh_total, t_occ_total = 0.0, 0.0
     for part in parts:
-        assert isinstance(part.solid, Sweep)
         m = np.asarray(part.print_transform, float)
         ts = time.perf_counter()
         mesh = build_mesh(part.solid, tol)
@@ -114,8 +127,9 @@ def run(ctx: BuildContext) -> None:
             part.name, role=part.role, material=part.material,
             volume_mm3=mesh.volume, exact_volume_mm3=part.exact_volume_mm3,
             occ_volume_mm3=occ_vol, volume_bound_rel=bound,
-            path_length_mm=part.solid.path.length, profile=part.solid.profile,
-            radius_mm=part.solid.radius, triangles=mesh.triangles,
+            path_length_mm=core_length(part), topology=d.channels.topology,
+            profile=d.fabrication.core.profile, radius_mm=d.channels.radius_mm,
+            triangles=mesh.triangles,
             bbox_mm=[list(b) for b in printed.bbox], bbox_design_mm=[list(lo), list(hi)],
             transform_design_to_print=m.tolist(), build_time_mesh_s=t_mesh,
             checks={fmt: {k: v["passed"] for k, v in pr["checks"].items()}
@@ -125,5 +139,6 @@ def run(ctx: BuildContext) -> None:
     if "step" in ctx.formats:
         ctx.timings_s["cores_occ_kernel"] = t_occ_total
     ctx.artifacts["core_paths"] = paths
+    ctx.artifacts["core_fingers"] = fingers
     ctx.artifacts["core_parts"] = parts
     ctx.artifacts["core_meshes"] = meshes

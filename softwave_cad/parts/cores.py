@@ -11,7 +11,8 @@ from ..checks.result import CheckResult, check
 from ..design.schema import Design
 from ..geometry.path import Arc, Line, Path, PrecurveRun
 from ..kernels.tube import profile_area, rotation_minimising_frames, tip_frames
-from .description import Part, Sweep
+from ..errors import InputError
+from .description import Node, Part, Sweep, Union_
 
 TIP = (0.0, 1.0, 0.0)  # teardrop tip up (design +y), i.e. up on the bed
 # design (x, y, z) -> print (x, -z, y): the mid-surface lies flat, design y is print height
@@ -112,32 +113,43 @@ def sweep_support(sweep: Sweep, directions: NDArray[np.float64]) -> NDArray[np.f
     return (p @ d.T + h).max(axis=0)
 
 
-def exact_bbox(sweep: Sweep, matrix: NDArray[np.float64] | None = None
+def sweeps_of(node: Node) -> list[Sweep]:
+    """The sweeps a core is made of: one (serpentine) or a union of sweeps (comb)."""
+    if isinstance(node, Sweep):
+        return [node]
+    if isinstance(node, Union_) and all(isinstance(c, Sweep) for c in node.children):
+        return list(node.children)  # type: ignore[arg-type]
+    raise InputError(f"Argument `node` has to be a Sweep or a union of sweeps, not "
+                     f"{type(node).__name__}.")
+
+
+def exact_bbox(solid: Node, matrix: NDArray[np.float64] | None = None
                ) -> tuple[tuple[float, ...], tuple[float, ...]]:
-    """Axis-aligned bounding box of the exact solid (after a rigid transform), mm."""
+    """Axis-aligned bounding box of the exact solid (a sweep or a union of sweeps) after a
+    rigid transform, mm."""
     m = np.eye(4) if matrix is None else np.asarray(matrix, float)
     rot = m[:3, :3]
     # axis k of the transformed frame is the design direction rot[k]
     dirs = np.vstack([rot, -rot])
-    sup = sweep_support(sweep, dirs)
+    sup = np.max([sweep_support(sw, dirs) for sw in sweeps_of(solid)], axis=0)
     hi = sup[:3] + m[:3, 3]
     lo = -sup[3:] + m[:3, 3]
     return tuple(map(float, lo)), tuple(map(float, hi))
 
 
-def _footprint(sweep: Sweep) -> NDArray[np.float64]:
+def _footprint(solid: Node) -> NDArray[np.float64]:
     """Bed (x, y) of path samples: the core's outline on the bed is this plus the radius."""
-    p, _ = path_frames(sweep.path, ds=0.5, arc_err=1e-3)
+    p = np.vstack([path_frames(sw.path, ds=0.5, arc_err=1e-3)[0] for sw in sweeps_of(solid)])
     return (p @ TO_BED[:3, :3].T)[:, :2]
 
 
-def bed_fit(sweep: Sweep, bed_x: float, bed_y: float) -> tuple[float, float, float, float]:
+def bed_fit(sweep: Node, bed_x: float, bed_y: float) -> tuple[float, float, float, float]:
     """Best in-plane rotation on the bed: (angle rad, footprint x, footprint y, overhang mm).
     overhang = how much the best orientation exceeds the bed (<= 0: fits); angle 0 preferred.
     Angles are searched on the centreline footprint (+- r), the chosen one measured on the
     exact solid (support function)."""
     xy = _footprint(sweep)
-    r = sweep.radius
+    r = max(sw.radius for sw in sweeps_of(sweep))
     best = None
     for ang in np.concatenate([[0.0, np.pi / 2], np.linspace(0.0, np.pi, 721)]):
         c, s = np.cos(ang), np.sin(ang)
@@ -158,7 +170,7 @@ def _rz(ang: float) -> NDArray[np.float64]:
     return np.array([[c, -s, 0, 0], [s, c, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1.0]])
 
 
-def print_transform(design: Design, sweep: Sweep) -> NDArray[np.float64]:
+def print_transform(design: Design, sweep: Node) -> NDArray[np.float64]:
     """Design -> bed: mid-surface flat, rotated in the plane to fit, centred on the bed,
     lowest point at z = 0."""
     pr = design.fabrication.printer
@@ -171,17 +183,32 @@ def print_transform(design: Design, sweep: Sweep) -> NDArray[np.float64]:
     return m
 
 
-def core_parts(design: Design, paths: dict[int, Path]) -> list[Part]:
-    """``core_net1``, ``core_net2``: role "core", material "PVA", exact volume, bed placement."""
+def core_parts(design: Design, paths: dict[int, Path],
+               fingers: dict[int, list[Path]] | None = None) -> list[Part]:
+    """``core_net1``, ``core_net2``: role "core", material "PVA", exact volume, bed placement.
+    With ``fingers`` (comb topology) a core is the union of its lane and finger sweeps."""
     core = design.fabrication.core
+    r = design.channels.radius_mm
     parts = []
     for n in sorted(paths):
-        sw = Sweep(paths[n], design.channels.radius_mm, core.profile, TIP)
-        m = print_transform(design, sw)
-        parts.append(Part(name=f"core_net{n}", role="core", material="PVA", solid=sw,
+        sw = Sweep(paths[n], r, core.profile, TIP)
+        solid: Node = sw
+        exact = sweep_exact_volume(sw)
+        if fingers is not None:
+            from ..routing.comb import comb_volume  # noqa: PLC0415
+
+            solid = Union_((sw,) + tuple(Sweep(f, r, core.profile, TIP) for f in fingers[n]))
+            exact = comb_volume(r, paths[n], fingers[n])
+        m = print_transform(design, solid)
+        parts.append(Part(name=f"core_net{n}", role="core", material="PVA", solid=solid,
                           print_transform=tuple(tuple(map(float, row)) for row in m),
-                          exact_volume_mm3=sweep_exact_volume(sw)))
+                          exact_volume_mm3=exact))
     return parts
+
+
+def core_length(part: Part) -> float:
+    """Total centreline length of a core (lane plus fingers for a comb), mm."""
+    return float(sum(sw.path.length for sw in sweeps_of(part.solid)))
 
 
 def core_fit_checks(design: Design, parts: list[Part]) -> list[CheckResult]:
@@ -190,7 +217,6 @@ def core_fit_checks(design: Design, parts: list[Part]) -> list[CheckResult]:
     out = []
     for p in parts:
         sw = p.solid
-        assert isinstance(sw, Sweep)
         ang, wx, wy, over = bed_fit(sw, pr.bed_x_mm, pr.bed_y_mm)
         out.append(check(f"{p.name}_fits_bed", over, "<=", 0.0, "mm", group="printer",
                          detail=f"{p.name} footprint {wx:.1f} x {wy:.1f} mm (best rotation "

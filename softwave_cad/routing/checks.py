@@ -87,25 +87,55 @@ def seg_seg_distance(p1, q1, p2, q2) -> NDArray[np.float64]:
 
 
 def _apart(s_a, s_b, d):
-    """Pairs on one path that are not neighbours: arc-length separation > pi/2 x distance."""
+    """Pairs on one core that are not neighbours: separation along the core > pi/2 x their
+    distance (neighbours are joined by at most a half turn)."""
     return np.abs(s_a - s_b) > 0.5 * np.pi * d * (1 + 1e-9) + 1e-9
 
 
-def min_clearance(samples: dict[int, PathSamples], radius: float, search: float
-                  ) -> tuple[float, str]:
+@dataclass(frozen=True)
+class Piece:
+    """A sampled piece of a core: the network's main path (root = nan) or a finger rooted on
+    it at main-path arc length ``root``."""
+
+    network: int
+    index: int
+    samples: PathSamples
+    root: float = float("nan")
+
+
+def _along(pc_i, s_i, root_i, pc_j, s_j, root_j):
+    """Distance along the core (a tree: main path plus fingers) between samples of one
+    network; s is the arc length within the piece, root the junction (nan on the main path)."""
+    same = pc_i == pc_j
+    fi, fj = ~np.isnan(root_i), ~np.isnan(root_j)
+    ri = np.where(fi, root_i, s_i)
+    rj = np.where(fj, root_j, s_j)
+    di = np.where(fi, s_i, 0.0)
+    dj = np.where(fj, s_j, 0.0)
+    return np.where(same, np.abs(s_i - s_j), di + dj + np.abs(ri - rj))
+
+
+def min_clearance(pieces: list[Piece], radius: float, search: float) -> tuple[float, str]:
     """Smallest surface-to-surface distance between any two pieces of tube (mm), and where.
 
-    Points of all paths go into one KD-tree; pairs closer than ``search`` are refined with the
-    exact distance between their polyline edges. Pairs on the same path whose arc-length
-    separation is at most pi/2 times their distance are neighbours along the path (joined by at
-    most a half turn) and are skipped.
+    Points of all pieces go into one KD-tree; pairs closer than ``search`` are refined with the
+    exact distance between their polyline edges. Pairs of one network whose separation along
+    the core is at most pi/2 times their distance are neighbours (joined by at most a half
+    turn) and are skipped.
     """
-    keys = sorted(samples)
-    pts = np.vstack([samples[k].points for k in keys])
-    net = np.concatenate([[k] * len(samples[k].points) for k in keys])
-    s = np.concatenate([samples[k].s for k in keys])
-    local = np.concatenate([np.arange(len(samples[k].points)) for k in keys])
-    last = np.concatenate([[len(samples[k].points) - 1] * len(samples[k].points) for k in keys])
+    pts = np.vstack([p.samples.points for p in pieces])
+    cat = lambda f: np.concatenate([f(p) for p in pieces])  # noqa: E731
+    net = cat(lambda p: np.full(len(p.samples.points), p.network))
+    pc = cat(lambda p: np.full(len(p.samples.points), p.network * 100000 + p.index))
+    s = cat(lambda p: p.samples.s)
+    root = cat(lambda p: np.full(len(p.samples.points), p.root))
+    local = cat(lambda p: np.arange(len(p.samples.points)))
+    last = cat(lambda p: np.full(len(p.samples.points), len(p.samples.points) - 1))
+
+    def keep(i, j, si, sj, d):
+        along = _along(pc[i], si, root[i], pc[j], sj, root[j])
+        return (net[i] != net[j]) | _apart(along, 0.0, d)
+
     tree = cKDTree(pts)
     r_q = search
     while True:
@@ -113,9 +143,8 @@ def min_clearance(samples: dict[int, PathSamples], radius: float, search: float
         if len(pairs):
             i, j = pairs[:, 0], pairs[:, 1]
             d = np.linalg.norm(pts[i] - pts[j], axis=1)
-            same = net[i] == net[j]
-            keep = ~same | _apart(s[i], s[j], d)
-            i, j = i[keep], j[keep]
+            k = keep(i, j, s[i], s[j], d)
+            i, j = i[k], j[k]
             if len(i):
                 break
         if r_q > 4.0 * float(np.ptp(pts, axis=0).max()) + 1.0:
@@ -130,10 +159,10 @@ def min_clearance(samples: dict[int, PathSamples], radius: float, search: float
             if not len(ia):
                 continue
             dist, u, v = seg_seg_closest(pts[ia], pts[ia + 1], pts[ja], pts[ja + 1])
-            # closest points of the edges must still be apart along the path
+            # closest points of the edges must still be apart along the core
             s_a = s[ia] + u * (s[ia + 1] - s[ia])
             s_b = s[ja] + v * (s[ja + 1] - s[ja])
-            dist = np.where((net[ia] != net[ja]) | _apart(s_a, s_b, dist), dist, np.inf)
+            dist = np.where(keep(ia, ja, s_a, s_b, dist), dist, np.inf)
             k = int(np.argmin(dist))
             if dist[k] < best:
                 best = float(dist[k])
@@ -166,13 +195,27 @@ def routing_checks(design: Design, layout: Layout, paths: dict[int, Path]) -> li
     out: list[CheckResult] = []
 
     bend = min(p.min_bend_radius() for p in paths.values())
-    out.append(check("bend_radius", bend, ">", r, "mm", group=GROUP,
-                     detail=f"smallest centreline bend radius {bend:.4g} mm does not exceed "
-                     f"the tube radius {r} mm: the sweep would self-intersect"))
+    if np.isfinite(bend):
+        out.append(check("bend_radius", bend, ">", r, "mm", group=GROUP,
+                         detail=f"smallest centreline bend radius {bend:.4g} mm does not "
+                         f"exceed the tube radius {r} mm: the sweep would self-intersect"))
+    else:
+        out.append(CheckResult("bend_radius", True, "no bends", r, ">", "mm", "", GROUP))
 
     spacing = min(0.5, r)
-    samples = {n: sample_path(p, tol, spacing, fr) for n, p in paths.items()}
-    clear, where = min_clearance(samples, r, 2 * r + ch.min_gap_mm + 2 * spacing)
+    pieces = [Piece(n, 0, sample_path(p, tol, spacing, fr)) for n, p in sorted(paths.items())]
+    if design.channels.topology == "comb":
+        from .comb import comb_fingers  # noqa: PLC0415
+
+        for n, fingers in comb_fingers(design, layout).items():
+            main = next(pc.samples for pc in pieces if pc.network == n and pc.index == 0)
+            for i, f in enumerate(fingers):
+                root = f.start
+                k = int(np.argmin(np.linalg.norm(main.points - root, axis=1)))
+                s_root = main.s[k] + (root[0] - main.points[k, 0])  # lane ~ along x locally
+                pieces.append(Piece(n, i + 1, sample_path(f, tol, spacing, fr), s_root))
+    samples = {(pc.network, pc.index): pc.samples for pc in pieces}
+    clear, where = min_clearance(pieces, r, 2 * r + ch.min_gap_mm + 2 * spacing)
     out.append(check("tube_clearance", clear, ">=", ch.min_gap_mm, "mm", group=GROUP,
                      detail=f"tubes {clear:.4g} mm apart at {where}"))
 

@@ -179,15 +179,21 @@ def route_network(fr: Frame, network: int, groups: list[list[Channel]]) -> Path:
 
 
 def route_networks(design: Design, layout: Layout) -> dict[int, Path]:
-    """Serpentine centreline of networks 1 and 2 (design coordinates, mm)."""
-    if design.channels.topology != "serpentine":
-        raise DesignCheckError(
-            f"Check `topology` failed: channels.topology = {design.channels.topology!r} is "
-            "not routed by this version; use \"serpentine\".", ["topology"])
+    """Centreline of networks 1 and 2 (design coordinates, mm): the whole serpentine, or for
+    the comb topology the lane with its stubs (fingers: ``routing.comb.comb_fingers``)."""
     other = [n for n in layout.networks if n not in (1, 2)]
     if other:
         raise DesignCheckError(
             f"Check `networks` failed: network(s) {other} cannot be routed in one layer with "
             "two side lanes (only networks 1 and 2 are).", ["networks"])
+    if design.channels.topology == "comb":
+        if design.fabrication.core.profile != "circle":
+            raise DesignCheckError(
+                "Check `comb_profile` failed: the comb topology is built with "
+                "fabrication.core.profile = \"circle\" only (its exact volume is closed-form "
+                "for circular fingers).", ["comb_profile"])
+        from .comb import comb_lanes  # noqa: PLC0415
+
+        return comb_lanes(design)
     fr = routing_frame(design)
     return {n: route_network(fr, n, layout.groups(n)) for n in (1, 2)}
