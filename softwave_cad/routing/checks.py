@@ -269,6 +269,13 @@ def routing_checks(design: Design, layout: Layout, paths: dict[int, Path]) -> li
                          group=GROUP, detail=f"a stub end cap at {end} reaches only {pmin:.4g}"
                          " mm beyond the end face (flush or inside the body)"))
 
+    if design.channels.topology == "comb" and np.isfinite(fr.curve.min_radius_mm()):
+        step = "step" in design.fabrication.formats
+        out.append(CheckResult("comb_step", not step, "step" if step else "no step", "no step",
+                               "==", "", "STEP of comb cores on a pre-curved body is refused "
+                               "(equal-radius T-junctions; OCC fuse fails)" if step else "",
+                               GROUP))
+
     gap, ang = 0.0, 0.0
     for p in paths.values():
         for a, b in zip(p.segments[:-1], p.segments[1:]):
