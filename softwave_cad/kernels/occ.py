@@ -18,7 +18,7 @@ from ..geometry.profile import OffsetCurve2D, Polyline2D, Profile2D
 from ..parts.description import (Box, Cylinder, Difference, Intersection, Node, Prism, Sweep,
                                  Union_)
 from .meshdata import MeshData
-from .tube import profile_polygon, tip_frames
+from .tube import tip_frames
 
 SPLINE_STEP_MM = 2.0  # spacing of interpolation points on the pre-curve
 
@@ -225,5 +225,4 @@ def tessellate(shape: Any, tol: float, angular_tol: float = 0.1,
     return MeshData(v[first], f)
 
 
-__all__ = ["build_occ", "tessellate", "occ_volume", "occ_solids", "path_wire",
-           "profile_polygon"]
+__all__ = ["build_occ", "tessellate", "occ_volume", "occ_solids", "path_wire", "volume_rule"]

@@ -9,7 +9,7 @@ from numpy.typing import NDArray
 
 from ..checks.result import CheckResult, check
 from ..design.schema import Design
-from ..geometry.path import Arc, Line, Path, PrecurveRun
+from ..geometry.path import Arc, Path, PrecurveRun
 from ..kernels.tube import profile_area, rotation_minimising_frames, tip_frames
 from ..errors import InputError
 from .description import Node, Part, Sweep, Union_
