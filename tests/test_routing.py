@@ -6,6 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from conftest import design_from
+from hypothesis import assume, event, given, settings
+from hypothesis import strategies as st
 
 from softwave_cad.errors import DesignCheckError
 from softwave_cad.geometry.path import Arc, Line, PrecurveRun
@@ -215,3 +217,45 @@ def test_comb_lanes_fingers_and_checks():
         route_networks(design_from("straight", channels__topology="comb",
                                    fabrication__core__profile="teardrop"), odd)
     assert ei.value.checks == ["comb_profile"]
+
+
+@settings(max_examples=25, deadline=None)
+@given(mode=st.sampled_from(["straight", "precurved"]), width=st.floats(30.0, 90.0),
+       radius=st.floats(0.5, 1.5), gap=st.floats(0.5, 3.0), bend=st.floats(0.8, 6.0),
+       stub=st.floats(0.05, 20.0), amp=st.floats(0.5, 4.0),
+       topology=st.sampled_from(["serpentine", "comb"]))
+def test_any_design_routes_to_passing_checks_or_names_the_failure(mode, width, radius, gap,
+                                                                  bend, stub, amp, topology):
+    """Random designs: the router either refuses with named checks, or every routing check
+    has a figure and, when all pass, the mesh kernel builds one closed genus-0 tube per
+    network within the volume bound."""
+    from softwave_cad.kernels.mesh import build_mesh, to_manifold
+    from softwave_cad.parts.cores import core_parts
+    from softwave_cad.proof.mesh_proof import volume_bound
+    from softwave_cad.routing.comb import comb_fingers
+
+    try:
+        d = design_from(mode, body__width_mm=width, channels__radius_mm=radius,
+                        channels__min_gap_mm=gap, fabrication__core__bend_radius_mm=bend,
+                        fabrication__core__stub_length_mm=stub, wave__amplitude_mm=amp,
+                        channels__topology=topology)
+        lay = make_layout(d)
+    except DesignCheckError:
+        assume(False)
+    try:
+        paths = route_networks(d, lay)
+    except DesignCheckError as exc:
+        assert exc.checks and str(exc).startswith("Check `")
+        event(f"refused: {exc.checks[0]}")
+        return
+    res = routing_checks(d, lay, paths)
+    event("all checks pass" if all(c.passed for c in res) else "a check fails")
+    assert all(c.figure is not None for c in res)
+    assert all(c.detail for c in res if not c.passed)
+    if all(c.passed for c in res):
+        fingers = comb_fingers(d, lay) if topology == "comb" else None
+        for part in core_parts(d, paths, fingers):
+            m = build_mesh(part.solid, d.fabrication.core.chordal_tolerance_mm)
+            rel = abs(m.volume - part.exact_volume_mm3) / part.exact_volume_mm3
+            assert rel <= volume_bound(part, d.fabrication.core.chordal_tolerance_mm)
+            assert to_manifold(m).genus() == 0 and len(to_manifold(m).decompose()) == 1
