@@ -118,8 +118,9 @@ def test_bed_placement_flat_rotated_and_overhang():
     lo2, hi2 = exact_bbox(part2.solid, m2)
     assert abs(m2[0, 0]) < 1e-12 and abs(abs(m2[1, 0]) - 1) < 1e-12
     assert -1e-9 <= lo2[0] and hi2[0] <= 70 + 1e-9 and -1e-9 <= lo2[1] and hi2[1] <= 330 + 1e-9
-    # the template's 220 mm bed: best at 45 degrees, overhang = bbox of the rotated core
-    d3 = design_from("straight")
+    # a 220 mm bed: best at 45 degrees, overhang = bbox of the rotated core
+    d3 = design_from("straight", fabrication__printer__bed_x_mm=220.0,
+                     fabrication__printer__bed_y_mm=220.0)
     part3 = core_parts(d3, paths)[0]
     ang, wx, wy, over = bed_fit(part3.solid, 220.0, 220.0)
     lo3, hi3 = exact_bbox(part3.solid, np.asarray(part3.print_transform))
