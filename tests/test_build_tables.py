@@ -9,7 +9,7 @@ import json
 import numpy as np
 import pytest
 
-from conftest import TEMPLATES, design_from, run_cli
+from conftest import design_from, run_cli
 from softwave_cad.build.pipeline import build
 from softwave_cad.errors import SoftwaveError
 from softwave_cad.layout.windows import make_layout

@@ -11,8 +11,8 @@ import numpy as np
 from ..design.schema import Design
 from ..layout.strain_pattern import layer_sign
 from ..layout.types import Layout
-from ..layout.windows import precurve_of
-from ..wave.density import shape, wavenumber
+from ..wave.body_curve import body_curve
+from ..wave.density import wavenumber
 from .result import CheckResult, check
 from ..wave.schedule_of import schedule_of
 
@@ -101,7 +101,7 @@ def body_width(design: Design) -> CheckResult:
 
 def precurve_cusp(design: Design) -> CheckResult:
     """Smallest radius of curvature of y0 >= h/2 (offset faces would cusp otherwise)."""
-    pc = precurve_of(design)
+    pc = body_curve(design)
     r = pc.min_radius_mm()
     return check("precurve_cusp", float(r) if np.isfinite(r) else float("inf"), ">=",
                  design.body.height_mm / 2, "mm",

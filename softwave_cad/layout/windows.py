@@ -19,7 +19,7 @@ import numpy as np
 from ..design.schema import Design
 from ..errors import DesignCheckError
 from ..wave.density import cumulative_abs, cumulative_abs_inverse, shape, wavenumber
-from ..wave.precurve import PreCurve
+from ..wave.body_curve import body_curve
 from .chain_qp import feasibility, solve_chain_qp
 from .discrete import paper_positions, phi0_from_count
 from .strain_pattern import strain_segments
@@ -36,13 +36,6 @@ class Window:
     a: float
     b: float
     sign: int
-
-
-def precurve_of(design: Design) -> PreCurve:
-    """The body's mid-surface y0(x): the pre-curve in precurved mode, flat otherwise."""
-    k = wavenumber(design.wave.wavelength_mm)
-    amp = design.wave.amplitude_mm if design.actuation.mode == "precurved" else 0.0
-    return PreCurve(amp, k)
 
 
 def windows(network: int, k: float, length_mm: float) -> list[Window]:
@@ -111,7 +104,7 @@ def window_problem(design: Design) -> tuple[list[dict], float]:
 
 def _assemble(rule: str, design: Design, phi0: float, nets: list[int], xs: list[float],
               ideals: list[float], signs: list[int], notes: tuple[str, ...] = ()) -> Layout:
-    pc = precurve_of(design)
+    pc = body_curve(design)
     order = np.lexsort((nets, xs))
     chans, counters, group, prev = [], {}, -1, None
     for i in order:

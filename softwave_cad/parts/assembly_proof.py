@@ -26,7 +26,8 @@ from ..kernels.mesh import build_mesh, mesh_boolean
 from ..kernels.meshdata import MeshData
 from ..geometry.profile import OffsetCurve2D, Polyline2D, Profile2D
 from ..wave.precurve import PreCurve
-from .body import body_curve, body_part
+from ..wave.body_curve import body_curve
+from .body import body_part
 from .description import Box, Cylinder, Prism
 from .molds import MoldPlan
 

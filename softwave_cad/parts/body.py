@@ -14,15 +14,9 @@ import numpy as np
 from ..design.schema import Design
 from ..errors import FieldError
 from ..geometry.profile import OffsetCurve2D, Polyline2D, Profile2D
+from ..wave.body_curve import body_curve
 from ..wave.precurve import PreCurve
 from .description import Part, Prism
-
-
-def body_curve(design: Design) -> PreCurve:
-    """Mid-surface y0(x) of the body: the pre-curve in ``precurved`` mode, flat otherwise."""
-    k = 2.0 * np.pi / design.wave.wavelength_mm
-    amp = design.wave.amplitude_mm if design.actuation.mode == "precurved" else 0.0
-    return PreCurve(amp, k)
 
 
 def check_no_cusp(design: Design) -> None:

@@ -29,7 +29,8 @@ from ..errors import DesignCheckError, FieldError
 from ..geometry.path import Line, Path
 from ..geometry.profile import OffsetCurve2D, Polyline2D, Profile2D
 from ..wave.precurve import PreCurve
-from .body import body_curve, body_part, check_no_cusp
+from ..wave.body_curve import body_curve
+from .body import body_part, check_no_cusp
 from .description import (Box, Cylinder, Difference, Intersection, Node, Part, Prism, Sweep,
                           Union_)
 

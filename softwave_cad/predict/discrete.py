@@ -27,7 +27,7 @@ from ..analysis.identify import WaveFit, identify
 from ..design.schema import Design
 from ..errors import InputError
 from ..layout.types import Layout
-from ..layout.windows import precurve_of
+from ..wave.body_curve import body_curve
 from ..wave.density import wavenumber
 from ..wave.locomotion import average_velocity, contact_point_x, point_position_lab_x
 from ..wave.pressure import MBAR_PER_MPA, InletSchedule
@@ -122,7 +122,7 @@ def deflection(design: Design, layout: Layout, schedule: InletSchedule,
     nets = (1, 2, 3)[: p.shape[1]]
     g = kink_matrix(layout, x, nets)
     scale = design.actuation.gamma / (design.body.youngs_modulus_mpa * MBAR_PER_MPA)
-    y0 = precurve_of(design).y(x)
+    y0 = body_curve(design).y(x)
     return y0[None, :] - scale * (p @ g)
 
 

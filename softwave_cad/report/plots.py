@@ -14,7 +14,7 @@ from matplotlib.figure import Figure
 
 from ..design.schema import Design
 from ..layout.types import Layout
-from ..layout.windows import precurve_of
+from ..wave.body_curve import body_curve
 from ..predict.discrete import Prediction
 from ..predict.maps import PhaseSweep, PressureMap
 from ..wave.density import shape, wavenumber
@@ -72,7 +72,7 @@ def plot_densities(design: Design, layout: Layout, path: Path) -> Path:
 def plot_precurve(design: Design, layout: Layout, path: Path) -> Path:
     """Mid-surface y0(x), the body faces at +-h/2 and the channels on the mid-surface."""
     fig, ax = _figure()
-    pc = precurve_of(design)
+    pc = body_curve(design)
     h = design.body.height_mm
     x = np.linspace(0.0, design.body.length_mm, 1001)
     ax.plot(x, pc.y(x), "k-", lw=1, label="mid-surface y0")

@@ -14,7 +14,7 @@ import numpy as np
 
 from ..design.schema import Design
 from ..errors import FieldError
-from ..parts.body import body_curve
+from ..wave.body_curve import body_curve
 from .strips import Strip, face_length_mm, face_offset_mm
 
 GUIDE_WIDTH_MM = 20.0

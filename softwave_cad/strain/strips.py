@@ -13,7 +13,8 @@ from dataclasses import dataclass
 from ..design.schema import Design
 from ..errors import FieldError
 from ..layout.types import Layout
-from ..parts.body import body_curve, check_no_cusp
+from ..parts.body import check_no_cusp
+from ..wave.body_curve import body_curve
 from ..wave.precurve import PreCurve
 
 FACE_SIGN = {"top": 1.0, "bottom": -1.0}
