@@ -234,3 +234,23 @@ def test_comb_precurved_mesh_proves_step_refused(tmp_path, monkeypatch):
         run_stage(tmp_path / "b", d, formats=("stl", "step"))
     assert ei.value.checks == ["comb_step"]
     assert list((tmp_path / "b").iterdir()) == []
+
+
+def test_precurved_teardrop_mesh_tip_up_step_refused(tmp_path, monkeypatch):
+    d = design_from("precurved", fabrication__core__profile="teardrop")
+    (tmp_path / "a").mkdir()
+    ctx = run_stage(tmp_path / "a", d)
+    assert all(all(v.values()) for rec in ctx.solids for v in rec["checks"].values())
+    # every ring's tip points up (design +y): the stub ends stay tip-up for the mold seats
+    for part in ctx.artifacts["core_parts"]:
+        for seg in (part.solid.path.segments[0], part.solid.path.segments[-1]):
+            t = seg.tangent(0.5)
+            from softwave_cad.kernels.tube import tip_frames
+
+            assert tip_frames(t[None, :], (0, 1, 0))[0][1] > 0.99
+    monkeypatch.setattr(stage_cores, "build_mesh", lambda *a, **k: 1 / 0)
+    (tmp_path / "b").mkdir()
+    with pytest.raises(DesignCheckError) as ei:
+        run_stage(tmp_path / "b", d, formats=("stl", "step"))
+    assert ei.value.checks == ["teardrop_step"]
+    assert list((tmp_path / "b").iterdir()) == []

@@ -15,7 +15,8 @@ from softwave_cad.geometry.profile import OffsetCurve2D, Polyline2D, Profile2D
 from softwave_cad.kernels.mesh import build_mesh, to_manifold
 from softwave_cad.kernels.meshdata import MeshData
 from softwave_cad.kernels.tube import (circle_segments, path_samples,
-                                       rotation_minimising_frames, sweep_mesh, teardrop_area)
+                                       rotation_minimising_frames, sweep_mesh, teardrop_area,
+                                       tip_frames, tip_twist)
 from softwave_cad.layout.windows import make_layout
 from softwave_cad.parts.cores import core_parts, sweep_exact_volume
 from softwave_cad.parts.description import (Box, Cylinder, Difference, Intersection, Part,
@@ -189,17 +190,43 @@ def test_occ_primitives_and_teardrop():
     exact = 9.0 * float(curve.arc_length(0.0, 280.0)) * 70.0
     assert volume_rule(prism) == "fixed"
     assert occ_volume(build_occ(prism), "fixed") == pytest.approx(exact, rel=1e-6)
-    # teardrop along a pre-curve run plus arcs: constant-binormal frame, Pappus with the
-    # centroid term
+    # teardrop along a pre-curve run (plane curve, tip in its plane: a twist-free tip frame):
+    # Pappus with the centroid term, to 1e-6
     run = PrecurveRun(curve, 0.0, 100.0, 0.0)   # 100 mm: the tangent turns, Pappus term != 0
-    t1 = run.tangent(1.0)
-    p1 = run.point(1.0)
+    sw = Sweep(Path((run,)), 1.0, "teardrop", (0.0, 1.0, 0.0))
+    exact = sweep_exact_volume(sw)
+    assert exact != pytest.approx(teardrop_area(1.0) * run.length, rel=1e-9)
+    assert occ_volume(build_occ(sw)) == pytest.approx(exact, rel=1e-6)
+    # ... then a fillet in a tilted plane: the tip frame (tip up) twists; OCC refuses
+    t1, p1 = run.tangent(1.0), run.point(1.0)
+    c = p1 + 5.0 * np.array([0, 0, 1.0])
+    path = Path((run, Arc(tuple(c), 5.0, (0, 0, -1.0), tuple(t1), np.pi / 2)))
+    tw = Sweep(path, 1.0, "teardrop", (0.0, 1.0, 0.0))
+    assert tip_twist(tw) > 1e-3
+    with pytest.raises(InputError, match="twists"):
+        build_occ(tw)
+
+
+def test_teardrop_mesh_keeps_tip_up_and_pappus():
+    """On a twisting tip frame the mesh kernel keeps the tip up and stays within the bound of
+    the quadrature Pappus volume."""
+    curve = PreCurve(2.0, 2 * np.pi / 140)
+    run = PrecurveRun(curve, 0.0, 100.0, 0.0)
+    t1, p1 = run.tangent(1.0), run.point(1.0)
     c = p1 + 5.0 * np.array([0, 0, 1.0])
     path = Path((run, Arc(tuple(c), 5.0, (0, 0, -1.0), tuple(t1), np.pi / 2)))
     sw = Sweep(path, 1.0, "teardrop", (0.0, 1.0, 0.0))
     exact = sweep_exact_volume(sw)
-    assert exact != pytest.approx(teardrop_area(1.0) * path.length, rel=1e-9)
-    assert occ_volume(build_occ(sw)) == pytest.approx(exact, rel=1e-6)
+    m = build_mesh(sw, TOL)
+    bound = volume_bound(Part("t", "core", "PVA", sw, exact_volume_mm3=exact), TOL)
+    assert 0.0 < (exact - m.volume) / exact <= bound
+    # the highest point of every ring is its tip: the ring's top lies sqrt(2) r above the path
+    pts, tans, _ = path_samples(path, 1.0, TOL)
+    ring = len(sweep_mesh(sw, TOL).vertices[:-2]) // len(pts)
+    verts = sweep_mesh(sw, TOL).vertices[:-2].reshape(len(pts), ring, 3)
+    tip_rise = verts[:, 0, :] - pts
+    assert np.allclose(tip_rise / np.sqrt(2.0), tip_frames(tans, (0, 1, 0)), atol=1e-12)
+    assert (tip_frames(tans, (0, 1, 0))[:, 1] > 0.99).all()
 
 
 @pytest.mark.occ

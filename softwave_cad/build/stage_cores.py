@@ -13,13 +13,16 @@ from ..errors import DesignCheckError, ProofError
 from ..export.mesh_files import write_3mf, write_stl
 from ..kernels.mesh import build_mesh
 from ..parts.cores import core_fit_checks, core_length, core_parts, exact_bbox
-from ..parts.description import Part
+from ..kernels.tube import tip_twist
+from ..parts.cores import TIP
+from ..parts.description import Part, Sweep
 from ..proof.mesh_proof import diagnose_file, proof_checks, require, volume_bound
 from ..routing import route_networks, routing_checks
 from ..routing.serpentine import routing_frame
 from .context import BuildContext
 
 STEP_VOLUME_REL_TOL = 1e-6
+TWIST_TOL_RAD = 1e-6  # as kernels.occ.TWIST_TOL_RAD (not imported: occ loads lazily)
 
 
 def bbox_tolerance(tol: float) -> float:
@@ -84,6 +87,15 @@ def run(ctx: BuildContext) -> None:
             "surfaces touch tangentially at two points, and OCC's fuse of such junctions on "
             "the pre-curve's spline faces gives invalid solids (measured). Write STL/3MF, or "
             "use channels.topology = \"serpentine\".", ["comb_step"])
+    if "step" in ctx.formats and d.fabrication.core.profile == "teardrop":
+        twist = max(tip_twist(Sweep(p, d.channels.radius_mm, "teardrop", TIP))
+                    for p in paths.values())
+        if twist > TWIST_TOL_RAD:
+            raise DesignCheckError(
+                f"Check `teardrop_step` failed: the teardrop's tip frame twists by "
+                f"{np.degrees(twist):.3g} deg along the core (tip kept up on a non-planar "
+                "path); OCC sweeps only twist-free frames. Write STL/3MF, or use "
+                "fabrication.core.profile = \"circle\".", ["teardrop_step"])
     if d.channels.topology == "comb":
         from ..routing.comb import comb_fingers  # noqa: PLC0415
 

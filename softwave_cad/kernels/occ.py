@@ -18,9 +18,10 @@ from ..geometry.profile import OffsetCurve2D, Polyline2D, Profile2D
 from ..parts.description import (Box, Cylinder, Difference, Intersection, Node, Prism, Sweep,
                                  Union_)
 from .meshdata import MeshData
-from .tube import tip_frames
+from .tube import tip_frames, tip_twist
 
 SPLINE_STEP_MM = 2.0  # spacing of interpolation points on the pre-curve
+TWIST_TOL_RAD = 1e-6  # largest teardrop tip-frame twist the OCC sweep accepts
 
 
 def _cq():
@@ -82,16 +83,24 @@ def _profile_wire(sw: Sweep) -> Any:
 
 
 def _sweep(sw: Sweep) -> Any:
-    """Pipe shell of the profile along the path wire in corrected-Frenet mode (no twist: the
-    same rotation-minimising frame as the mesh kernel; a teardrop starts with its tip along
-    Sweep.tip made normal to the first tangent). OCC's constant-binormal mode was measured to
-    disagree with Pappus by 1 % on the pre-curve and is not used."""
+    """Pipe shell of the profile along the path wire in corrected-Frenet mode (twist-free, as
+    the mesh kernel's rotation-minimising rings). A teardrop keeps its tip normal to the path
+    along ``Sweep.tip`` in the mesh kernel; OCC follows that only where the tip frame is
+    twist-free, and refuses otherwise (its constant-binormal and auxiliary-spine modes tilt
+    the section off the normal plane: measured 1 % off Pappus on a pre-curve run)."""
     cq = _cq()
     from OCP.BRepBuilderAPI import BRepBuilderAPI_TransitionMode  # noqa: PLC0415
     from OCP.BRepOffsetAPI import BRepOffsetAPI_MakePipeShell  # noqa: PLC0415
     if sw.path.min_bend_radius() <= sw.radius:
         raise InputError(f"Argument `Sweep.radius` = {sw.radius} has to be less than the "
                          f"path's minimal bend radius {sw.path.min_bend_radius():.6g} mm.")
+    if sw.profile == "teardrop":
+        twist = tip_twist(sw)
+        if twist > TWIST_TOL_RAD:
+            raise InputError(
+                f"Argument `Sweep` (teardrop) has a tip frame that twists by "
+                f"{np.degrees(twist):.3g} deg along its path; OCC sweeps it only when the "
+                f"twist is below {TWIST_TOL_RAD:g} rad (use the mesh kernel, or a circle).")
     builder = BRepOffsetAPI_MakePipeShell(path_wire(sw.path).wrapped)
     builder.SetMode(False)
     builder.SetTransitionMode(BRepBuilderAPI_TransitionMode.BRepBuilderAPI_RightCorner)

@@ -100,6 +100,16 @@ def tip_frames(tangents: NDArray[np.float64], tip) -> NDArray[np.float64]:
     return a / norm[:, None]
 
 
+def tip_twist(sweep: Sweep, tol: float = 0.005) -> float:
+    """Largest angle (rad) between the teardrop's tip frame and a twist-free frame started
+    along the tip: 0 when the tip frame is twist-free (e.g. a plane path with the tip normal
+    to its plane, or a plane curve with the tip in its plane)."""
+    pts, tans, _ = path_samples(sweep.path, sweep.radius, tol)
+    a = tip_frames(tans, sweep.tip)
+    rmf = rotation_minimising_frames(pts, tans, a[0])
+    return float(np.arccos(np.clip(np.einsum("ij,ij->i", a, rmf), -1.0, 1.0)).max())
+
+
 def teardrop_area(radius: float) -> float:
     """Circle of radius r with a 45-degree tip at sqrt(2) r: r^2 (3 pi / 4 + 1), mm^2."""
     return radius**2 * (0.75 * np.pi + 1.0)
@@ -133,13 +143,15 @@ def polygon_area(poly: NDArray[np.float64]) -> float:
 
 
 def sweep_mesh(sweep: Sweep, tol: float) -> MeshData:
-    """One closed, outward-wound tube mesh of the sweep: profile rings on the sampled path
-    on rotation-minimising frames (a teardrop's tip starts along ``Sweep.tip`` made normal to
-    the first tangent and is carried along without twist, as OCC's corrected-Frenet pipe) and
-    flat end caps."""
+    """One closed, outward-wound tube mesh of the sweep: profile rings on the sampled path and
+    flat end caps. A circle rides on rotation-minimising frames; a teardrop keeps its tip
+    along ``Sweep.tip`` made normal to the path at every ring (tip up on the bed everywhere,
+    so it prints without support; on a non-planar path this frame twists)."""
     pts, tans, _ = path_samples(sweep.path, sweep.radius, tol)
-    first = tip_frames(tans[:1], sweep.tip)[0] if sweep.profile == "teardrop" else None
-    a = rotation_minimising_frames(pts, tans, first)
+    if sweep.profile == "teardrop":
+        a = tip_frames(tans, sweep.tip)
+    else:
+        a = rotation_minimising_frames(pts, tans)
     b = np.cross(tans, a)
     poly = profile_polygon(sweep, tol)
     k, m = len(poly), len(pts)

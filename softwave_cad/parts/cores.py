@@ -10,7 +10,7 @@ from numpy.typing import NDArray
 from ..checks.result import CheckResult, check
 from ..design.schema import Design
 from ..geometry.path import Arc, Path, PrecurveRun
-from ..kernels.tube import profile_area, rotation_minimising_frames, tip_frames
+from ..kernels.tube import profile_area, tip_frames
 from ..errors import InputError
 from .description import Node, Part, Sweep, Union_
 
@@ -28,49 +28,51 @@ def teardrop_centroid_offset(radius: float) -> float:
     return float(np.sqrt(2.0) / 6.0 * radius / (0.75 * np.pi + 1.0))
 
 
-def sweep_exact_volume(sweep: Sweep) -> float:
-    """Pappus: profile area x length of the centroid's path, in closed form.
+def _curvature_terms(seg, n_pieces: int = 64
+                     ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Unit tangents, curvature vectors dt/ds (1/mm) and arc-length weights ds (mm) at
+    Gauss-Legendre nodes (8 per piece) along an arc or a pre-curve run (exact formulas)."""
+    gx, gw = np.polynomial.legendre.leggauss(8)
+    edges = np.linspace(0.0, 1.0, n_pieces + 1)
+    s = (0.5 * (edges[:-1, None] + edges[1:, None])
+         + 0.5 * (edges[1:, None] - edges[:-1, None]) * gx[None, :]).ravel()
+    w = (0.5 * (edges[1:, None] - edges[:-1, None]) * gw[None, :]).ravel()
+    t = np.array([seg.tangent(x) for x in s])
+    if isinstance(seg, Arc):
+        ang = s * seg.angle
+        kap = -(np.cos(ang)[:, None] * np.asarray(seg.u)
+                + np.sin(ang)[:, None] * np.asarray(seg.v)) / seg.radius
+        return t, kap, w * seg.length
+    x = seg.x0 + s * (seg.x1 - seg.x0)
+    th = seg.curve.tangent_angle(x)
+    kap = seg.curve.curvature(x)[:, None] * np.stack(
+        [-np.sin(th), np.cos(th), np.zeros_like(th)], axis=1)
+    return t, kap, w * np.sqrt(1.0 + seg.curve.dy(x) ** 2) * abs(seg.x1 - seg.x0)
 
-    A circle gives A L. A teardrop's centroid sits e off the path along its frame normal a
-    (the tip, carried without twist): V = A (L - e sum_seg integral(dt/ds . a) ds), with, for
-    a = alpha n + beta (radial/in-plane normal): an arc, -beta angle (a rotates with the arc);
-    a pre-curve run (plane curve, z const), beta (theta(x1) - theta(x0)) sign(x1 - x0);
-    a line, 0.
-    """
+
+def sweep_exact_volume(sweep: Sweep) -> float:
+    """Pappus: profile area x length of the centroid's path (sections normal to the path; a
+    twist of the frame does not change it). A circle gives A L exactly. A teardrop's
+    centroid sits e off the path along its tip frame a (the tip made normal to the path):
+    V = A (L - e integral(dt/ds . a) ds), by Gauss-Legendre quadrature on arcs and pre-curve
+    runs (lines add nothing)."""
     area = profile_area(sweep)
     length = sweep.path.length
     if sweep.profile == "circle":
         return float(area * length)
     e = teardrop_centroid_offset(sweep.radius)
-    first = sweep.path.segments[0]
-    a = tip_frames(first.tangent(0.0)[None, :], sweep.tip)[0]
     corr = 0.0
     for seg in sweep.path.segments:
-        t0 = seg.tangent(0.0)
-        a = a - (a @ t0) * t0
-        a /= np.linalg.norm(a)
-        if isinstance(seg, Arc):
-            n = seg.normal
-            u, v = np.asarray(seg.u), np.asarray(seg.v)
-            alpha, beta = float(a @ n), float(a @ u)
-            corr += -beta * seg.angle
-            a = alpha * n + beta * (np.cos(seg.angle) * u + np.sin(seg.angle) * v)
-        elif isinstance(seg, PrecurveRun):
-            cv = seg.curve
-            th0, th1 = float(cv.tangent_angle(seg.x0)), float(cv.tangent_angle(seg.x1))
-            n0 = np.array([-np.sin(th0), np.cos(th0), 0.0])
-            n1 = np.array([-np.sin(th1), np.cos(th1), 0.0])
-            alpha, beta = float(a[2]), float(a @ n0)
-            corr += beta * (th1 - th0) * np.sign(seg.x1 - seg.x0)
-            a = alpha * np.array([0.0, 0.0, 1.0]) + beta * n1
+        if isinstance(seg, (Arc, PrecurveRun)) and np.isfinite(seg.min_bend_radius()):
+            t, kap, w = _curvature_terms(seg)
+            corr += float(np.einsum("ij,ij->i", kap, tip_frames(t, sweep.tip)) @ w)
     return float(area * (length - e * corr))
 
 
 def _frame_normals(sweep: Sweep, t: NDArray[np.float64], p: NDArray[np.float64]
                    ) -> NDArray[np.float64]:
-    """Teardrop tip directions at samples: rotation-minimising, starting along the tip."""
-    first = tip_frames(t[:1], sweep.tip)[0]
-    return rotation_minimising_frames(p, t, first)
+    """Teardrop tip directions at samples (the tip made normal to the path)."""
+    return tip_frames(t, sweep.tip)
 
 
 def path_frames(path: Path, ds: float = 0.2, arc_err: float = 1e-5

@@ -276,6 +276,15 @@ def routing_checks(design: Design, layout: Layout, paths: dict[int, Path]) -> li
                                "(equal-radius T-junctions; OCC fuse fails)" if step else "",
                                GROUP))
 
+    if core.profile == "teardrop" and "step" in design.fabrication.formats:
+        from ..kernels.tube import tip_twist  # noqa: PLC0415
+        from ..parts.description import Sweep  # noqa: PLC0415
+
+        tw = max(tip_twist(Sweep(p, r, "teardrop", (0.0, 1.0, 0.0))) for p in paths.values())
+        out.append(check("teardrop_step", float(np.degrees(tw)), "<=", float(np.degrees(1e-6)),
+                         "deg", group=GROUP, detail="STEP of a teardrop core whose tip frame "
+                         "twists (non-planar path) is refused: OCC sweeps twist-free frames"))
+
     gap, ang = 0.0, 0.0
     for p in paths.values():
         for a, b in zip(p.segments[:-1], p.segments[1:]):

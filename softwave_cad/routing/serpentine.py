@@ -20,7 +20,7 @@ from ..design.schema import Design
 from ..errors import DesignCheckError
 from ..geometry.path import Arc, Line, Path, PrecurveRun, Segment
 from ..layout.types import Channel, Layout
-from ..wave.density import wavenumber
+from ..wave.body_curve import body_curve
 from ..wave.precurve import PreCurve
 
 Z = np.array([0.0, 0.0, 1.0])
@@ -47,13 +47,6 @@ class Frame:
     def direction(self, network: int) -> float:
         """+1 when the network's crossings leave its lane towards +z (network 1), else -1."""
         return 1.0 if network == 1 else -1.0
-
-
-def body_curve(design: Design) -> PreCurve:
-    """Mid-surface of the body: the pre-curve for mode "precurved", else flat (A = 0)."""
-    k = wavenumber(design.wave.wavelength_mm)
-    amp = design.wave.amplitude_mm if design.actuation.mode == "precurved" else 0.0
-    return PreCurve(amp, k)
 
 
 def routing_frame(design: Design) -> Frame:
