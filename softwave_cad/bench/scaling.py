@@ -110,7 +110,10 @@ def plot(rows: list[dict[str, Any]], path: Path) -> Path:
     for ax in (a1, a2):
         ax.set_xlabel("channels (both networks)")
         ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=6)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=6)
+    if not a2.get_legend_handles_labels()[0]:
+        a2.text(0.5, 0.5, "memory not traced (--quick)", ha="center", transform=a2.transAxes)
     fig.tight_layout()
     fig.savefig(path, dpi=90)
     plt.close(fig)

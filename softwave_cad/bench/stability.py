@@ -44,10 +44,10 @@ GROUPS: dict[str, tuple[str, dict[str, tuple[float, float, str]]]] = {
                               "channels.min_gap_mm": (0.2, 5.0, "log"),
                               "channels.count_per_network": (2, 48, "int")}),
     "bend": ("precurved", {"fabrication.core.bend_radius_mm": (0.5, 12.0, "log")}),
-    "sizes": ("straight", {"fabrication.printer.bed_x_mm": (120.0, 400.0, "lin"),
-                           "fabrication.printer.bed_y_mm": (120.0, 400.0, "lin"),
-                           "fabrication.strain_layer.sheet_x_mm": (60.0, 600.0, "log"),
-                           "fabrication.strain_layer.sheet_y_mm": (40.0, 400.0, "log")}),
+    "sizes": ("straight", {"fabrication.strain_layer.sheet_x_mm": (60.0, 600.0, "log"),
+                           "fabrication.strain_layer.sheet_y_mm": (40.0, 400.0, "log"),
+                           "fabrication.printer.bed_x_mm": (120.0, 400.0, "lin"),
+                           "fabrication.printer.bed_y_mm": (120.0, 400.0, "lin")}),
 }
 BUGS = ("stage_refused", "broken", "crash", "invalid_file")
 COLUMNS = ("group", "index", "outcome", "stage", "check", "overrides", "detail")
@@ -231,8 +231,11 @@ def plot(points: list[Point], path: Path) -> Path:
         return p.outcome if p.outcome not in ("refused", "input") else f"{p.outcome}: {p.check}"
 
     labels = sorted({label(p) for p in points})
-    cmap = plt.get_cmap("tab20")
-    colour = {lab: cmap(i % 20) for i, lab in enumerate(labels)}
+    cmap = plt.get_cmap("tab10")
+    fixed = {"built": "#2ca02c", **{b: "#d62728" for b in BUGS}}
+    others = [lab for lab in labels if lab not in fixed]
+    colour = {lab: fixed.get(lab) or cmap([0, 1, 4, 5, 6, 7, 8, 9][others.index(lab) % 8])
+              for lab in labels}
     groups = list(dict.fromkeys(p.group for p in points))
     fig, axes = plt.subplots(1, len(groups), figsize=(3.3 * len(groups) + 2.6, 3.4),
                              squeeze=False)
