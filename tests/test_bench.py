@@ -314,3 +314,16 @@ def test_equal_accuracy_ratio_interpolates_the_slow_kernel_log_log():
     assert len(got) == 1  # H = 0.3 lies outside the slow kernel's range
     assert got[0]["occ_s"] == pytest.approx(1e-3 / 0.04, rel=1e-12)
     assert got[0]["ratio"] == pytest.approx(1e-3 / 0.04 / 2e-3, rel=1e-12)
+
+
+def test_stage_times_rows_come_from_the_manifest():
+    d = template_design("straight")
+    st = pipeline.stage_times(d, repeat=1)
+    by = {r["stage"]: r for r in st["rows"]}
+    stages = [r["median_s"] for r in st["rows"] if r["level"] == "stage"]
+    # stages run one after the other inside the total
+    assert by["total"]["median_s"] >= sum(stages) > 0
+    names = {s["name"] for s in st["solids"]}
+    assert {"core_net1", "core_net2"} <= names
+    assert {f"part:{n}" for n in names} <= {k for k, r in by.items() if r["level"] == "part"}
+    assert all(r["formats"] == "stl" and r["runs"] == 1 for r in st["rows"])

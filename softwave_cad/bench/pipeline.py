@@ -18,32 +18,38 @@ from .designs import TEMPLATES, template_design
 from .geometry import angular_tol, occ_available
 from .timing import measure, write_csv
 
-STAGE_COLUMNS = ("template", "stage", "level", "median_s", "runs")
+STAGE_COLUMNS = ("template", "formats", "stage", "level", "median_s", "runs")
 PART_COLUMNS = ("template", "part", "node", "kernel", "tol_mm", "median_s", "triangles",
                 "volume_mm3", "exact_volume_mm3", "volume_rel_error", "error")
 
 
-def stage_times(design: Design, repeat: int = 1) -> dict[str, Any]:
-    """Build ``design`` (STL only) ``repeat`` times into a temporary folder; median of every
-    entry of the manifest's ``timings_s`` and the solids' triangle counts and volumes."""
+def stage_times(design: Design, repeat: int = 1, formats: tuple[str, ...] = ("stl",)
+                ) -> dict[str, Any]:
+    """Build ``design`` ``repeat`` times into a temporary folder; median of every entry of the
+    manifest's ``timings_s`` (level "stage", "detail" or "total") and of each solid's mesh
+    build time (level "part", stage ``part:<name>``), and the solids' triangles and volumes."""
     from ..build.pipeline import STAGES, build  # noqa: PLC0415
 
     runs: dict[str, list[float]] = {}
     solids: list[dict[str, Any]] = []
     for _ in range(repeat):
         with tempfile.TemporaryDirectory(prefix="swbench-") as tmp:
-            out = build(design, Path(tmp), ("stl",))
+            out = build(design, Path(tmp), formats)
             man = json.loads((out / "manifest.json").read_text())
         for k, v in man["timings_s"].items():
             runs.setdefault(k, []).append(float(v))
+        for sol in man["solids"]:
+            if sol.get("build_time_mesh_s") is not None:
+                runs.setdefault(f"part:{sol['name']}", []).append(float(sol["build_time_mesh_s"]))
         solids = [{k: s.get(k) for k in ("name", "triangles", "volume_mm3", "exact_volume_mm3")}
                   for s in man["solids"]]
     top = {"checks_and_layout"} | {name for name, _ in STAGES}
     rows = []
     for k, v in runs.items():
-        level = "total" if k == "total" else ("stage" if k in top else "detail")
+        level = ("total" if k == "total" else "stage" if k in top
+                 else "part" if k.startswith("part:") else "detail")
         rows.append({"stage": k, "level": level, "median_s": statistics.median(v),
-                     "runs": len(v)})
+                     "runs": len(v), "formats": ",".join(formats)})
     return {"rows": rows, "solids": solids}
 
 
@@ -115,10 +121,11 @@ def plot(stages: dict[str, list[dict[str, Any]]], ratios: dict[str, Any], path: 
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(9, 3.6))
     names = list(stages)
     stage_names = list(dict.fromkeys(r["stage"] for rs in stages.values() for r in rs
-                                     if r["level"] == "stage"))
+                                     if r["level"] == "stage" and r["formats"] == "stl"))
     bottom = [0.0] * len(names)
     for s in stage_names:
-        vals = [next((r["median_s"] for r in stages[n] if r["stage"] == s), 0.0) for n in names]
+        vals = [next((r["median_s"] for r in stages[n] if r["stage"] == s
+                      and r["formats"] == "stl"), 0.0) for n in names]
         a1.bar(names, vals, bottom=bottom, label=s)
         bottom = [b + v for b, v in zip(bottom, vals)]
     a1.set_ylabel("median time, s")
@@ -148,12 +155,18 @@ def run(out_dir: Path, quick: bool = False) -> dict[str, Any]:
     names = ("precurved",) if quick else TEMPLATES
     rep = 1 if quick else 3
     stage_rows, part_rows, stages, ratios, solids = [], [], {}, {}, {}
+    step_totals: dict[str, dict[str, float]] = {}
     for name in names:
         d = template_design(name)
         st = stage_times(d, rep)
         stages[name] = st["rows"]
         solids[name] = st["solids"]
         stage_rows += [{"template": name, **r} for r in st["rows"]]
+        if not quick:  # the same build with STEP: OCC writes the exact B-rep files
+            sts = stage_times(d, rep, ("stl", "step"))
+            stage_rows += [{"template": name, **r} for r in sts["rows"]]
+            t = {r["stage"]: r["median_s"] for r in sts["rows"]}
+            step_totals[name] = {k: t[k] for k in ("total", "cores_occ_kernel") if k in t}
         kt = kernel_times(d, rep)
         part_rows += [{"template": name, **r} for r in kt]
         ratios[name] = plain_ratio(kt)
@@ -163,6 +176,7 @@ def run(out_dir: Path, quick: bool = False) -> dict[str, Any]:
     return {
         "stages_s": {n: {r["stage"]: r["median_s"] for r in rows} for n, rows in stages.items()},
         "plain_occ": ratios,
+        "with_step_s": step_totals,
         "solids": solids,
         "part_errors": [f"{r['template']} {r['part']} {r['kernel']}: {r['error']}"
                         for r in part_rows if r.get("error")],

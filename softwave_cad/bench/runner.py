@@ -102,6 +102,10 @@ def key_figures(summary: dict[str, Any]) -> list[tuple[str, str, str]]:
         p = b["pipeline"]
         for name, st in p["stages_s"].items():
             rows.append(("pipeline", f"{name} build total", f"{st.get('total', 0):.2f} s"))
+        for name, r in p.get("with_step_s", {}).items():
+            rows.append(("pipeline", f"{name} build total with STEP",
+                         f"{r.get('total', 0):.2f} s (OCC {r.get('cores_occ_kernel', 0):.2f} s "
+                         "in cores)"))
         for name, r in p["plain_occ"].items():
             if r:
                 rows.append(("pipeline", f"{name} solids mesh / plain OCC",
