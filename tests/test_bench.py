@@ -327,3 +327,21 @@ def test_stage_times_rows_come_from_the_manifest():
     assert {"core_net1", "core_net2"} <= names
     assert {f"part:{n}" for n in names} <= {k for k, r in by.items() if r["level"] == "part"}
     assert all(r["formats"] == "stl" and r["runs"] == 1 for r in st["rows"])
+
+
+def test_kernel_edges_mesh_kernel_refuses_tight_bends_and_keeps_exact_volumes():
+    rows = {(r["case"], r["parameter"]): r for r in stability.kernel_edges(occ=False)}
+    assert all(r["kernel"] == "mesh" for r in rows.values())
+    for ratio in (0.9, 1.0):
+        r = rows[("sweep bend R/r", ratio)]
+        assert r["outcome"] == "refused" and "`Sweep.radius`" in r["detail"]
+    ok = rows[("sweep bend R/r", 1.5)]
+    assert ok["outcome"] == "valid"
+    # exact volume pi r^2 L of the U path (two legs of 6 mm and a half circle of 1.5 mm)
+    assert ok["exact_volume_mm3"] == pytest.approx(math.pi * (12.0 + 1.5 * math.pi), rel=1e-12)
+    assert 0 < ok["volume_rel_error"] < 3 * 0.02
+    shared = rows[("shared face union", 0.0)]
+    assert shared["outcome"] == "valid" and shared["volume_mm3"] == pytest.approx(2000.0, abs=1e-9)
+    blind = rows[("coincident cap: blind hole", 0.0)]
+    assert blind["exact_volume_mm3"] == pytest.approx(1000 - 24 * math.pi)
+    assert blind["outcome"] == "valid" and blind["volume_rel_error"] < 0.01

@@ -282,6 +282,10 @@ def run(out_dir: Path, quick: bool = False, seed: int = 1) -> dict[str, Any]:
                  occ=p.extra.get("occ", "")) for p in pts]
     write_csv(out_dir / "stability.csv", rows, COLUMNS + ("occ",))
     plot(pts, out_dir / "stability.png")
+    edges = kernel_edges(occ=True)
+    write_csv(out_dir / "stability_kernels.csv", edges,
+              ("case", "parameter", "kernel", "outcome", "volume_mm3", "exact_volume_mm3",
+               "volume_rel_error", "detail"))
     counts: dict[str, int] = {}
     checks: dict[str, int] = {}
     for p in pts:
@@ -293,4 +297,109 @@ def run(out_dir: Path, quick: bool = False, seed: int = 1) -> dict[str, Any]:
                       "reproducer": p.reproducer()} for p in pts if p.outcome in BUGS],
             "occ_broken": [{"overrides": p.overrides, "occ": p.extra["occ"]} for p in pts
                            if p.extra.get("occ") not in (None, "valid")],
-            "files": ["stability.csv", "stability.png"]}
+            "kernel_edges": [{k: e.get(k) for k in ("case", "parameter", "kernel", "outcome",
+                                                   "volume_rel_error", "detail")}
+                             for e in edges],
+            "files": ["stability.csv", "stability.png", "stability_kernels.csv"]}
+
+
+# --- where each kernel breaks: edge cases with exact volumes -------------------------------
+
+def _u_path(bend: float, leg: float = 6.0):
+    """Line, half circle of radius ``bend`` (in the x-z plane), line back: a U of two legs."""
+    from ..geometry.path import Arc, Line, Path as GPath  # noqa: PLC0415
+
+    a = Line((0.0, 0.0, 0.0), (leg, 0.0, 0.0))
+    arc = Arc((leg, 0.0, bend), bend, (0.0, 0.0, -1.0), (1.0, 0.0, 0.0), math.pi)
+    b = Line((leg, 0.0, 2 * bend), (0.0, 0.0, 2 * bend))
+    return GPath((a, arc, b))
+
+
+def edge_cases(radius: float = 1.0) -> list[tuple[str, float, Any, float | None]]:
+    """(case, parameter, node, exact volume or None when the node must be refused)."""
+    from ..parts.description import Box, Cylinder, Difference, Sweep, Union_  # noqa: PLC0415
+
+    r = radius
+    cases: list[tuple[str, float, Any, float | None]] = []
+    for ratio in (0.9, 1.0, 1.001, 1.01, 1.1, 1.5, 3.0):
+        path = _u_path(ratio * r)
+        exact = math.pi * r * r * path.length if ratio > 1.0 else None  # Pappus
+        cases.append(("sweep bend R/r", ratio, Sweep(path, r), exact))
+    box = Box((0.0, 0.0, 0.0), (10.0, 10.0, 10.0))
+    # blind hole ending exactly on the top face (coincident end cap)
+    cases.append(("coincident cap: blind hole", 0.0,
+                  Difference(box, (Cylinder((5.0, 5.0, 4.0), (5.0, 5.0, 10.0), 2.0),)), None))
+    # through hole with both caps on the faces
+    cases.append(("coincident caps: through hole", 0.0,
+                  Difference(box, (Cylinder((5.0, 5.0, 0.0), (5.0, 5.0, 10.0), 2.0),)), None))
+    # two boxes sharing a face
+    cases.append(("shared face union", 0.0,
+                  Union_((box, Box((10.0, 0.0, 0.0), (20.0, 10.0, 10.0)))), 2000.0))
+    # cylinder tangent to a box face along a line
+    cases.append(("tangent cylinder union", 0.0,
+                  Union_((box, Cylinder((12.0, 5.0, 0.0), (12.0, 5.0, 10.0), 2.0))), None))
+    return cases
+
+
+def _polygon_cylinder_volume(radius: float, length: float, tol: float) -> float:
+    """Volume of the inscribed n-gon prism the kernels make of a cylinder at ``tol``."""
+    from ..kernels.tube import circle_segments  # noqa: PLC0415
+
+    n = circle_segments(radius, tol)
+    return 0.5 * n * radius * radius * math.sin(2 * math.pi / n) * length
+
+
+def _exact_of(case: str, exact: float | None) -> float | None:
+    if case.startswith("coincident cap: blind"):
+        return 1000.0 - math.pi * 4.0 * 6.0
+    if case.startswith("coincident caps: through"):
+        return 1000.0 - math.pi * 4.0 * 10.0
+    if case.startswith("tangent cylinder"):
+        return 1000.0 + math.pi * 4.0 * 10.0
+    return exact
+
+
+def _mesh_validity(mesh) -> tuple[bool, str]:
+    import trimesh  # noqa: PLC0415
+
+    tm = trimesh.Trimesh(mesh.vertices, mesh.faces, process=True)
+    ok = bool(tm.is_watertight and tm.is_winding_consistent and tm.volume > 0)
+    return ok, f"watertight={tm.is_watertight} winding={tm.is_winding_consistent} " \
+               f"shells={tm.body_count}"
+
+
+def kernel_edges(tol: float = 0.02, occ: bool = True) -> list[dict[str, Any]]:
+    """Each edge case on each kernel: ``refused`` (a clear InputError), ``valid`` (a closed,
+    consistently wound mesh; volume error against the exact volume -- for cylinders the
+    inscribed polygon's volume is the mesh kernel's target, so its error is reported against
+    the exact solid), ``invalid`` (a mesh that is not closed) or ``broken`` (any other
+    exception, or an invalid OCC shape)."""
+    from ..kernels.mesh import build_mesh  # noqa: PLC0415
+    from .geometry import angular_tol, occ_available  # noqa: PLC0415
+
+    kernels: dict[str, Any] = {"mesh": lambda node: build_mesh(node, tol)}
+    if occ and occ_available():
+        from ..kernels import occ as occk  # noqa: PLC0415
+
+        kernels["occ"] = lambda node: occk.tessellate(
+            occk.build_occ(node), tol, angular_tol(tol, node, 1.0), relative=False)
+    rows = []
+    for case, param, node, exact in edge_cases():
+        exact = _exact_of(case, exact)
+        for kname, fn in kernels.items():
+            row: dict[str, Any] = dict(case=case, parameter=param, kernel=kname,
+                                       exact_volume_mm3=exact, volume_rel_error=None, detail="")
+            try:
+                mesh = fn(node)
+            except InputError as exc:
+                row.update(outcome="refused", detail=str(exc)[:200])
+            except Exception as exc:  # noqa: BLE001 - a kernel failing is the finding
+                row.update(outcome="broken", detail=f"{type(exc).__name__}: {exc}"[:200])
+            else:
+                ok, det = _mesh_validity(mesh)
+                row.update(outcome="valid" if ok else "invalid", detail=det,
+                           volume_mm3=mesh.volume)
+                if exact:
+                    row["volume_rel_error"] = abs(mesh.volume - exact) / exact
+            rows.append(row)
+    return rows
