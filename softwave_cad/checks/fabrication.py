@@ -23,6 +23,16 @@ def _routing(design: Design, layout: Layout) -> list[CheckResult]:
     return routing_checks(design, layout, route_networks(design, layout))
 
 
+def _cores(design: Design, layout: Layout) -> list[CheckResult]:
+    """Each PVA core on the bed (best in-plane rotation) and under the print height (issue 3)."""
+    from ..parts.cores import core_fit_checks, core_parts  # noqa: PLC0415
+    from ..routing.comb import comb_fingers  # noqa: PLC0415
+    from ..routing.serpentine import route_networks  # noqa: PLC0415
+
+    fingers = comb_fingers(design, layout) if design.channels.topology == "comb" else None
+    return core_fit_checks(design, core_parts(design, route_networks(design, layout), fingers))
+
+
 def _mold(design: Design, layout: Layout) -> list[CheckResult]:
     from ..parts.molds import mold_checks  # noqa: PLC0415  (issue 4)
     from ..routing.serpentine import route_networks  # noqa: PLC0415
@@ -37,7 +47,8 @@ def _strain(design: Design, layout: Layout) -> list[CheckResult]:
 
 
 def _contributors() -> list[tuple[str, Contributor]]:
-    return [("routing", _routing), ("mold", _mold), ("strain_layers", _strain)]
+    return [("routing", _routing), ("cores", _cores), ("mold", _mold),
+            ("strain_layers", _strain)]
 
 
 def fabrication_checks(design: Design, layout: Layout) -> list[CheckResult]:

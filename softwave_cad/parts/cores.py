@@ -147,21 +147,25 @@ def _footprint(solid: Node) -> NDArray[np.float64]:
 
 def bed_fit(sweep: Node, bed_x: float, bed_y: float) -> tuple[float, float, float, float]:
     """Best in-plane rotation on the bed: (angle rad, footprint x, footprint y, overhang mm).
-    overhang = how much the best orientation exceeds the bed (<= 0: fits); angle 0 preferred.
-    Angles are searched on the centreline footprint (+- r), the chosen one measured on the
+    overhang = how much the best orientation exceeds the bed (<= 0: fits, by -overhang mm).
+    Along the bed axes (0, then 90 deg) when that fits, else the rotation (0.25 deg grid) with
+    the most room; searched on the centreline footprint (+- r), the chosen one measured on the
     exact solid (support function)."""
     xy = _footprint(sweep)
     r = max(sw.radius for sw in sweeps_of(sweep))
-    best = None
-    for ang in np.concatenate([[0.0, np.pi / 2], np.linspace(0.0, np.pi, 721)]):
+
+    def overhang(ang: float) -> float:
         c, s = np.cos(ang), np.sin(ang)
         q = xy @ np.array([[c, s], [-s, c]])
-        wx, wy = np.ptp(q[:, 0]) + 2 * r, np.ptp(q[:, 1]) + 2 * r
-        over = max(wx - bed_x, wy - bed_y)
-        key = (max(over, 0.0), ang != 0.0 and ang != np.pi / 2, ang)
-        if best is None or key < best[0]:
-            best = (key, ang)
-    ang = best[1]
+        return max(np.ptp(q[:, 0]) + 2 * r - bed_x, np.ptp(q[:, 1]) + 2 * r - bed_y)
+
+    # along the bed axes when that fits; otherwise the rotation with the most room
+    fits = [a for a in (0.0, np.pi / 2) if overhang(a) <= 0.0]
+    if fits:
+        ang = fits[0]
+    else:
+        grid = np.linspace(0.0, np.pi, 721)
+        ang = float(grid[int(np.argmin([overhang(a) for a in grid]))])
     lo, hi = exact_bbox(sweep, _rz(ang) @ TO_BED)
     wx, wy = hi[0] - lo[0], hi[1] - lo[1]
     return float(ang), float(wx), float(wy), float(max(wx - bed_x, wy - bed_y))
