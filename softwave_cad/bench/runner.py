@@ -124,6 +124,10 @@ def key_figures(summary: dict[str, Any]) -> list[tuple[str, str, str]]:
         st = b["stability"]
         rows.append(("stability", f"{st['points']} points",
                      ", ".join(f"{k} {v}" for k, v in sorted(st["outcomes"].items()))))
+        for e in st.get("kernel_edges", []):
+            if e["outcome"] not in ("valid", "refused"):
+                rows.append(("stability", f"{e['kernel']} {e['outcome']}: {e['case']}",
+                             e["detail"][:100]))
         for bug in st["bugs"]:
             rows.append(("stability", f"BUG {bug['outcome']} in {bug['stage']}",
                          bug["detail"][:100]))

@@ -222,7 +222,8 @@ def run_map(n_per_group: int, seed: int = 1, build_all: bool = True, occ: bool =
 
 def plot(points: list[Point], path: Path) -> Path:
     """One panel per group on its first two parameters (or parameter against index);
-    colour = outcome / first failed check."""
+    colour = outcome / first failed check. Bugs (BUGS outcomes) are not plotted: they are
+    listed with reproducers in the summary; each panel title counts them."""
     import matplotlib  # noqa: PLC0415
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt  # noqa: PLC0415
@@ -230,6 +231,8 @@ def plot(points: list[Point], path: Path) -> Path:
     def label(p: Point) -> str:
         return p.outcome if p.outcome not in ("refused", "input") else f"{p.outcome}: {p.check}"
 
+    bugs = [p for p in points if p.outcome in BUGS]
+    points = [p for p in points if p.outcome not in BUGS]
     labels = sorted({label(p) for p in points})
     cmap = plt.get_cmap("tab10")
     fixed = {"built": "#2ca02c", **{b: "#d62728" for b in BUGS}}
@@ -248,11 +251,13 @@ def plot(points: list[Point], path: Path) -> Path:
                 "channels.radius_mm", 0) or p.index
             if len(keys) == 1:
                 y = p.index
-            marker = "x" if p.outcome in BUGS else ("o" if p.outcome == "built" else "s")
+            marker = "o" if p.outcome == "built" else "s"
             ax.scatter([x], [y], color=colour[label(p)], marker=marker, s=22)
         ax.set_xlabel(keys[0].split(".")[-1], fontsize=8)
         ax.set_ylabel(keys[1].split(".")[-1] if len(keys) > 1 else "sample", fontsize=8)
-        ax.set_title(f"{g} ({GROUPS[g][0]})", fontsize=9)
+        nb = sum(1 for p in bugs if p.group == g)
+        ax.set_title(f"{g} ({GROUPS[g][0]})" + (f", {nb} bug(s) listed, not plotted"
+                                                 if nb else ""), fontsize=8)
         from matplotlib.ticker import NullFormatter, ScalarFormatter  # noqa: PLC0415
 
         for i, k in enumerate(keys[:2]):
