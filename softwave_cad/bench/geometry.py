@@ -46,8 +46,6 @@ def point_mesh_distance(points: NDArray[np.float64], mesh: MeshData,
     bounding sphere (centroid c, radius r) may hold a closer point, |p - c| - r <= u, is
     tested, with one KD-tree per radius class so long slivers do not widen every query.
     """
-    import trimesh  # noqa: PLC0415
-
     pts = np.asarray(points, float).reshape(-1, 3)
     tri = mesh.vertices[mesh.faces]
     cen = tri.mean(axis=1)
