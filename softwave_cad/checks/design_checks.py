@@ -60,7 +60,7 @@ def sign_conflicts(design: Design, layout: Layout) -> CheckResult:
     bad = []
     for c in layout.channels:
         signs = {layer_sign(layout.strain_segments, float(np.clip(x, 0, design.body.length_mm)))
-                 for x in (c.x_mm - r, c.x_mm, c.x_mm + r)}
+                 for x in (c.x_mm - r * (1 - 1e-9), c.x_mm, c.x_mm + r * (1 - 1e-9))}
         if c.sign == 0 or signs != {c.sign}:
             bad.append(c)
     det = ", ".join(f"net{c.network}#{c.index}@{c.x_mm:.1f}" for c in bad[:6])

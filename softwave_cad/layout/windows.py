@@ -7,7 +7,8 @@ density; the window gets that half period's share of channels, placed by the pap
 applied locally, then all channels (both networks, in x order) are moved by the exact
 minimal-total-squared-displacement solution (:mod:`.chain_qp`) to meet: centre spacing
 >= 2 r + gap, inside the window (and at least r from a strain-layer boundary, so a channel lies
-under one layer), and at least end_wall + r from the body ends.
+under one layer), and at least end_wall + r from the body ends (and far enough for the lane's
+turn into the first crossing: min(end_wall, side_wall) + bend_radius).
 """
 
 from __future__ import annotations
@@ -79,7 +80,11 @@ def window_problem(design: Design) -> tuple[list[dict], float]:
     phi0 = phi0_from_count(ch.count_per_network, k, body.length_mm)
     serp = ch.topology == "serpentine"
     r = ch.radius_mm
-    end_lo, end_hi = ch.end_wall_mm + r, body.length_mm - ch.end_wall_mm - r
+    # the end wall from the channel, and room for the lane's turn into the first crossing
+    # (its fillet starts bend_radius before the channel and keeps min(end, side) wall)
+    end_gap = max(ch.end_wall_mm + r,
+                  min(ch.end_wall_mm, ch.side_wall_mm) + design.fabrication.core.bend_radius_mm)
+    end_lo, end_hi = end_gap, body.length_mm - end_gap
     seg_edges = [s.x0_mm for s in strain_segments(body.length_mm, design.wave.wavelength_mm)][1:]
     items = []
     for net in (1, 2):

@@ -84,8 +84,9 @@ def end_wall_bound(design: Design) -> float:
     The end wall binds channels (crossings, U-turns: the routing check measures those); lanes
     and their fillets run along the sides, bound by the side wall; a mesh does not tell them
     apart, so the proof holds every tube to the smaller of the two."""
-    ch = design.channels
-    return min(ch.end_wall_mm, ch.side_wall_mm)
+    from ..routing.checks import lane_end_wall  # noqa: PLC0415  (one rule for both)
+
+    return lane_end_wall(design)
 
 
 def _inner_body(design: Design, curve: PreCurve) -> Prism:

@@ -20,6 +20,29 @@ from .serpentine import Frame, routing_frame
 GROUP = "routing"
 
 
+def lane_end_wall(design: Design) -> float:
+    """Wall any tube piece off the stub axes keeps from the end faces (mm): min(end wall,
+    side wall). Channels (crossings, U-turns) keep the full end wall; lanes and their fillets
+    run along the sides, bound by the side wall. The assembly proof uses the same bound."""
+    ch = design.channels
+    return min(ch.end_wall_mm, ch.side_wall_mm)
+
+
+def fillet_end_clearance(paths: dict[int, Path], length_mm: float) -> tuple[float, float]:
+    """Smallest distance from an end face to where a lane turns off its axis (fillet start,
+    a quarter arc's lowest-x point; the ring of a turning tube never reaches below it), and
+    that x (mm)."""
+    best, where = float("inf"), float("nan")
+    for p in paths.values():
+        for seg in p.segments:
+            if isinstance(seg, Arc) and abs(seg.angle - np.pi / 2) < 1e-9:
+                for x in (float(seg.point(0.0)[0]), float(seg.point(1.0)[0])):
+                    d = min(x, length_mm - x)
+                    if d < best:
+                        best, where = d, x
+    return best, where
+
+
 @dataclass(frozen=True)
 class PathSamples:
     """Dense polyline of a path: points (n, 3), arc length s (n,), segment index (n,), and
@@ -239,6 +262,12 @@ def routing_checks(design: Design, layout: Layout, paths: dict[int, Path]) -> li
         ke = int(np.argmin(ends))
         out.append(check("end_wall", float(ends[ke]), ">=", ch.end_wall_mm, "mm", group=GROUP,
                          detail=f"channel tube at x = {chan[ke, 0]:.2f} mm"))
+        fd, fx = fillet_end_clearance(paths, fr.length)
+        if np.isfinite(fd):
+            out.append(check("fillet_end_wall", fd, ">=", lane_end_wall(design), "mm",
+                             group=GROUP, detail=f"a lane turns off its axis at x = {fx:.2f} "
+                             "mm, too close to the end face (move the first/last channel "
+                             "inwards or reduce bend_radius_mm)"))
         dev, _ = normal_offset(fr, chan[:, 0], chan[:, 1])
         slack = fr.height / 2 - r_top - ch.face_wall_mm
         out.append(check("midsurface_deviation", float(np.abs(dev).max()), "<=", slack, "mm",
