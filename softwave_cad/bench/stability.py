@@ -1,7 +1,7 @@
 """Stability map: seeded sweeps over the design space, each point classified by where it stops.
 
 Groups of parameters are varied around a template (the others keep the template's values):
-amplitude and wavelength; channel radius, gap and count; bend radius; bed and sheet sizes.
+amplitude and wavelength; channel radius, gap and count; bend radius; bed size; sheet size.
 Each point ends in exactly one outcome:
 
 - ``input``: the schema refuses a field (FieldError, exit 2);
@@ -44,10 +44,10 @@ GROUPS: dict[str, tuple[str, dict[str, tuple[float, float, str]]]] = {
                               "channels.min_gap_mm": (0.2, 5.0, "log"),
                               "channels.count_per_network": (2, 48, "int")}),
     "bend": ("precurved", {"fabrication.core.bend_radius_mm": (0.5, 12.0, "log")}),
-    "sizes": ("straight", {"fabrication.strain_layer.sheet_x_mm": (60.0, 600.0, "log"),
-                           "fabrication.strain_layer.sheet_y_mm": (40.0, 400.0, "log"),
-                           "fabrication.printer.bed_x_mm": (120.0, 400.0, "lin"),
-                           "fabrication.printer.bed_y_mm": (120.0, 400.0, "lin")}),
+    "bed": ("straight", {"fabrication.printer.bed_x_mm": (120.0, 400.0, "lin"),
+                         "fabrication.printer.bed_y_mm": (120.0, 400.0, "lin")}),
+    "sheet": ("straight", {"fabrication.strain_layer.sheet_x_mm": (60.0, 600.0, "log"),
+                           "fabrication.strain_layer.sheet_y_mm": (40.0, 400.0, "log")}),
 }
 BUGS = ("stage_refused", "broken", "crash", "invalid_file")
 COLUMNS = ("group", "index", "outcome", "stage", "check", "overrides", "detail")
