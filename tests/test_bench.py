@@ -23,7 +23,7 @@ from softwave_cad.errors import FieldError, InputError
 from softwave_cad.geometry.path import Arc, Line, Path as GPath
 from softwave_cad.kernels.mesh import build_mesh
 from softwave_cad.kernels.meshdata import MeshData
-from softwave_cad.kernels.tube import circle_segments
+from softwave_cad.kernels.tube import ring_sag
 from softwave_cad.parts.description import Part, Sweep
 
 
@@ -123,9 +123,9 @@ def test_bench_part_figures_recompute():
         assert r.triangles == m.triangles
         assert r.volume_rel_error == pytest.approx(abs(m.volume - exact) / exact, rel=1e-12)
         assert r.stl_bytes == 84 + 50 * m.triangles  # binary STL
-        n = circle_segments(1.0, r.tol_mm)
-        sagitta = 1.0 - math.cos(math.pi / n)
-        assert 0.3 * sagitta <= r.hausdorff_mm <= 2.5 * r.tol_mm
+        # each mesh lies within its tolerance of the exact surface (kernels.tube splits it
+        # between ring and path): within tol + ref_tol of each other
+        assert 0.3 * ring_sag(1.0, r.tol_mm) <= r.hausdorff_mm <= r.tol_mm + 0.01
     assert rows[1].volume_rel_error < rows[0].volume_rel_error
     assert rows[1].hausdorff_mm < rows[0].hausdorff_mm
 

@@ -79,7 +79,7 @@ def test_every_format_written_read_back_and_proved(tmp_path):
         assert sd.solids == 1 and sd.valid and sd.length_unit.startswith("mil")
         assert sd.volume_mm3 == pytest.approx(exact, rel=1e-6)
         assert rec["occ_volume_mm3"] == pytest.approx(exact, rel=1e-6)
-        assert np.allclose(sd.bbox, rec["bbox_mm"], atol=2 * tol + 1e-3)
+        assert np.allclose(sd.bbox, rec["bbox_mm"], atol=tol + 1e-3)  # mesh within tol
         assert all(all(v.values()) for v in rec["checks"].values())
     # design-coordinate meshes for the mold stage, routing figures for the manifest
     assert set(ctx.artifacts["core_paths"]) == {1, 2}

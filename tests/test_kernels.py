@@ -14,8 +14,10 @@ from softwave_cad.geometry.path import Arc, Line, Path, PrecurveRun
 from softwave_cad.geometry.profile import OffsetCurve2D, Polyline2D, Profile2D
 from softwave_cad.kernels.mesh import build_mesh, to_manifold
 from softwave_cad.kernels.meshdata import MeshData
-from softwave_cad.kernels.tube import (circle_segments, path_samples,
-                                       rotation_minimising_frames, sweep_mesh, teardrop_area,
+from softwave_cad.kernels.tube import (RING_SHARE, circle_segments, path_samples,
+                                       path_tolerance, profile_polygon, ring_sag,
+                                       ring_segments, rotation_minimising_frames,
+                                       sweep_mesh, sweep_path_samples, teardrop_area,
                                        tip_frames, tip_twist)
 from softwave_cad.layout.windows import make_layout
 from softwave_cad.parts.cores import core_parts, sweep_exact_volume
@@ -52,6 +54,26 @@ def test_segments_per_circle_formula():
     assert circle_segments(1.0, 0.02) == 16
     n = circle_segments(3.0, 0.001)
     assert 3.0 * (1 - np.cos(np.pi / n)) <= 0.001 < 3.0 * (1 - np.cos(np.pi / (n - 1)))
+
+
+@pytest.mark.parametrize("r,tol", [(1.0, 0.02), (1.0, 0.005), (0.3, 0.1), (3.0, 0.001)])
+def test_sweep_tolerance_split_between_ring_and_path(r, tol):
+    """A sweep's tolerance is a total: ring sag + the path's share = tol, the ring taking at
+    most RING_SHARE of it (sides rounded up to a multiple of 4, vertices at +-a, +-b)."""
+    n = ring_segments(r, tol)
+    assert n % 4 == 0 and n >= circle_segments(r, RING_SHARE * tol)
+    assert ring_sag(r, tol) == pytest.approx(r * (1 - np.cos(np.pi / n)), rel=1e-12)
+    assert ring_sag(r, tol) <= RING_SHARE * tol
+    assert ring_sag(r, tol) + path_tolerance(r, tol) == pytest.approx(tol, rel=1e-12)
+    for profile in ("circle", "teardrop"):
+        poly = profile_polygon(Sweep(hairpin(), r, profile, (0.0, 0.0, 1.0)), tol)
+        arc = poly if profile == "circle" else poly[1:]
+        ang = np.arctan2(arc[:, 1], arc[:, 0])
+        # largest sag of the polygon's arc edges against the exact circle
+        step = np.abs(np.angle(np.exp(1j * np.diff(np.r_[ang, ang[:1]]))))
+        if profile == "teardrop":
+            step = step[:-1]          # the last edge closes through the (exact) tip
+        assert (r * (1 - np.cos(step / 2))).max() <= ring_sag(r, tol) * (1 + 1e-12)
 
 
 def test_mesh_primitives_closed_forms():
@@ -221,7 +243,7 @@ def test_teardrop_mesh_keeps_tip_up_and_pappus():
     bound = volume_bound(Part("t", "core", "PVA", sw, exact_volume_mm3=exact), TOL)
     assert 0.0 < (exact - m.volume) / exact <= bound
     # the highest point of every ring is its tip: the ring's top lies sqrt(2) r above the path
-    pts, tans, _ = path_samples(path, 1.0, TOL)
+    pts, tans, _ = sweep_path_samples(sw, TOL)
     ring = len(sweep_mesh(sw, TOL).vertices[:-2]) // len(pts)
     verts = sweep_mesh(sw, TOL).vertices[:-2].reshape(len(pts), ring, 3)
     tip_rise = verts[:, 0, :] - pts
@@ -232,9 +254,12 @@ def test_teardrop_mesh_keeps_tip_up_and_pappus():
 @pytest.mark.occ
 def test_kernels_agree_volume_and_hausdorff():
     """Same description, both kernels: volumes within the mesh bound of each other, and the
-    meshes within 2.5 x the chordal tolerance of each other, both ways (the ring mesh sits
-    inside the exact surface by at most the profile sag plus the path sag, each <= tol; the
-    OCC tessellation, asked for tol / 2, by at most that)."""
+    meshes within the chordal tolerance of each other, both ways, plus the error of the OCC
+    reference (tessellated at an absolute deflection of TOL / 10): the ring mesh lies within
+    profile sag + path sag <= TOL of the exact surface (kernels.tube splits TOL between the
+    two)."""
+    import trimesh
+
     from softwave_cad.kernels.occ import build_occ, occ_volume, tessellate
 
     curve = PreCurve(2.0, 2 * np.pi / 140)
@@ -252,13 +277,42 @@ def test_kernels_agree_volume_and_hausdorff():
     v_occ = occ_volume(shape)
     assert v_occ == pytest.approx(part.exact_volume_mm3, rel=1e-6)
     assert abs(mesh.volume - v_occ) / v_occ <= volume_bound(part, TOL)
-    occ_mesh = tessellate(shape, TOL / 2)
+    ref_tol = TOL / 10
+    occ_mesh = tessellate(shape, ref_tol, 0.5, relative=False)
+    # OCC's long triangles (the straight run) subdivided: same surface, short KD-tree reach
+    v, f = trimesh.remesh.subdivide_to_size(occ_mesh.vertices, occ_mesh.faces, 0.3)
+    occ_fine = MeshData(v, f)
     rng = np.random.default_rng(1)
-    d_ab = point_mesh_distance(sample_surface(mesh, 400, rng), occ_mesh).max()
-    d_ba = point_mesh_distance(sample_surface(occ_mesh, 400, rng), mesh).max()
+    d_ab = point_mesh_distance(sample_surface(mesh, 1000, rng), occ_fine).max()
+    d_ba = point_mesh_distance(sample_surface(occ_mesh, 1000, rng), mesh).max()
     hausdorff = max(d_ab, d_ba)
-    assert hausdorff <= 2.5 * TOL
-    assert hausdorff > 0.1 * TOL  # two different tessellations, really compared
+    assert hausdorff <= TOL + ref_tol
+    assert hausdorff > ring_sag(1.0, TOL)  # two different tessellations, really compared
+
+
+@pytest.mark.parametrize("big_r,r,angle,tol", [(4.0, 1.0, np.pi / 2, 0.02),
+                                               (1.2, 1.0, np.pi, 0.02),
+                                               (10.0, 0.5, 1.0, 0.005),
+                                               (3.0, 1.0, 2.0, 0.1)])
+def test_sweep_mesh_within_tol_of_the_exact_torus(big_r, r, angle, tol):
+    """Exact surface distances on a torus segment: every point of the ring mesh's side lies
+    within tol of the torus, and every point of the torus within tol of the mesh."""
+    arc = Arc((0, 0, 0), big_r, (1, 0, 0), (0, 1, 0), angle)
+    sw = Sweep(Path((arc,)), r)
+    m = sweep_mesh(sw, tol)
+    k = len(profile_polygon(sw, tol))
+    side = MeshData(m.vertices, m.faces[:-2 * k])           # without the flat end caps
+    rng = np.random.default_rng(2)
+    x = sample_surface(side, 3000, rng)
+    rho, z = np.hypot(x[:, 0], x[:, 1]), x[:, 2]
+    to_torus = np.abs(np.hypot(rho - big_r, z) - r)
+    # torus points at random (phi, theta): the profile circle about the arc's centre line
+    phi, th = rng.random(3000) * angle, rng.random(3000) * 2 * np.pi
+    rr = big_r + r * np.cos(th)
+    torus = np.stack([rr * np.cos(phi), rr * np.sin(phi), r * np.sin(th)], axis=1)
+    to_mesh = point_mesh_distance(torus, m)
+    assert max(to_torus.max(), to_mesh.max()) <= tol * (1 + 1e-9)
+    assert max(to_torus.max(), to_mesh.max()) > 0.5 * tol  # the budget is used, not wasted
 
 
 def sample_surface(m: MeshData, n: int, rng) -> np.ndarray:

@@ -12,10 +12,13 @@ import numpy as np
 
 from ..errors import InputError, ProofError
 from ..geometry.profile import OffsetCurve2D
-from ..kernels.tube import (circle_segments, path_samples, polygon_area, profile_area,
-                            profile_polygon)
+from ..kernels.tube import (chord_twists, circle_segments, polygon_area, profile_area,
+                            profile_polygon, sweep_path_samples)
 from ..parts.description import (Box, Cylinder, Difference, Intersection, Node, Part, Prism,
                                  Sweep, Union_)
+
+
+TWIST_SAFETY = 2.0  # factor on the first-order twist term of sweep_volume_deficit
 
 
 @dataclass(frozen=True)
@@ -106,16 +109,29 @@ def sweep_volume_deficit(node: Sweep, tol: float) -> float:
     """Relative volume the ring mesh of a sweep loses against the exact solid, bounded above:
     inscribed profile polygon (1 - A_poly / A) plus, per curved stretch, the loft between rings
     a chord angle d apart, which keeps sin(d)/d of the volume (exact on circular arcs; the
-    pre-curve uses its largest chord angle)."""
-    a_poly = polygon_area(profile_polygon(node, tol))
-    d_prof = 1.0 - a_poly / profile_area(node)
-    _, _, info = path_samples(node.path, node.radius, tol)
+    pre-curve uses its largest chord angle), plus, where the ring frame twists (a teardrop
+    kept tip up on a non-planar path), the twist term. Profile polygon and rings as
+    ``sweep_mesh`` makes them: the split of ``tol`` between the two is kernels.tube's.
+
+    Twist term: a chord of length h whose end ring is turned by phi about the path makes its
+    quads non-planar; their two triangles change the volume by h phi sum_j |e_j|^2 / 12
+    (polygon edges e_j) to first order, of either sign. TWIST_SAFETY covers the higher-order
+    terms (measured 0.78-1.07 of the first-order term on twisting fillets, tol 0.005-0.1)."""
+    poly = profile_polygon(node, tol)
+    d_prof = 1.0 - polygon_area(poly) / profile_area(node)
+    pts, _, info = sweep_path_samples(node, tol)
     total = node.path.length
     d_path = 0.0
     for seg, (n, d) in zip(node.path.segments, info):
         if d > 0:
             d_path += seg.length * (1.0 - np.sin(d) / d)
-    return float(d_prof + d_path / total)
+    twist = chord_twists(node, tol)
+    d_twist = 0.0
+    if twist.any():
+        h = np.linalg.norm(np.diff(pts, axis=0), axis=1)
+        edges2 = float((np.linalg.norm(np.roll(poly, -1, axis=0) - poly, axis=1) ** 2).sum())
+        d_twist = TWIST_SAFETY * float(h @ twist) * edges2 / 12.0 / profile_area(node)
+    return float(d_prof + (d_path + d_twist) / total)
 
 
 def _leaf_bound(node: Node, tol: float) -> tuple[float, float]:
