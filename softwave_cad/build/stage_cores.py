@@ -26,9 +26,9 @@ TWIST_TOL_RAD = 1e-6  # as kernels.occ.TWIST_TOL_RAD (not imported: occ loads la
 
 
 def bbox_tolerance(tol: float) -> float:
-    """Allowed bbox deviation of a mesh from the exact solid: profile sag + path sag (each
-    <= tol) + float32 STL rounding and the exact bbox's sampling (1e-3 mm)."""
-    return 2.0 * tol + 1e-3
+    """Allowed bbox deviation of a mesh from the exact solid: profile sag + path sag (together
+    <= tol, split in kernels.tube) + float32 STL rounding and the exact bbox's sampling (1e-3 mm)."""
+    return tol + 1e-3
 
 
 def _prove_mesh_file(path, part: Part, bound: float, bbox, tol: float) -> dict[str, Any]:
