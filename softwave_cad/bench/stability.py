@@ -142,13 +142,13 @@ def validate_output(folder: Path) -> list[str]:
     return problems
 
 
-def occ_check(folder_design: Any) -> str:
+def occ_check(design: Any) -> str:
     """Sweep both cores in OCC; '' when valid, else what broke."""
     from ..kernels import occ  # noqa: PLC0415
     from .geometry import template_cores  # noqa: PLC0415
 
     out = []
-    for part in template_cores(folder_design):
+    for part in template_cores(design):
         try:
             shape = occ.build_occ(part.solid)
             if len(shape.Solids()) != 1:
