@@ -3,12 +3,12 @@ and the places where booleans and planning break."""
 
 from __future__ import annotations
 
-import copy
 import json
 from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import design_from as design
 import trimesh
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -16,7 +16,6 @@ from scipy.integrate import quad
 
 from softwave_cad.build import stage_molds
 from softwave_cad.build.context import BuildContext
-from softwave_cad.design.load import load_design, parse_design
 from softwave_cad.errors import DesignCheckError, FieldError, ProofError
 from softwave_cad.kernels.mesh import build_mesh, mesh_boolean
 from softwave_cad.layout.windows import make_layout
@@ -31,16 +30,6 @@ ROOT = Path(__file__).resolve().parents[1]
 TOL = 0.02
 
 
-def design(name: str = "precurved", **changes):
-    """Template with changes keyed by ``section__field`` paths."""
-    data = copy.deepcopy(load_design(ROOT / "templates" / f"{name}.toml").model_dump())
-    for key, val in changes.items():
-        node = data
-        *head, last = key.split("__")
-        for h in head:
-            node = node[h]
-        node[last] = val
-    return parse_design(data)
 
 
 def a_max(d) -> float:

@@ -2,19 +2,18 @@
 
 from __future__ import annotations
 
-import copy
 from pathlib import Path
 
 import ezdxf
 import numpy as np
 import pytest
+from conftest import design_from as design
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.integrate import quad
 
 from softwave_cad.build.context import BuildContext
 from softwave_cad.build import stage_strain_layers
-from softwave_cad.design.load import load_design, parse_design
 from softwave_cad.errors import FieldError, ProofError
 from softwave_cad.layout.strain_pattern import strain_segments
 from softwave_cad.layout.types import Layout
@@ -25,16 +24,6 @@ from softwave_cad.strain.strips import strain_strips
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def design(name: str = "precurved", **changes):
-    """Template with dotted-path changes, e.g. ``{"wave.amplitude_mm": 3.0}``."""
-    data = copy.deepcopy(load_design(ROOT / "templates" / f"{name}.toml").model_dump())
-    for key, val in changes.items():
-        node = data
-        *head, last = key.split("__")
-        for h in head:
-            node = node[h]
-        node[last] = val
-    return parse_design(data)
 
 
 def layout_of(d) -> Layout:

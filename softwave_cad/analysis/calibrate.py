@@ -13,8 +13,6 @@ a line through the origin. Input CSV: header ``p_mbar,angle_rad`` or ``p_mbar,an
 
 from __future__ import annotations
 
-import csv
-import io
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -23,6 +21,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import FieldError, InputError
+from .csv_text import read_csv_rows
 from ..wave.pressure import MBAR_PER_MPA
 
 MIN_POINTS = 2
@@ -126,15 +125,7 @@ def calibrate(p_mbar: NDArray[np.float64], angle_rad: NDArray[np.float64], chann
 def read_calibration_csv(path: str | Path) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """(p_mbar, angle_rad) from a CSV with header p_mbar,angle_rad or p_mbar,angle_deg."""
     pth = Path(path)
-    try:
-        text = pth.read_text(encoding="utf-8-sig")
-    except FileNotFoundError:
-        raise InputError(f"{pth}: calibration file not found") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"{pth}: cannot read calibration file ({exc})") from None
-    rows = [r for r in csv.reader(io.StringIO(text)) if any(c.strip() for c in r)]
-    if not rows:
-        raise InputError(f"{pth}: calibration file is empty")
+    rows = read_csv_rows(pth, "calibration")
     head = [c.strip() for c in rows[0]]
     if "p_mbar" not in head or not ({"angle_rad", "angle_deg"} & set(head)):
         raise InputError(f"{pth}: header must hold `p_mbar` and `angle_rad` or `angle_deg`, "

@@ -8,7 +8,6 @@ mm; empty cells or ``nan`` are missing samples. NPZ: arrays ``t`` (n_t,), ``x`` 
 from __future__ import annotations
 
 import csv
-import io
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -17,6 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import InputError
+from .csv_text import read_csv_rows
 
 
 @dataclass(frozen=True)
@@ -44,15 +44,7 @@ def _number(cell: str, where: str, missing_ok: bool) -> float:
 def read_csv(path: str | Path) -> WaveRecord:
     """Read the CSV layout described in the module docstring."""
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8-sig")
-    except FileNotFoundError:
-        raise InputError(f"{p}: data file not found") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"{p}: cannot read data file ({exc})") from None
-    rows = [r for r in csv.reader(io.StringIO(text)) if any(c.strip() for c in r)]
-    if not rows:
-        raise InputError(f"{p}: data file is empty")
+    rows = read_csv_rows(p, "data")
     head = rows[0]
     if not head or head[0].strip() != "t_s":
         raise InputError(f"{p}: first cell of the header must be `t_s`, "

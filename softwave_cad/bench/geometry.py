@@ -22,6 +22,7 @@ from scipy.spatial import cKDTree
 from ..design.schema import Design
 from ..kernels.meshdata import MeshData
 from ..parts.description import Part, Sweep
+from .chart import save_chart
 from .timing import measure, write_csv
 
 TOLERANCES = (0.2, 0.1, 0.05, 0.02, 0.01)
@@ -249,10 +250,7 @@ def plot(rows: list[GeometryRow], path: Path) -> Path:
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=7)
     fig.suptitle("kernel build time against error (labels: chordal tolerance, mm)", fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
-    return path
+    return save_chart(fig, path)
 
 
 def run(out_dir: Path, quick: bool = False) -> dict[str, Any]:

@@ -18,6 +18,7 @@ from scipy.integrate import quad
 from ..layout.discrete import numeric_positions, paper_positions, phi0_from_count
 from ..wave.density import shape, wavenumber
 from ..wave.precurve import PreCurve
+from .chart import save_chart
 from .timing import measure, write_csv
 
 COLUMNS = ("problem", "method", "setting", "median_s", "max_abs_error_mm")
@@ -120,10 +121,7 @@ def plot(rows: list[dict[str, Any]], path: Path) -> Path:
         ax.set_title(prob)
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
-    return path
+    return save_chart(fig, path)
 
 
 def run(out_dir: Path, quick: bool = False) -> dict[str, Any]:

@@ -16,6 +16,7 @@ from ..design.schema import Design
 from ..parts.description import Part
 from .designs import TEMPLATES, template_design
 from .geometry import angular_tol, occ_available
+from .chart import save_chart
 from .timing import measure, write_csv
 
 STAGE_COLUMNS = ("template", "formats", "stage", "level", "median_s", "runs")
@@ -143,10 +144,7 @@ def plot(stages: dict[str, list[dict[str, Any]]], ratios: dict[str, Any], path: 
     a2.set_ylabel("all solids, median s")
     a2.set_title("same parts: mesh kernel vs OCC + tessellation", fontsize=9)
     a2.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
-    return path
+    return save_chart(fig, path)
 
 
 def run(out_dir: Path, quick: bool = False) -> dict[str, Any]:

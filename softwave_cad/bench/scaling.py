@@ -12,6 +12,7 @@ from typing import Any, Callable
 
 from ..design.schema import Design
 from .designs import template_design
+from .chart import save_chart
 from .timing import loglog_exponent, measure, write_csv
 
 LENGTHS_MM = (140.0, 280.0, 560.0, 1120.0, 2240.0, 4480.0)
@@ -114,10 +115,7 @@ def plot(rows: list[dict[str, Any]], path: Path) -> Path:
             ax.legend(fontsize=6)
     if not a2.get_legend_handles_labels()[0]:
         a2.text(0.5, 0.5, "memory not traced (--quick)", ha="center", transform=a2.transAxes)
-    fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
-    return path
+    return save_chart(fig, path)
 
 
 def run(out_dir: Path, quick: bool = False) -> dict[str, Any]:
