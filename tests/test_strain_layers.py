@@ -255,3 +255,18 @@ def test_strain_check_figure_and_failure():
                    fabrication__strain_layer__sheet_y_mm=60.0)
     (bad,) = strain_checks(small, layout_of(small))
     assert not bad.passed and "fabrication.strain_layer.sheet_x_mm" in bad.detail
+
+
+def test_strip_reports_face_against_mid_surface_fiber_length():
+    """Interior strips: face = FiberLength + h atan(sqrt(2) A k) (outer face of each half wave)."""
+    import numpy as np
+
+    from softwave_cad.layout.windows import make_layout
+    from softwave_cad.strain.strips import strain_strips
+
+    d = design("precurved")
+    k = 2 * np.pi / d.wave.wavelength_mm
+    a = np.sqrt(2) * d.wave.amplitude_mm * k
+    for s in strain_strips(d, make_layout(d))[1:-1]:
+        assert s.face_minus_mid_mm == pytest.approx(d.body.height_mm * np.arctan(a), abs=1e-9)
+        assert s.mid_length_mm == pytest.approx(70.28114239, abs=1e-6)

@@ -30,7 +30,9 @@ def run(ctx: BuildContext) -> None:
     ctx.figures["strain_strips"] = [
         {"segment": s.segment, "side": s.side, "x0_mm": s.x0_mm, "x1_mm": s.x1_mm,
          "length_mm": round(s.length_mm, 4), "width_mm": s.width_mm,
-         "face_s0_mm": round(s.face_s0_mm, 4), "face_s1_mm": round(s.face_s1_mm, 4)}
+         "face_s0_mm": round(s.face_s0_mm, 4), "face_s1_mm": round(s.face_s1_mm, 4),
+         "mid_length_mm": round(s.mid_length_mm, 4),
+         "face_minus_mid_mm": round(s.face_minus_mid_mm, 4)}
         for s in strips]
     ctx.figures["strain_sheets"] = plan.strip_sheets
     ctx.figures["strain_guide_sheets"] = plan.guide_sheets

@@ -32,6 +32,12 @@ class Strip:
     width_mm: float
     face_s0_mm: float  # arc length along its face from x = 0 to x0 (placement mark)
     face_s1_mm: float  # ... to x1
+    mid_length_mm: float = float("nan")  # `FiberLength` on the mid-surface over [x0, x1]
+
+    @property
+    def face_minus_mid_mm(self) -> float:
+        """How much longer the glued face is than the paper's mid-surface `FiberLength`."""
+        return self.length_mm - self.mid_length_mm
 
     @property
     def label(self) -> str:
@@ -73,5 +79,6 @@ def strain_strips(design: Design, layout: Layout) -> list[Strip]:
                          length_mm=face_length_mm(curve, seg.x0_mm, seg.x1_mm, d),
                          width_mm=w,
                          face_s0_mm=face_length_mm(curve, 0.0, seg.x0_mm, d),
-                         face_s1_mm=face_length_mm(curve, 0.0, seg.x1_mm, d)))
+                         face_s1_mm=face_length_mm(curve, 0.0, seg.x1_mm, d),
+                         mid_length_mm=float(curve.arc_length(seg.x0_mm, seg.x1_mm))))
     return out
