@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import os
 import subprocess
 import sys
 import tomllib
@@ -10,6 +11,16 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from hypothesis import settings
+
+# CI runs the property tests on fixed examples (a red CI must be reproducible); locally every
+# run draws new ones. `SOFTWAVE_HYPOTHESIS=thorough` asks for many more examples.
+settings.register_profile("ci", derandomize=True, print_blob=True)
+settings.register_profile("thorough", max_examples=1000, print_blob=True)
+if os.environ.get("SOFTWAVE_HYPOTHESIS"):
+    settings.load_profile(os.environ["SOFTWAVE_HYPOTHESIS"])
+elif os.environ.get("CI"):
+    settings.load_profile("ci")
 
 ROOT = Path(__file__).resolve().parents[1]
 TEMPLATES = ROOT / "templates"
