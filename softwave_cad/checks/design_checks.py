@@ -66,6 +66,10 @@ def sign_conflicts(design: Design, layout: Layout) -> CheckResult:
     det = ", ".join(f"net{c.network}#{c.index}@{c.x_mm:.1f}" for c in bad[:6])
     if len(bad) > 6:
         det += f" (+{len(bad) - 6} more)"
+    if any(c.network == 3 for c in bad):
+        det += ("; network 3 (phi3 = -(phi1 + phi2)) needs the face opposite the layer "
+                "everywhere: the auxiliary mode cannot use one strain-layer pattern (use "
+                "mode = \"precurved\" for positive-only pressures)")
     return check("sign_conflict", len(bad), "==", 0, "channels",
                  f"density sign differs from the strain layer over: {det}")
 

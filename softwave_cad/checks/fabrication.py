@@ -13,52 +13,64 @@ from ..errors import DesignCheckError
 from ..layout.types import Layout
 from .result import CheckResult
 
-Contributor = Callable[[Design, Layout], list[CheckResult]]
+Paths = dict  # network -> geometry.path.Path
+Contributor = Callable[[Design, Layout, Paths], list[CheckResult]]
 
 
-def _routing(design: Design, layout: Layout) -> list[CheckResult]:
+def _routing(design: Design, layout: Layout, paths: Paths) -> list[CheckResult]:
     from ..routing.checks import routing_checks  # noqa: PLC0415
-    from ..routing.serpentine import route_networks  # noqa: PLC0415
 
-    return routing_checks(design, layout, route_networks(design, layout))
+    return routing_checks(design, layout, paths)
 
 
-def _cores(design: Design, layout: Layout) -> list[CheckResult]:
+def _cores(design: Design, layout: Layout, paths: Paths) -> list[CheckResult]:
     """Each PVA core on the bed (best in-plane rotation) and under the print height (issue 3)."""
     from ..parts.cores import core_fit_checks, core_parts  # noqa: PLC0415
     from ..routing.comb import comb_fingers  # noqa: PLC0415
-    from ..routing.serpentine import route_networks  # noqa: PLC0415
 
     fingers = comb_fingers(design, layout) if design.channels.topology == "comb" else None
-    return core_fit_checks(design, core_parts(design, route_networks(design, layout), fingers))
+    return core_fit_checks(design, core_parts(design, paths, fingers))
 
 
-def _mold(design: Design, layout: Layout) -> list[CheckResult]:
+def _mold(design: Design, layout: Layout, paths: Paths) -> list[CheckResult]:
     from ..parts.molds import mold_checks  # noqa: PLC0415  (issue 4)
-    from ..routing.serpentine import route_networks  # noqa: PLC0415
 
-    return mold_checks(design, core_paths=route_networks(design, layout))
+    return mold_checks(design, core_paths=paths)
 
 
-def _strain(design: Design, layout: Layout) -> list[CheckResult]:
+def _strain(design: Design, layout: Layout, paths: Paths) -> list[CheckResult]:
     from ..strain.checks import strain_checks  # noqa: PLC0415  (issue 4)
 
     return strain_checks(design, layout)
 
 
-def _contributors() -> list[tuple[str, Contributor]]:
-    return [("routing", _routing), ("cores", _cores), ("mold", _mold),
-            ("strain_layers", _strain)]
+def _contributors() -> list[tuple[str, Contributor, bool]]:
+    """(group, contributor, needs the routed core paths)."""
+    return [("routing", _routing, True), ("cores", _cores, True), ("mold", _mold, True),
+            ("strain_layers", _strain, False)]
+
+
+def _refusal(exc: DesignCheckError, group: str) -> CheckResult:
+    name = exc.checks[0] if exc.checks else group
+    return CheckResult(name, False, None, None, "", "", str(exc).split(": ", 1)[-1], group)
 
 
 def fabrication_checks(design: Design, layout: Layout) -> list[CheckResult]:
-    """Run every contributor; a refusal becomes a failed check named by the error."""
+    """Route the cores once, then run every contributor; a refusal becomes a failed check
+    named by the error (a routing refusal once, not again by every part that needs paths)."""
+    from ..routing.serpentine import route_networks  # noqa: PLC0415
+
     out: list[CheckResult] = []
-    for group, fn in _contributors():
+    try:
+        paths: Paths | None = route_networks(design, layout)
+    except DesignCheckError as exc:
+        out.append(_refusal(exc, "routing"))
+        paths = None
+    for group, fn, needs_paths in _contributors():
+        if needs_paths and paths is None:
+            continue
         try:
-            out += fn(design, layout)
+            out += fn(design, layout, paths or {})
         except DesignCheckError as exc:
-            name = exc.checks[0] if exc.checks else group
-            out.append(CheckResult(name, False, None, None, "", "",
-                                   str(exc).split(": ", 1)[-1], group))
+            out.append(_refusal(exc, group))
     return out
