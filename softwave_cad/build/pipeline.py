@@ -46,7 +46,7 @@ def build(design: Design, out_root: Path, formats: tuple[str, ...] | None = None
     t0 = time.perf_counter()
     rep = run_checks(design)
     if not rep.passed:
-        names = [r.name for r in rep.failed]
+        names = list(dict.fromkeys(r.name for r in rep.failed))
         first = rep.failed[0]
         raise DesignCheckError(
             f"design check failed: {', '.join(names)} ({first.name}: {first.detail or first.figure})",
