@@ -447,3 +447,128 @@ def test_mold_plan_is_valid_or_refused(length, lam_frac, amp, wall, pin, pour, b
              [f"mold_{h}_{s.index}" for h in ("bottom", "top") for s in secs])
     # the footprint always fits; a part is off the build volume only when it is too tall
     assert all(res[f"{p}_on_bed"].passed for p in names) == res["mold_print_height"].passed
+
+
+# ------------------------------------- near-coincident vertices (float32 read-back of a mold)
+# Found by a random sweep: pre-curved body, comb cores, blind seats (stub 0.5 mm < 4 mm wall),
+# unsplit mold. The mold block's parting line x = l, y = y0(l) lies in the cavity's tilted end
+# face and crosses its side faces z = +-w/2 at the cavity's corner: manifold3d left two vertices
+# 3.75e-10 mm apart there (whatever the stubs), which a float32 STL merged into a non-manifold
+# mesh (watertight False, genus -1). The mesh kernel now welds them.
+BUG1 = {
+    "name": "precurved",
+    "body": {"length_mm": 100, "height_mm": 6, "width_mm": 50, "youngs_modulus_mpa": 0.97,
+             "density_kg_m3": 1080.0},
+    "wave": {"amplitude_mm": 3, "wavelength_mm": 140, "frequency_hz": 0.25,
+             "direction": "forward"},
+    "channels": {"radius_mm": 0.75, "min_gap_mm": 0.5, "count_per_network": 16,
+                 "layout_rule": "windows", "topology": "comb", "end_wall_mm": 5.0,
+                 "side_wall_mm": 3.0, "face_wall_mm": 2.0},
+    "actuation": {"mode": "precurved", "gamma": 0.85, "gamma_ratio": 1.27,
+                  "theta_rad": 1.5707963267948966, "controller_min_mbar": -1000,
+                  "controller_max_mbar": 100000.0, "samples_per_cycle": 100, "cycles": 1,
+                  "max_predicted_twr": 1.0},
+    "fabrication": {
+        "formats": ["stl"],
+        "core": {"profile": "circle", "bend_radius_mm": 3, "stub_length_mm": 0.5,
+                 "chordal_tolerance_mm": 0.02},
+        "mold": {"wall_mm": 4.0, "seat_clearance_mm": 0.15, "pin_diameter_mm": 5.0,
+                 "pin_clearance_mm": 0.2, "pour_diameter_mm": 8.0, "vent_diameter_mm": 3.0,
+                 "split": True},
+        "printer": {"bed_x_mm": 400, "bed_y_mm": 256, "max_height_mm": 256.0},
+        "strain_layer": {"sheet_x_mm": 600, "sheet_y_mm": 210.0, "kerf_mm": 2.0,
+                         "margin_mm": 5.0}}}
+
+
+def _bug1(**over):
+    import copy
+
+    from softwave_cad.design import parse_design
+
+    data = copy.deepcopy(BUG1)
+    for key, val in over.items():
+        *path, last = key.split("__")
+        node = data
+        for p in path:
+            node = node[p]
+        node[last] = val
+    return parse_design(data)
+
+
+def _no_float32_merge(m, name):
+    """No two vertices closer than the weld distance, and float32 keeps them all apart."""
+    from scipy.spatial import cKDTree
+
+    from softwave_cad.kernels.mesh import MERGE_TOL_MM
+
+    v = np.asarray(m.vertices)
+    assert not len(cKDTree(v).query_pairs(MERGE_TOL_MM)), name
+    assert len(np.unique(v.astype(np.float32), axis=0)) == len(v), name
+
+
+def test_precurved_blind_seat_design_builds_and_every_file_proves(tmp_path):
+    from softwave_cad.build.pipeline import build
+    from softwave_cad.checks.run import run_checks
+    from softwave_cad.kernels.mesh import build_manifold, merge_near_vertices
+    from softwave_cad.parts.description import Difference, Prism
+    from softwave_cad.parts.molds import _half_profile
+
+    d = _bug1()
+    rep = run_checks(d)
+    assert rep.passed
+    paths = route_networks(d, rep.layout)
+    plan = mold_plan(d, paths)
+    assert len(plan.sections) == 1 and not any(s.through for s in plan.seats)
+    # the cause: block minus cavity alone, no seats, leaves the near-coincident pairs ...
+    raw = build_manifold(Difference(Prism(_half_profile(plan, "bottom"), -plan.z_half,
+                                          plan.z_half), (body_part(d).solid,)), TOL)
+    from scipy.spatial import cKDTree
+
+    v = np.asarray(raw.to_mesh64().vert_properties)[:, :3]
+    assert len(cKDTree(v).query_pairs(1e-6)) >= 1
+    # ... which the weld removes without changing genus or (measurably) volume
+    welded = merge_near_vertices(raw, "block minus cavity")
+    assert welded.genus() == raw.genus()
+    assert welded.volume() == pytest.approx(raw.volume(), rel=1e-9)
+    for p in parts_of_plan(d, plan):
+        _no_float32_merge(build_mesh(p.solid, TOL), p.name)
+
+    out = build(d, tmp_path, ("stl",))
+    man = json.loads((out / "manifest.json").read_text())
+    stls = sorted(out.glob("*.stl"))
+    assert {"mold_bottom.stl", "mold_top.stl"} <= {s.name for s in stls}
+    recorded = {f["path"]: f for f in man["files"]}
+    for s in stls:
+        tm = trimesh.load(s)
+        tm.merge_vertices()
+        assert tm.is_watertight and tm.is_winding_consistent and tm.body_count == 1, s.name
+        assert recorded[s.name]["proof"]["passed"], s.name
+    genus = {rec["name"]: rec["genus"] for rec in man["solids"] if "genus" in rec}
+    for half in ("mold_bottom", "mold_top"):
+        tm = trimesh.load(out / f"{half}.stl")
+        tm.merge_vertices()
+        assert 1 - tm.euler_number // 2 == genus[half]
+
+
+@pytest.mark.parametrize("topology,count", [("comb", 16), ("serpentine", 8)])
+@pytest.mark.parametrize("stub", [0.3, 2.0, 3.8, 4.3, 4.9, 6.0])
+def test_precurved_stub_lengths_around_the_wall_build_or_are_refused(tmp_path, topology, count,
+                                                                    stub):
+    """Blind, flush-zone and through seats (the wall is ~4.3 mm along the stub): valid files
+    from the mesh kernel, each proven on read-back by the stage, or a named check first."""
+    from softwave_cad.checks.run import run_checks
+
+    d = _bug1(channels__topology=topology, channels__count_per_network=count,
+              fabrication__core__stub_length_mm=stub)
+    rep = run_checks(d)
+    if not rep.passed:   # refused before any kernel runs, by name
+        assert all(r.name for r in rep.failed)
+        return
+    ctx = BuildContext(design=d, layout=rep.layout, out_dir=tmp_path, formats=("stl",))
+    stage_molds.run(ctx)     # raises ProofError if a file does not read back valid
+    assert all(c["passed"] for c in ctx.figures["mold_checks"])
+    for rec in ctx.solids:
+        assert all(all(v.values()) for v in rec["checks"].values()), rec["name"]
+        tm = trimesh.load(tmp_path / f"{rec['name']}.stl")
+        tm.merge_vertices()
+        assert tm.is_watertight and tm.body_count == 1, rec["name"]

@@ -2,12 +2,22 @@
 
 The only module importing manifold3d. Every operation's ``status()`` is checked; a failure
 raises :class:`~softwave_cad.errors.ProofError` naming the operation. Lengths in mm.
+
+Every mesh that leaves :func:`build_mesh` (and so every exported part) has its
+near-coincident vertices merged first: where an operand's edge lies in another operand's face
+(the mold block's parting line x = l, y = y0(l) runs inside the pre-curved cavity's tilted end
+face and crosses its side faces exactly at the cavity's corner), the boolean computes the same
+point twice and leaves two vertices ~4e-10 mm apart joined by sliver triangles. A float32 STL
+rounds them to one point and the read-back is no longer manifold. :func:`merge_near_vertices`
+welds vertices closer than :data:`MERGE_TOL_MM` and rebuilds the manifold (manifold3d's own
+``simplify(tolerance)``, even after ``as_original()``, refuses some of these collapses).
 """
 
 from __future__ import annotations
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.spatial import cKDTree
 
 import manifold3d as m3d
 
@@ -16,6 +26,11 @@ from ..parts.description import (Box, Cylinder, Difference, Intersection, Node, 
                                  Union_)
 from .meshdata import MeshData
 from .tube import circle_segments, polygon_area, sweep_mesh
+
+
+# Welding distance: 200x below the default chordal tolerance (0.02 mm; sampled edges are far
+# longer, ~sqrt(8 r tol)), above the float32 spacing of coordinates below 512 mm (6.1e-5 mm).
+MERGE_TOL_MM = 1e-4
 
 
 def _checked(man: "m3d.Manifold", op: str) -> "m3d.Manifold":
@@ -115,12 +130,53 @@ def build_manifold(node: Node, tol: float) -> "m3d.Manifold":
                      f"{type(node).__name__}.")
 
 
+def merge_near_vertices(man: "m3d.Manifold", what: str) -> "m3d.Manifold":
+    """Weld vertices closer than MERGE_TOL_MM (clusters of the KD-tree pairs, each moved onto
+    its first vertex), drop the triangles that collapse, and rebuild the manifold, its
+    ``status()`` checked: a weld that would not leave a closed 2-manifold raises ProofError."""
+    mesh = man.to_mesh64()
+    verts = np.array(mesh.vert_properties, dtype=np.float64)[:, :3]
+    faces = np.asarray(mesh.tri_verts).astype(np.int64)
+    pairs = cKDTree(verts).query_pairs(MERGE_TOL_MM, output_type="ndarray")
+    if not len(pairs):
+        return man
+    root = np.arange(len(verts))
+
+    def find(i: int) -> int:
+        while root[i] != i:
+            root[i] = root[root[i]]
+            i = int(root[i])
+        return i
+
+    for i, j in pairs:
+        ri, rj = find(int(i)), find(int(j))
+        if ri != rj:
+            root[max(ri, rj)] = min(ri, rj)
+    rep = np.array([find(i) for i in range(len(verts))])
+    f = rep[faces]
+    f = f[(f[:, 0] != f[:, 1]) & (f[:, 1] != f[:, 2]) & (f[:, 0] != f[:, 2])]
+    used, f = np.unique(f, return_inverse=True)
+    welded = m3d.Manifold(m3d.Mesh64(np.ascontiguousarray(verts[used]),
+                                     np.ascontiguousarray(f.reshape(-1, 3), dtype=np.uint64)))
+    if welded.status() != m3d.Error.NoError:
+        at = ", ".join(f"{c:.6g}" for c in verts[pairs[0, 0]])
+        raise ProofError(f"manifold3d left {len(pairs)} vertex pair(s) of {what} closer than "
+                         f"{MERGE_TOL_MM:g} mm (e.g. at ({at}) mm) and welding them does not "
+                         f"leave a closed manifold "
+                         f"({welded.status().name}); a float32 file would not be manifold.")
+    if welded.genus() != man.genus():
+        raise ProofError(f"welding {len(pairs)} near-coincident vertex pair(s) of {what} "
+                         f"changed its genus from {man.genus()} to {welded.genus()}.")
+    return welded
+
+
 def build_mesh(node: Node, tol: float) -> MeshData:
-    """Float64 triangle mesh of a description node (design coordinates, mm)."""
+    """Float64 triangle mesh of a description node (design coordinates, mm), near-coincident
+    vertices merged (:func:`merge_near_vertices`)."""
     man = build_manifold(node, tol)
     if man.is_empty():
         raise ProofError(f"manifold3d produced an empty solid for {type(node).__name__}.")
-    return to_meshdata(man)
+    return to_meshdata(merge_near_vertices(man, type(node).__name__))
 
 
 def mesh_genus(mesh: MeshData) -> int:
