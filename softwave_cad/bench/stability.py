@@ -48,6 +48,12 @@ GROUPS: dict[str, tuple[str, dict[str, tuple[float, float, str]]]] = {
                          "fabrication.printer.bed_y_mm": (120.0, 400.0, "lin")}),
     "sheet": ("straight", {"fabrication.strain_layer.sheet_x_mm": (60.0, 600.0, "log"),
                            "fabrication.strain_layer.sheet_y_mm": (40.0, 400.0, "log")}),
+    # stubs, walls and seats of the pre-curved mold: where the parting line meets the tilted
+    # end faces (found the near-coincident vertices that float32 STL merged)
+    "mold": ("precurved", {"fabrication.core.stub_length_mm": (0.3, 20.0, "log"),
+                           "fabrication.mold.wall_mm": (2.0, 6.0, "lin"),
+                           "fabrication.mold.seat_clearance_mm": (0.0, 0.4, "lin"),
+                           "channels.radius_mm": (0.5, 1.5, "lin")}),
 }
 BUGS = ("stage_refused", "broken", "crash", "invalid_file")
 COLUMNS = ("group", "index", "outcome", "stage", "check", "overrides", "detail")
