@@ -237,3 +237,13 @@ def test_cli_bad_data_exit_2(tmp_path):
         assert proc.returncode == 2, (words, proc.stderr)
         lines = proc.stderr.strip().splitlines()
         assert len(lines) == 1 and words in lines[0] and "Traceback" not in proc.stderr
+
+
+def test_exactly_one_period_with_end_point_is_identified():
+    """One cycle sampled end point included (duration = 1/f): f is found, not refused."""
+    t = np.linspace(0.0, 1.0 / F, 61)
+    y = synthetic_wave(t, X, 1.0, 0.2, K, W)
+    fit = identify(t, X, y, wavenumber_per_mm=K)
+    assert fit.frequency_hz == pytest.approx(F, rel=1e-6)
+    assert fit.u_plus_abs == pytest.approx(1.0, abs=1e-6)
+    assert fit.u_minus_abs == pytest.approx(0.2, abs=1e-6)

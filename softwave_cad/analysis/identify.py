@@ -28,6 +28,8 @@ from ..wave.locomotion import twr as twr_of
 
 COND_LIMIT = 1.0e6     # largest accepted condition number of a column-normalised model matrix
 _GRID_PER_PEAK = 8     # search grid points per resolution width (2 pi / extent)
+SEARCH_CYCLES_MIN = 0.8  # lowest frequency searched, in cycles per record
+FULL_CYCLE_MIN = 0.95    # fewest cycles a record must hold (searched frequency)
 SEARCH_FRAMES = 128    # frames used by the coarse wavenumber grid pass
 SEARCH_POSITIONS = 512 # positions used by the coarse wavenumber grid pass
 
@@ -289,7 +291,9 @@ def search_frequency(t: NDArray[np.float64], series: NDArray[np.float64],
     """f (Hz) minimising the single-harmonic temporal residual of series (n_t, m)."""
     duration = float(np.ptp(t))
     dt = float(np.median(np.diff(np.unique(t))))
-    lo, hi = bounds if bounds else (1.0 / duration, 0.5 / dt)
+    # search a little below 1/duration, so that a record of exactly one period (end point
+    # included) finds its frequency inside the range instead of on the bound
+    lo, hi = bounds if bounds else (SEARCH_CYCLES_MIN / duration, 0.5 / dt)
     if not lo < hi:
         raise FieldError("frequency bounds", (lo, hi), "lower bound must be < upper bound")
     step = 1.0 / duration / _GRID_PER_PEAK
@@ -390,10 +394,10 @@ def identify(t: ArrayLike, x: ArrayLike, y: ArrayLike, *, frequency_hz: float | 
                              f"(k = {k:.6g} rad/mm) is constant in time; give `frequency_hz` "
                              f"or check the data")
         f = search_frequency(tu, harm[:, :2], frequency_bounds)
-        if f * float(np.ptp(tu)) < 1.0 + 1e-6:
+        if f * float(np.ptp(tu)) < FULL_CYCLE_MIN:
             raise InputError(f"record shorter than one period: the best frequency {f:g} Hz is "
-                             f"at the lower search bound 1/duration = "
-                             f"{1.0 / np.ptp(tu):g} Hz; record at least one full cycle")
+                             f"below {FULL_CYCLE_MIN:g}/duration = "
+                             f"{FULL_CYCLE_MIN / np.ptp(tu):g} Hz; record at least one full cycle")
     else:
         f = float(frequency_hz)
     omega = 2.0 * np.pi * f
