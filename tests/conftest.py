@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import copy
 import os
 import subprocess
 import sys
@@ -11,6 +10,8 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+
+from softwave_cad.design.overrides import apply_overrides
 from hypothesis import settings
 
 # CI runs the property tests on fixed examples (a red CI must be reproducible); locally every
@@ -34,14 +35,19 @@ def design_from(name: str = "precurved", **overrides: Any):
     """A validated Design from a template with dotted-key overrides, e.g. body__height_mm=5."""
     from softwave_cad.design import parse_design
 
-    data = copy.deepcopy(template_data(name))
-    for key, val in overrides.items():
-        parts = key.split("__")
-        node = data
-        for p in parts[:-1]:
-            node = node.setdefault(p, {})
-        node[parts[-1]] = val
-    return parse_design(data)
+    return parse_design(apply_overrides(template_data(name), overrides, sep="__"))
+
+
+def hand_layout(pairs: list[tuple[float, int]]):
+    """Layout from (x, network) pairs; groups are consecutive runs of one network."""
+    from softwave_cad.layout.types import Channel, Layout
+
+    chs, g, last = [], -1, None
+    for x, n in sorted(pairs):
+        if n != last:
+            g, last = g + 1, n
+        chs.append(Channel(n, 0, float(x), 0.0, 1, float(x), g))
+    return Layout("hand", 0.1, tuple(chs), ())
 
 
 def run_cli(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:

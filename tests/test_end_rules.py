@@ -4,29 +4,19 @@ from __future__ import annotations
 
 import pytest
 
-from conftest import design_from
+from conftest import design_from, hand_layout
 from softwave_cad.checks.run import run_checks
-from softwave_cad.layout.types import Channel, Layout
 from softwave_cad.layout.windows import make_layout
 from softwave_cad.routing import route_networks, routing_checks
 from softwave_cad.routing.checks import fillet_end_clearance, lane_end_wall
 
 
-def _layout(pairs):
-    chs, g, last = [], -1, None
-    for x, n in sorted(pairs):
-        if n != last:
-            g, last = g + 1, n
-        chs.append(Channel(n, 0, float(x), 0.0, 1, float(x), g))
-    return Layout("hand", 0.1, tuple(chs), ())
-
-
 def test_fillet_start_is_channel_minus_bend_radius_on_a_straight_body():
     d = design_from("straight", fabrication__core__bend_radius_mm=5.0)
-    paths = route_networks(d, _layout([(7.0, 1), (13.0, 1), (120.0, 2), (126.0, 2)]))
+    paths = route_networks(d, hand_layout([(7.0, 1), (13.0, 1), (120.0, 2), (126.0, 2)]))
     dist, x = fillet_end_clearance(paths, d.body.length_mm)
     assert x == pytest.approx(7.0 - 5.0, abs=1e-9) and dist == pytest.approx(2.0, abs=1e-9)
-    res = {c.name: c for c in routing_checks(d, _layout([(7.0, 1), (13.0, 1), (120.0, 2),
+    res = {c.name: c for c in routing_checks(d, hand_layout([(7.0, 1), (13.0, 1), (120.0, 2),
                                                           (126.0, 2)]), paths)}
     assert not res["fillet_end_wall"].passed
     assert res["fillet_end_wall"].bound == lane_end_wall(d) == 3.0

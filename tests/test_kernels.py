@@ -163,7 +163,7 @@ def test_hundreds_of_channels_mesh_only():
     from softwave_cad.routing import routing_checks
 
     d = design_from("straight", body__length_mm=3200.0)
-    chs, g = [], 0
+    chs = []
     x = 10.0
     for blk in range(100):
         n = 1 + blk % 2

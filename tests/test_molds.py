@@ -481,18 +481,10 @@ BUG1 = {
 
 
 def _bug1(**over):
-    import copy
-
     from softwave_cad.design import parse_design
+    from softwave_cad.design.overrides import apply_overrides
 
-    data = copy.deepcopy(BUG1)
-    for key, val in over.items():
-        *path, last = key.split("__")
-        node = data
-        for p in path:
-            node = node[p]
-        node[last] = val
-    return parse_design(data)
+    return parse_design(apply_overrides(BUG1, over, sep="__"))
 
 
 def _no_float32_merge(m, name):

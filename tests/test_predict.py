@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-import tomllib
 
 import numpy as np
 import pytest
+from conftest import design_from
 
-from softwave_cad.design.load import parse_design
 from softwave_cad.layout.types import Channel, Layout
 from softwave_cad.layout.windows import make_layout, paper_layout
 from softwave_cad.predict.checks import prediction_checks
@@ -18,15 +17,7 @@ from softwave_cad.wave.pressure import InletSchedule
 
 
 def _design(template: str, **over):
-    with open(f"templates/{template}.toml", "rb") as fh:
-        raw = tomllib.load(fh)
-    for dotted, v in over.items():
-        *path, key = dotted.split("__")
-        d = raw
-        for p in path:
-            d = d[p]
-        d[key] = v
-    return parse_design(raw)
+    return design_from(template, **over)
 
 
 def _dense(template: str, mode: str | None = None, **over):

@@ -5,27 +5,16 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import design_from
+from conftest import design_from, hand_layout  # noqa: F401  (re-exported)
 from hypothesis import assume, event, given, settings
 from hypothesis import strategies as st
 
 from softwave_cad.errors import DesignCheckError
 from softwave_cad.geometry.path import Arc, Line, PrecurveRun
-from softwave_cad.layout.types import Channel, Layout
 from softwave_cad.layout.windows import make_layout
 from softwave_cad.routing import route_networks, routing_checks
 from softwave_cad.routing.checks import seg_seg_distance
 from softwave_cad.routing.serpentine import routing_frame
-
-
-def hand_layout(pairs: list[tuple[float, int]]) -> Layout:
-    """Layout from (x, network) pairs; groups are consecutive runs of one network."""
-    chs, g, last = [], -1, None
-    for x, n in sorted(pairs):
-        if n != last:
-            g, last = g + 1, n
-        chs.append(Channel(n, 0, float(x), 0.0, 1, float(x), g))
-    return Layout("hand", 0.1, tuple(chs), ())
 
 
 def by_name(checks):

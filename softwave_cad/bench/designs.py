@@ -3,7 +3,6 @@
 
 from __future__ import annotations
 
-import copy
 import tomllib
 from functools import lru_cache
 from pathlib import Path
@@ -12,6 +11,7 @@ from typing import Any, Mapping
 from ..design.load import parse_design
 from ..design.schema import Design
 from ..errors import FieldError
+from ..design.overrides import apply_overrides
 
 TEMPLATES_DIR = Path(__file__).resolve().parents[2] / "templates"
 TEMPLATES = ("precurved", "straight")
@@ -28,14 +28,7 @@ def _template_data(name: str) -> dict[str, Any]:
 def design_data(name: str, overrides: Mapping[str, Any] | None = None) -> dict[str, Any]:
     """Template mapping with ``overrides`` (dotted keys) applied; ``name`` key set when the
     overrides carry one."""
-    data = copy.deepcopy(_template_data(name))
-    for key, val in (overrides or {}).items():
-        node = data
-        parts = key.split(".")
-        for p in parts[:-1]:
-            node = node.setdefault(p, {})
-        node[parts[-1]] = val
-    return data
+    return apply_overrides(_template_data(name), overrides)
 
 
 def template_design(name: str, overrides: Mapping[str, Any] | None = None) -> Design:
