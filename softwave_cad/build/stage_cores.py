@@ -70,7 +70,8 @@ def run(ctx: BuildContext) -> None:
     tol = d.fabrication.core.chordal_tolerance_mm
     t0 = time.perf_counter()
     paths = route_networks(d, ctx.layout)
-    checks = routing_checks(d, ctx.layout, paths)
+    done = [c for c in ctx.artifacts.get("check_results", ()) if c.group == "routing"]
+    checks = done or routing_checks(d, ctx.layout, paths)  # run_checks already measured them
     ctx.figures["routing_checks"] = [c.as_dict() for c in checks]
     failed = [c for c in checks if not c.passed]
     if failed:
