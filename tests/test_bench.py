@@ -19,7 +19,7 @@ from softwave_cad.bench.coldstart import CAD_MODULES, run_cli
 from softwave_cad.bench.designs import template_design
 from softwave_cad.bench.runner import format_table, key_figures
 from softwave_cad.bench.timing import loglog_exponent, measure, read_csv, write_csv
-from softwave_cad.errors import FieldError, InputError
+from softwave_cad.foundation.errors import FieldError, InputError
 from softwave_cad.geometry.path import Arc, Line, Path as GPath
 from softwave_cad.kernels.mesh import build_mesh
 from softwave_cad.kernels.meshdata import MeshData
@@ -248,7 +248,7 @@ def test_classify_schema_and_check_refusals():
 
 @pytest.fixture(scope="module")
 def built_straight(tmp_path_factory):
-    from softwave_cad.build.pipeline import build
+    from softwave_cad.pipeline.pipeline import build
 
     return build(template_design("straight"), tmp_path_factory.mktemp("b"), ("stl",))
 

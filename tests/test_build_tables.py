@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from conftest import design_from, run_cli
-from softwave_cad.build.pipeline import build
-from softwave_cad.errors import SoftwaveError
+from softwave_cad.pipeline.pipeline import build
+from softwave_cad.foundation.errors import SoftwaveError
 from softwave_cad.layout.windows import make_layout
 from softwave_cad.wave.schedule_of import nominal_pressure_of
 
@@ -60,7 +60,7 @@ def test_auxiliary_schedule_has_p3(tmp_path):
 
 
 def test_failed_stage_leaves_nothing(tmp_path, precurved, monkeypatch):
-    import softwave_cad.build.stage_tables as st
+    import softwave_cad.pipeline.stage_tables as st
 
     def boom(ctx):
         (ctx.out_dir / "half.csv").write_text("x")

@@ -14,7 +14,7 @@ from click.testing import CliRunner
 from softwave_cad.analysis.calibrate import calibrate, fit_through_origin, read_calibration_csv
 from softwave_cad.cli import cli
 from softwave_cad.design.load import parse_design
-from softwave_cad.errors import FieldError, InputError
+from softwave_cad.foundation.errors import FieldError, InputError
 
 P_SI = np.array([-700, -500, -300, 200, 300, 400, 500, 600, 700], dtype=float)  # SI pressures
 E = 0.97

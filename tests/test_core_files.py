@@ -10,9 +10,9 @@ import pytest
 from conftest import design_from
 from test_routing import TWO, hand_layout
 
-from softwave_cad.build import stage_cores
-from softwave_cad.build.context import BuildContext
-from softwave_cad.errors import DesignCheckError, ProofError
+from softwave_cad.pipeline import stage_cores
+from softwave_cad.pipeline.context import BuildContext
+from softwave_cad.foundation.errors import DesignCheckError, ProofError
 from softwave_cad.export.mesh_files import write_stl
 from softwave_cad.kernels.meshdata import MeshData
 from softwave_cad.layout.windows import make_layout

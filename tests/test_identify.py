@@ -14,7 +14,7 @@ from softwave_cad.analysis.data_io import read_csv, read_npz, read_wave_data, wr
 from softwave_cad.analysis.identify import (coefficient_transformation, identify,
                                             synthetic_wave)
 from softwave_cad.cli import cli
-from softwave_cad.errors import InputError
+from softwave_cad.foundation.errors import InputError
 from softwave_cad.wave.locomotion import analytic_twr
 
 K = 2 * np.pi / 140.0

@@ -9,7 +9,7 @@ from conftest import design_from
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from softwave_cad.errors import InputError, ProofError
+from softwave_cad.foundation.errors import InputError, ProofError
 from softwave_cad.geometry.path import Arc, Line, Path, PrecurveRun
 from softwave_cad.geometry.profile import OffsetCurve2D, Polyline2D, Profile2D
 from softwave_cad.kernels.mesh import build_mesh, to_manifold

@@ -10,7 +10,7 @@ from scipy.optimize import minimize
 
 from conftest import design_from
 from softwave_cad.checks.run import run_checks
-from softwave_cad.errors import DesignCheckError, SoftwaveError
+from softwave_cad.foundation.errors import DesignCheckError, SoftwaveError
 from softwave_cad.layout.chain_qp import feasibility, solve_chain_qp
 from softwave_cad.layout.discrete import (channel_count, numeric_positions, paper_positions,
                                           phi0_from_count)

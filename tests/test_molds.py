@@ -14,9 +14,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.integrate import quad
 
-from softwave_cad.build import stage_molds
-from softwave_cad.build.context import BuildContext
-from softwave_cad.errors import DesignCheckError, FieldError, ProofError
+from softwave_cad.pipeline import stage_molds
+from softwave_cad.pipeline.context import BuildContext
+from softwave_cad.foundation.errors import DesignCheckError, FieldError, ProofError
 from softwave_cad.kernels.mesh import build_mesh, mesh_boolean
 from softwave_cad.layout.windows import make_layout
 from softwave_cad.parts.assembly_proof import assembly_proof, overhang_area, thickness_mm
@@ -499,7 +499,7 @@ def _no_float32_merge(m, name):
 
 
 def test_precurved_blind_seat_design_builds_and_every_file_proves(tmp_path):
-    from softwave_cad.build.pipeline import build
+    from softwave_cad.pipeline.pipeline import build
     from softwave_cad.checks.run import run_checks
     from softwave_cad.kernels.mesh import build_manifold, merge_near_vertices
     from softwave_cad.parts.description import Difference, Prism

@@ -191,7 +191,7 @@ def test_working_point_of_the_precurved_body():
 
 def test_prediction_check_fails_cleanly_when_not_identifiable(monkeypatch):
     import softwave_cad.predict.checks as pc
-    from softwave_cad.errors import InputError
+    from softwave_cad.foundation.errors import InputError
 
     def boom(design, layout):
         raise InputError("ill-conditioned spatial model matrix: condition number 1e+09")

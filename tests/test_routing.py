@@ -9,7 +9,7 @@ from conftest import design_from, hand_layout  # noqa: F401  (re-exported)
 from hypothesis import assume, event, given, settings
 from hypothesis import strategies as st
 
-from softwave_cad.errors import DesignCheckError
+from softwave_cad.foundation.errors import DesignCheckError
 from softwave_cad.geometry.path import Arc, Line, PrecurveRun
 from softwave_cad.layout.windows import make_layout
 from softwave_cad.routing import route_networks, routing_checks

@@ -12,9 +12,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.integrate import quad
 
-from softwave_cad.build.context import BuildContext
-from softwave_cad.build import stage_strain_layers
-from softwave_cad.errors import FieldError, ProofError
+from softwave_cad.pipeline.context import BuildContext
+from softwave_cad.pipeline import stage_strain_layers
+from softwave_cad.foundation.errors import FieldError, ProofError
 from softwave_cad.layout.strain_pattern import strain_segments
 from softwave_cad.layout.types import Layout
 from softwave_cad.strain.dxf_writer import prove_strain_dxf, write_strain_dxf

@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from ..errors import FieldError, InputError
+from ..foundation.errors import FieldError, InputError
 from .csv_text import read_csv_rows
 from ..wave.pressure import MBAR_PER_MPA
 

@@ -6,7 +6,7 @@ import csv
 import io
 from pathlib import Path
 
-from ..errors import InputError
+from ..foundation.errors import InputError
 
 
 def read_csv_rows(path: str | Path, what: str) -> list[list[str]]:

@@ -23,7 +23,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import minimize_scalar
 
-from ..errors import FieldError, InputError
+from ..foundation.errors import FieldError, InputError
 from ..wave.locomotion import twr as twr_of
 
 COND_LIMIT = 1.0e6     # largest accepted condition number of a column-normalised model matrix

@@ -10,7 +10,7 @@ from typing import Any, Mapping
 
 from ..design.load import parse_design
 from ..design.schema import Design
-from ..errors import FieldError
+from ..foundation.errors import FieldError
 from ..design.overrides import apply_overrides
 
 TEMPLATES_DIR = Path(__file__).resolve().parents[2] / "templates"

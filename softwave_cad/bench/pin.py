@@ -18,7 +18,7 @@ import numpy as np
 
 from ..design.load import parse_design
 from ..design.schema import Design
-from ..errors import DesignCheckError
+from ..foundation.errors import DesignCheckError
 from .designs import design_data
 
 REGRESSION_DIR = Path(__file__).resolve().parents[2] / "tests" / "regression"

@@ -29,7 +29,7 @@ def stage_times(design: Design, repeat: int = 1, formats: tuple[str, ...] = ("st
     """Build ``design`` ``repeat`` times into a temporary folder; median of every entry of the
     manifest's ``timings_s`` (level "stage", "detail" or "total") and of each solid's mesh
     build time (level "part", stage ``part:<name>``), and the solids' triangles and volumes."""
-    from ..build.pipeline import STAGES, build  # noqa: PLC0415
+    from ..pipeline.pipeline import STAGES, build  # noqa: PLC0415
 
     runs: dict[str, list[float]] = {}
     solids: list[dict[str, Any]] = []

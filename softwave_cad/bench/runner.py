@@ -12,7 +12,7 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any, Callable
 
-from ..errors import InputError
+from ..foundation.errors import InputError
 from . import BENCHES
 
 

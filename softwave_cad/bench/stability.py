@@ -32,7 +32,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import DesignCheckError, InputError, ProofError
+from ..foundation.errors import DesignCheckError, InputError, ProofError
 from .designs import design_data
 from .timing import write_csv
 
@@ -102,7 +102,7 @@ def sample_points(group: str, n: int, seed: int) -> list[Point]:
 
 def reproduce(template: str, overrides: dict[str, Any], out_root: Path | None = None) -> Path:
     """Build a point of the map for real (raises what the map recorded)."""
-    from ..build.pipeline import build  # noqa: PLC0415
+    from ..pipeline.pipeline import build  # noqa: PLC0415
     from ..design.load import parse_design  # noqa: PLC0415
 
     d = parse_design(design_data(template, overrides))
@@ -166,7 +166,7 @@ def occ_check(design: Any) -> str:
 
 def classify(pt: Point, build_all: bool = True, occ: bool = False) -> Point:
     """Run the point through schema, checks and (when ``build_all``) the whole build."""
-    from ..build.pipeline import build  # noqa: PLC0415
+    from ..pipeline.pipeline import build  # noqa: PLC0415
     from ..checks.run import run_checks  # noqa: PLC0415
     from ..design.load import parse_design  # noqa: PLC0415
 

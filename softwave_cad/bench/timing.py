@@ -13,7 +13,7 @@ from typing import Any, Callable, Iterable, Sequence
 
 import numpy as np
 
-from ..errors import InputError
+from ..foundation.errors import InputError
 
 
 @dataclass(frozen=True)

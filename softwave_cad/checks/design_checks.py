@@ -13,7 +13,7 @@ from ..layout.strain_pattern import layer_sign
 from ..layout.types import Layout
 from ..wave.body_curve import body_curve
 from ..wave.density import wavenumber
-from .result import CheckResult, check
+from ..foundation.results import CheckResult, check
 from ..wave.schedule_of import schedule_of
 
 

@@ -9,9 +9,9 @@ from __future__ import annotations
 from typing import Callable
 
 from ..design.schema import Design
-from ..errors import DesignCheckError
+from ..foundation.errors import DesignCheckError
 from ..layout.types import Layout
-from .result import CheckResult
+from ..foundation.results import CheckResult
 
 Paths = dict  # network -> geometry.path.Path
 Contributor = Callable[[Design, Layout, Paths], list[CheckResult]]

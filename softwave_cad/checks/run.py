@@ -5,11 +5,11 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from ..design.schema import Design
-from ..errors import DesignCheckError
+from ..foundation.errors import DesignCheckError
 from ..layout.types import Layout
 from ..layout.windows import make_layout
 from .design_checks import layout_checks
-from .result import CheckResult
+from ..foundation.results import CheckResult
 
 
 @dataclass

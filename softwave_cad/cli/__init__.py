@@ -12,7 +12,7 @@ import sys
 
 import click
 
-from ..errors import SoftwaveError
+from ..foundation.errors import SoftwaveError
 
 # subcommand name -> module under softwave_cad.cli exposing a click command named `command`
 COMMANDS = {

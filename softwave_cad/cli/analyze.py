@@ -7,7 +7,7 @@ from pathlib import Path
 
 import click
 
-from ..errors import InputError
+from ..foundation.errors import InputError
 
 
 def _summary(d: dict) -> str:

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import click
 
-from ..errors import FieldError
+from ..foundation.errors import FieldError
 
 
 def _parse_only(text: str | None) -> tuple[str, ...]:

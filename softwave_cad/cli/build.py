@@ -5,7 +5,7 @@ from __future__ import annotations
 import click
 
 from ..design.load import load_design
-from ..errors import FieldError
+from ..foundation.errors import FieldError
 
 _FORMATS = ("stl", "step", "3mf")
 
@@ -31,7 +31,7 @@ def command(design: str, out: str, formats: str | None, quiet: bool) -> None:
     """Build DESIGN into OUT/<name>/: tables, solids, strain layers, report, manifest."""
     from pathlib import Path  # noqa: PLC0415
 
-    from ..build.pipeline import build  # noqa: PLC0415
+    from ..pipeline.pipeline import build  # noqa: PLC0415
 
     d = load_design(design)
     fmts = _parse_formats(formats)

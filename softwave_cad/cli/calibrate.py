@@ -8,7 +8,7 @@ from pathlib import Path
 
 import click
 
-from ..errors import InputError
+from ..foundation.errors import InputError
 
 
 @click.command("calibrate")

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import click
 
-from ..errors import FieldError, InputError
+from ..foundation.errors import FieldError, InputError
 
 TEMPLATES_DIR = Path(__file__).resolve().parents[2] / "templates"
 

@@ -83,7 +83,7 @@ class Actuation(_Strict):
     @model_validator(mode="after")
     def _limits_ordered(self) -> "Actuation":
         if self.controller_min_mbar >= self.controller_max_mbar:
-            from ..errors import FieldError
+            from ..foundation.errors import FieldError
             raise FieldError("actuation.controller_min_mbar", self.controller_min_mbar,
                              f"must be < actuation.controller_max_mbar = "
                              f"{self.controller_max_mbar}")

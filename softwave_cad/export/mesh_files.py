@@ -8,7 +8,7 @@ from typing import Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from ..errors import InputError
+from ..foundation.errors import InputError
 from ..kernels.meshdata import MeshData
 
 _STL_RECORD = np.dtype([("normal", "<f4", (3,)), ("v", "<f4", (3, 3)), ("attr", "<u2")])

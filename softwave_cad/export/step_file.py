@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path as FsPath
 from typing import Any
 
-from ..errors import ProofError
+from ..foundation.errors import ProofError
 
 
 def write_step(path: str | FsPath, shape: Any, name: str = "softwave-cad") -> FsPath:

@@ -21,7 +21,7 @@ from scipy.spatial import cKDTree
 
 import manifold3d as m3d
 
-from ..errors import InputError, ProofError
+from ..foundation.errors import InputError, ProofError
 from ..parts.description import (Box, Cylinder, Difference, Intersection, Node, Prism, Sweep,
                                  Union_)
 from .meshdata import MeshData

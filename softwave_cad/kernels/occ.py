@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import InputError, ProofError
+from ..foundation.errors import InputError, ProofError
 from ..geometry.path import Arc, Line, Path, PrecurveRun
 from ..geometry.profile import OffsetCurve2D, Polyline2D, Profile2D
 from ..parts.description import (Box, Cylinder, Difference, Intersection, Node, Prism, Sweep,

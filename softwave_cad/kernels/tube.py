@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from ..errors import InputError
+from ..foundation.errors import InputError
 from ..geometry.path import Arc, Path, PrecurveRun
 from ..parts.description import Sweep
 from .meshdata import MeshData

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..design.schema import Design
-from ..errors import DesignCheckError
+from ..foundation.errors import DesignCheckError
 from ..wave.density import cumulative_abs, cumulative_abs_inverse, shape, wavenumber
 from ..wave.body_curve import body_curve
 from .chain_qp import feasibility, solve_chain_qp

@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..checks.result import CheckResult, check
+from ..foundation.results import CheckResult, check
 from ..design.schema import Design
 from ..kernels.mesh import build_mesh, mesh_boolean
 from ..kernels.meshdata import MeshData

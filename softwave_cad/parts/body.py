@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..design.schema import Design
-from ..errors import FieldError
+from ..foundation.errors import FieldError
 from ..geometry.profile import OffsetCurve2D, Polyline2D, Profile2D
 from ..wave.body_curve import body_curve
 from ..wave.precurve import PreCurve

@@ -7,11 +7,11 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from ..checks.result import CheckResult, check
+from ..foundation.results import CheckResult, check
 from ..design.schema import Design
 from ..geometry.path import Arc, Path, PrecurveRun
 from ..kernels.tube import profile_area, tip_frames
-from ..errors import InputError
+from ..foundation.errors import InputError
 from .description import Node, Part, Sweep, Union_
 
 TIP = (0.0, 1.0, 0.0)  # teardrop tip up (design +y), i.e. up on the bed

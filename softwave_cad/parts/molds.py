@@ -23,9 +23,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..checks.result import CheckResult, check
+from ..foundation.results import CheckResult, check
 from ..design.schema import Design
-from ..errors import DesignCheckError, FieldError
+from ..foundation.errors import DesignCheckError, FieldError
 from ..geometry.path import Line, Path
 from ..geometry.profile import OffsetCurve2D, Polyline2D, Profile2D
 from ..wave.precurve import PreCurve

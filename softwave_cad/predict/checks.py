@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-from ..checks.result import CheckResult, check
+from ..foundation.results import CheckResult, check
 from ..design.schema import Design
-from ..errors import InputError
+from ..foundation.errors import InputError
 from ..layout.types import Layout
 from .discrete import Prediction, predict
 

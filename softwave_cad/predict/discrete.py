@@ -25,7 +25,7 @@ from numpy.typing import NDArray
 
 from ..analysis.identify import WaveFit, identify
 from ..design.schema import Design
-from ..errors import InputError
+from ..foundation.errors import InputError
 from ..layout.types import Layout
 from ..wave.body_curve import body_curve
 from ..wave.density import wavenumber

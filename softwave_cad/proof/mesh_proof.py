@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import InputError, ProofError
+from ..foundation.errors import InputError, ProofError
 from ..geometry.profile import OffsetCurve2D
 from ..kernels.tube import (chord_twists, circle_segments, polygon_area, profile_area,
                             profile_polygon, sweep_path_samples)

@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import ProofError
+from ..foundation.errors import ProofError
 
 
 @dataclass(frozen=True)

@@ -7,7 +7,7 @@ import re
 from pathlib import Path
 from typing import Any, Iterable, Sequence
 
-from ..checks.result import CheckResult
+from ..foundation.results import CheckResult
 from ..design.schema import Design
 from ..layout.types import Layout
 

@@ -11,7 +11,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
-from ..checks.result import CheckResult, check
+from ..foundation.results import CheckResult, check
 from ..design.schema import Design
 from ..geometry.path import Arc, Line, Path
 from ..layout.types import Layout

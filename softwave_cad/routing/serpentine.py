@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..design.schema import Design
-from ..errors import DesignCheckError
+from ..foundation.errors import DesignCheckError
 from ..geometry.path import Arc, Line, Path, PrecurveRun, Segment
 from ..layout.types import Channel, Layout
 from ..wave.body_curve import body_curve

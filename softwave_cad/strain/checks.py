@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-from ..checks.result import CheckResult, check
+from ..foundation.results import CheckResult, check
 from ..design.schema import Design
-from ..errors import FieldError
+from ..foundation.errors import FieldError
 from ..layout.types import Layout
 from .nesting import Item, refuse_oversize
 from .strips import strain_strips

@@ -18,7 +18,7 @@ import numpy as np
 from ezdxf.enums import TextEntityAlignment
 
 from ..design.schema import Design
-from ..errors import ProofError
+from ..foundation.errors import ProofError
 from .nesting import Item, Placement, nest, sheet_count
 from .placement import GuidePiece, placement_guides
 from .strips import Strip

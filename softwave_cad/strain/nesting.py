@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..errors import FieldError
+from ..foundation.errors import FieldError
 
 EPS = 1e-9
 

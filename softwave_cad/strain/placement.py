@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..design.schema import Design
-from ..errors import FieldError
+from ..foundation.errors import FieldError
 from ..wave.body_curve import body_curve
 from .strips import Strip, face_length_mm, face_offset_mm
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ..design.schema import Design
-from ..errors import FieldError
+from ..foundation.errors import FieldError
 from ..layout.types import Layout
 from ..parts.body import check_no_cusp
 from ..wave.body_curve import body_curve

@@ -45,6 +45,12 @@ class DesignCheckError(SoftwaveError):
         super().__init__(message)
 
 
+class InternalError(SoftwaveError):
+    """A contract inside the package was broken: a bug, not bad input (exit 1)."""
+
+    exit_code = 1
+
+
 class ProofError(SoftwaveError):
     """A produced file failed its read-back proof (exit 1)."""
 

@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import DesignCheckError, ProofError
+from ..foundation.errors import DesignCheckError, ProofError
 from ..export.mesh_files import write_3mf, write_stl
 from ..kernels.mesh import build_mesh
 from ..kernels.meshdata import MeshData

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..analysis.data_io import read_csv, write_csv
-from ..errors import ProofError
+from ..foundation.errors import ProofError
 from ..predict.discrete import predict
 from ..predict.maps import phase_sweep, pressure_map, working_point
 from .context import BuildContext

@@ -15,11 +15,11 @@ from typing import Any, Callable
 from .. import __version__
 from ..checks.run import run_checks
 from ..design.schema import Design
-from ..errors import DesignCheckError, InputError
+from ..foundation.errors import DesignCheckError, InputError
 from ..layout.summary import layout_summary
 from .context import BuildContext
 
-# stage name -> module under softwave_cad.build exposing run(ctx); run in this order
+# stage name -> module under softwave_cad.pipeline exposing run(ctx); run in this order
 STAGES: list[tuple[str, str]] = [
     ("tables", "stage_tables"),
     ("strain_layers", "stage_strain_layers"),

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import ProofError
+from ..foundation.errors import ProofError
 from ..predict.checks import prediction_checks
 from ..predict.discrete import predict
 from ..predict.maps import phase_sweep, pressure_map
