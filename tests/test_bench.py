@@ -23,7 +23,7 @@ from softwave_cad.foundation.errors import FieldError, InputError
 from softwave_cad.geometry.path import Arc, Line, Path as GPath
 from softwave_cad.kernels.mesh import build_mesh
 from softwave_cad.kernels.meshdata import MeshData
-from softwave_cad.kernels.tube import ring_sag
+from softwave_cad.geometry.sweep import ring_sag
 from softwave_cad.parts.description import Part, Sweep
 
 
@@ -212,7 +212,7 @@ def test_scaled_design_keeps_density():
 
 def test_bench_scaling_counts_channels():
     rows = scaling.bench_scaling((140.0,), repeat=1, memory=False)
-    from softwave_cad.layout.windows import make_layout
+    from softwave_cad.layout.rules import make_layout
 
     n = len(make_layout(scaling.scaled_design(140.0)).channels)
     assert [r["stage"] for r in rows] == ["layout", "routing", "routing_checks", "core_parts",

@@ -12,7 +12,7 @@ import pytest
 from conftest import design_from, run_cli
 from softwave_cad.pipeline.pipeline import build
 from softwave_cad.foundation.errors import SoftwaveError
-from softwave_cad.layout.windows import make_layout
+from softwave_cad.layout.rules import make_layout
 from softwave_cad.wave.schedule_of import nominal_pressure_of
 
 TABLES_ONLY = [("tables", "stage_tables")]

@@ -15,11 +15,11 @@ from softwave_cad.pipeline.context import BuildContext
 from softwave_cad.foundation.errors import DesignCheckError, ProofError
 from softwave_cad.export.mesh_files import write_stl
 from softwave_cad.kernels.meshdata import MeshData
-from softwave_cad.layout.windows import make_layout
+from softwave_cad.layout.rules import make_layout
 from softwave_cad.parts.cores import bed_fit, core_parts, exact_bbox
 from softwave_cad.proof.mesh_proof import diagnose_file, proof_checks, require, volume_bound
 from softwave_cad.routing import route_networks
-from softwave_cad.routing.serpentine import routing_frame
+from softwave_cad.routing.lanes import routing_frame
 
 
 def run_stage(tmp_path, design, layout=None, formats=("stl",)) -> BuildContext:
@@ -245,7 +245,7 @@ def test_precurved_teardrop_mesh_tip_up_step_refused(tmp_path, monkeypatch):
     for part in ctx.artifacts["core_parts"]:
         for seg in (part.solid.path.segments[0], part.solid.path.segments[-1]):
             t = seg.tangent(0.5)
-            from softwave_cad.kernels.tube import tip_frames
+            from softwave_cad.geometry.sweep import tip_frames
 
             assert tip_frames(t[None, :], (0, 1, 0))[0][1] > 0.99
     monkeypatch.setattr(stage_cores, "build_mesh", lambda *a, **k: 1 / 0)

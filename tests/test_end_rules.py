@@ -6,7 +6,7 @@ import pytest
 
 from conftest import design_from, hand_layout
 from softwave_cad.checks.run import run_checks
-from softwave_cad.layout.windows import make_layout
+from softwave_cad.layout.rules import make_layout
 from softwave_cad.routing import route_networks, routing_checks
 from softwave_cad.routing.checks import fillet_end_clearance, lane_end_wall
 

@@ -14,12 +14,9 @@ from softwave_cad.geometry.path import Arc, Line, Path, PrecurveRun
 from softwave_cad.geometry.profile import OffsetCurve2D, Polyline2D, Profile2D
 from softwave_cad.kernels.mesh import build_mesh, to_manifold
 from softwave_cad.kernels.meshdata import MeshData
-from softwave_cad.kernels.tube import (RING_SHARE, circle_segments, path_samples,
-                                       path_tolerance, profile_polygon, ring_sag,
-                                       ring_segments, rotation_minimising_frames,
-                                       sweep_mesh, sweep_path_samples, teardrop_area,
-                                       tip_frames, tip_twist)
-from softwave_cad.layout.windows import make_layout
+from softwave_cad.geometry.sweep import RING_SHARE, circle_segments, path_samples, path_tolerance, profile_polygon, ring_sag, ring_segments, rotation_minimising_frames, sweep_path_samples, teardrop_area, tip_frames, tip_twist
+from softwave_cad.kernels.tube import sweep_mesh
+from softwave_cad.layout.rules import make_layout
 from softwave_cad.parts.cores import core_parts, sweep_exact_volume
 from softwave_cad.parts.description import (Box, Cylinder, Difference, Intersection, Part,
                                             Prism, Sweep, Union_)

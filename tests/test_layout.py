@@ -15,7 +15,8 @@ from softwave_cad.layout.chain_qp import feasibility, solve_chain_qp
 from softwave_cad.layout.discrete import (channel_count, numeric_positions, paper_positions,
                                           phi0_from_count)
 from softwave_cad.layout.strain_pattern import strain_segments
-from softwave_cad.layout.windows import make_layout, windows
+from softwave_cad.layout.rules import make_layout
+from softwave_cad.layout.window_problem import windows
 from softwave_cad.wave.density import shape, wavenumber
 
 
@@ -123,7 +124,7 @@ def test_window_layout_signs_follow_strain_layers(precurved):
 
 def test_window_layout_is_minimal_displacement(precurved):
     """Perturbing any feasible direction does not lower the total squared shift (KKT spot check)."""
-    from softwave_cad.layout.windows import window_problem
+    from softwave_cad.layout.window_problem import window_problem
 
     items, s = window_problem(precurved)
     c = np.array([d["ideal"] for d in items])

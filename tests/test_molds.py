@@ -18,8 +18,8 @@ from softwave_cad.pipeline import stage_molds
 from softwave_cad.pipeline.context import BuildContext
 from softwave_cad.foundation.errors import DesignCheckError, FieldError, ProofError
 from softwave_cad.kernels.mesh import build_mesh, mesh_boolean
-from softwave_cad.layout.windows import make_layout
-from softwave_cad.parts.assembly_proof import assembly_proof, overhang_area, thickness_mm
+from softwave_cad.layout.rules import make_layout
+from softwave_cad.proof.assembly_proof import assembly_proof, overhang_area, thickness_mm
 from softwave_cad.parts.body import body_part, body_volume_mm3, mid_length_mm
 from softwave_cad.parts.cores import core_parts
 from softwave_cad.parts.molds import mold_checks, mold_plan, parts_of_plan, placed_bounds
@@ -266,7 +266,7 @@ def test_straight_mold_volumes_closed_form():
     bottom += pins
     top -= holes + openings
     # tessellation: inscribed polygons lose at most (pi r^2 - A_n) per unit length
-    from softwave_cad.kernels.tube import circle_segments
+    from softwave_cad.geometry.sweep import circle_segments
 
     def deficit(r, length):
         n = circle_segments(r, TOL)

@@ -8,7 +8,8 @@ import pytest
 from conftest import design_from
 
 from softwave_cad.layout.types import Channel, Layout
-from softwave_cad.layout.windows import make_layout, paper_layout
+from softwave_cad.layout.rules import make_layout
+from softwave_cad.layout.paper import paper_layout
 from softwave_cad.predict.checks import prediction_checks
 from softwave_cad.predict.discrete import (deflection, equivalent_mixed_wave, predict)
 from softwave_cad.predict.maps import phase_sweep, pressure_map
@@ -139,7 +140,7 @@ def test_pressure_map_equals_direct_predictions():
 def test_optimal_layout_lowers_shape_error_under_window_constraints():
     from softwave_cad.checks.design_checks import layout_checks
     from softwave_cad.layout.optimal import ShapeError
-    from softwave_cad.layout.windows import window_problem
+    from softwave_cad.layout.window_problem import window_problem
 
     d = _design("precurved", channels__layout_rule="optimal")
     opt = make_layout(d)

@@ -11,10 +11,10 @@ from hypothesis import strategies as st
 
 from softwave_cad.foundation.errors import DesignCheckError
 from softwave_cad.geometry.path import Arc, Line, PrecurveRun
-from softwave_cad.layout.windows import make_layout
+from softwave_cad.layout.rules import make_layout
 from softwave_cad.routing import route_networks, routing_checks
 from softwave_cad.routing.checks import seg_seg_distance
-from softwave_cad.routing.serpentine import routing_frame
+from softwave_cad.routing.lanes import routing_frame
 
 
 def by_name(checks):

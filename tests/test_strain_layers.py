@@ -261,7 +261,7 @@ def test_strip_reports_face_against_mid_surface_fiber_length():
     """Interior strips: face = FiberLength + h atan(sqrt(2) A k) (outer face of each half wave)."""
     import numpy as np
 
-    from softwave_cad.layout.windows import make_layout
+    from softwave_cad.layout.rules import make_layout
     from softwave_cad.strain.strips import strain_strips
 
     d = design("precurved")

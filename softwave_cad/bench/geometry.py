@@ -24,6 +24,13 @@ from ..kernels.meshdata import MeshData
 from ..parts.description import Part, Sweep
 from .chart import save_chart
 from .timing import measure, write_csv
+from ..kernels.mesh import build_mesh
+from ..geometry.path import Path as GPath
+from ..parts.cores import sweep_exact_volume
+from ..layout.rules import make_layout
+from ..parts.cores import core_parts
+from ..routing.networks import route_networks
+from .designs import template_design
 
 TOLERANCES = (0.2, 0.1, 0.05, 0.02, 0.01)
 QUICK_TOLERANCES = (0.2, 0.05, 0.02)
@@ -113,7 +120,6 @@ def occ_available() -> bool:
 
 def kernel_builders() -> dict[str, Callable[[Any, float], MeshData]]:
     """kernel name -> f(node, tol) -> MeshData; OCC builds the B-rep then tessellates."""
-    from ..kernels.mesh import build_mesh  # noqa: PLC0415
 
     out: dict[str, Callable[[Any, float], MeshData]] = {"mesh": build_mesh}
     if occ_available():
@@ -139,8 +145,6 @@ def core_piece(part: Part, segments: int = 9) -> Part:
     """The first ``segments`` segments of a core's path (stub, lane, fillet, crossings and
     U-turns of the first group) as a part with its exact Pappus volume; a small, fast object
     with every segment kind."""
-    from ..geometry.path import Path as GPath  # noqa: PLC0415
-    from ..parts.cores import sweep_exact_volume  # noqa: PLC0415
 
     sw = part.solid
     assert isinstance(sw, Sweep)
@@ -151,9 +155,6 @@ def core_piece(part: Part, segments: int = 9) -> Part:
 
 def template_cores(design: Design) -> list[Part]:
     """The core parts (exact Pappus volume) of a design: layout, routing, core_parts."""
-    from ..layout.windows import make_layout  # noqa: PLC0415
-    from ..parts.cores import core_parts  # noqa: PLC0415
-    from ..routing.serpentine import route_networks  # noqa: PLC0415
 
     return core_parts(design, route_networks(design, make_layout(design)))
 
@@ -255,7 +256,6 @@ def plot(rows: list[GeometryRow], path: Path) -> Path:
 
 def run(out_dir: Path, quick: bool = False) -> dict[str, Any]:
     """Bench the network-1 core of both templates; write geometry.csv and geometry.png."""
-    from .designs import template_design  # noqa: PLC0415
 
     out_dir = Path(out_dir)
     tols = QUICK_TOLERANCES if quick else TOLERANCES

@@ -20,6 +20,13 @@ from ..design.load import parse_design
 from ..design.schema import Design
 from ..foundation.errors import DesignCheckError
 from .designs import design_data
+from ..checks.run import run_checks
+from ..kernels.mesh import build_mesh
+from ..parts.cores import sweep_exact_volume
+from ..parts.description import Sweep
+from ..parts.molds import mold_parts
+from ..predict.discrete import predict
+from ..routing.networks import route_networks
 
 REGRESSION_DIR = Path(__file__).resolve().parents[2] / "tests" / "regression"
 # figure key suffix -> (relative, absolute) tolerance; counts and names compare exactly
@@ -46,13 +53,6 @@ def _bbox(mesh) -> list[list[float]]:
 
 def figures(design: Design) -> dict[str, Any]:
     """Pinned figures of a design that passes its checks (mesh kernel at its tolerance)."""
-    from ..checks.run import run_checks  # noqa: PLC0415
-    from ..kernels.mesh import build_mesh  # noqa: PLC0415
-    from ..parts.cores import sweep_exact_volume  # noqa: PLC0415
-    from ..parts.description import Sweep  # noqa: PLC0415
-    from ..parts.molds import mold_parts  # noqa: PLC0415
-    from ..predict.discrete import predict  # noqa: PLC0415
-    from ..routing.serpentine import route_networks  # noqa: PLC0415
 
     rep = run_checks(design)
     if not rep.passed:

@@ -18,6 +18,12 @@ from .designs import TEMPLATES, template_design
 from .geometry import angular_tol, occ_available
 from .chart import save_chart
 from .timing import measure, write_csv
+from ..pipeline.pipeline import STAGES, build
+from ..layout.rules import make_layout
+from ..parts.cores import core_parts
+from ..parts.molds import mold_parts
+from ..routing.networks import route_networks
+from ..kernels.mesh import build_mesh
 
 STAGE_COLUMNS = ("template", "formats", "stage", "level", "median_s", "runs")
 PART_COLUMNS = ("template", "part", "node", "kernel", "tol_mm", "median_s", "triangles",
@@ -29,7 +35,6 @@ def stage_times(design: Design, repeat: int = 1, formats: tuple[str, ...] = ("st
     """Build ``design`` ``repeat`` times into a temporary folder; median of every entry of the
     manifest's ``timings_s`` (level "stage", "detail" or "total") and of each solid's mesh
     build time (level "part", stage ``part:<name>``), and the solids' triangles and volumes."""
-    from ..pipeline.pipeline import STAGES, build  # noqa: PLC0415
 
     runs: dict[str, list[float]] = {}
     solids: list[dict[str, Any]] = []
@@ -56,10 +61,6 @@ def stage_times(design: Design, repeat: int = 1, formats: tuple[str, ...] = ("st
 
 def solid_parts(design: Design) -> list[Part]:
     """Every printed solid of a design as Part descriptions: cores, then mold halves."""
-    from ..layout.windows import make_layout  # noqa: PLC0415
-    from ..parts.cores import core_parts  # noqa: PLC0415
-    from ..parts.molds import mold_parts  # noqa: PLC0415
-    from ..routing.serpentine import route_networks  # noqa: PLC0415
 
     paths = route_networks(design, make_layout(design))
     return core_parts(design, paths) + mold_parts(design, paths)
@@ -70,7 +71,6 @@ def kernel_times(design: Design, repeat: int = 1, with_occ: bool = True
     """Per part and kernel: median build time at the design's chordal tolerance (OCC: B-rep
     build plus tessellation with absolute deflection and the matching angular deflection),
     triangles, mesh volume and its error against the exact volume where one is known."""
-    from ..kernels.mesh import build_mesh  # noqa: PLC0415
 
     tol = design.fabrication.core.chordal_tolerance_mm
     r = design.channels.radius_mm

@@ -14,6 +14,11 @@ from ..design.schema import Design
 from .designs import template_design
 from .chart import save_chart
 from .timing import loglog_exponent, measure, write_csv
+from ..kernels.mesh import build_mesh
+from ..layout.rules import make_layout
+from ..parts.cores import core_parts
+from ..routing.checks import routing_checks
+from ..routing.networks import route_networks
 
 LENGTHS_MM = (140.0, 280.0, 560.0, 1120.0, 2240.0, 4480.0)
 QUICK_LENGTHS_MM = (140.0, 280.0, 560.0)
@@ -32,11 +37,6 @@ def scaled_design(length_mm: float) -> Design:
 
 def stage_functions(design: Design) -> list[tuple[str, Callable[[], Any]]]:
     """(stage, thunk) in pipeline order; each thunk reuses the previous stages' results."""
-    from ..kernels.mesh import build_mesh  # noqa: PLC0415
-    from ..layout.windows import make_layout  # noqa: PLC0415
-    from ..parts.cores import core_parts  # noqa: PLC0415
-    from ..routing.checks import routing_checks  # noqa: PLC0415
-    from ..routing.serpentine import route_networks  # noqa: PLC0415
 
     tol = design.fabrication.core.chordal_tolerance_mm
     st: dict[str, Any] = {}

@@ -35,6 +35,15 @@ import numpy as np
 from ..foundation.errors import DesignCheckError, InputError, ProofError
 from .designs import design_data
 from .timing import write_csv
+from ..pipeline.pipeline import build
+from ..design.load import parse_design
+from .geometry import template_cores
+from ..checks.run import run_checks
+from ..geometry.path import Arc, Line, Path as GPath
+from ..parts.description import Box, Cylinder, Difference, Sweep, Union_
+from ..geometry.sweep import circle_segments
+from ..kernels.mesh import build_mesh
+from .geometry import angular_tol, occ_available
 
 # group -> template, {field: (low, high, "lin"|"log"|"int")}
 GROUPS: dict[str, tuple[str, dict[str, tuple[float, float, str]]]] = {
@@ -102,8 +111,6 @@ def sample_points(group: str, n: int, seed: int) -> list[Point]:
 
 def reproduce(template: str, overrides: dict[str, Any], out_root: Path | None = None) -> Path:
     """Build a point of the map for real (raises what the map recorded)."""
-    from ..pipeline.pipeline import build  # noqa: PLC0415
-    from ..design.load import parse_design  # noqa: PLC0415
 
     d = parse_design(design_data(template, overrides))
     return build(d, Path(out_root or tempfile.mkdtemp(prefix="swrepro-")), ("stl",))
@@ -151,7 +158,6 @@ def validate_output(folder: Path) -> list[str]:
 def occ_check(design: Any) -> str:
     """Sweep both cores in OCC; '' when valid, else what broke."""
     from ..kernels import occ  # noqa: PLC0415
-    from .geometry import template_cores  # noqa: PLC0415
 
     out = []
     for part in template_cores(design):
@@ -166,9 +172,6 @@ def occ_check(design: Any) -> str:
 
 def classify(pt: Point, build_all: bool = True, occ: bool = False) -> Point:
     """Run the point through schema, checks and (when ``build_all``) the whole build."""
-    from ..pipeline.pipeline import build  # noqa: PLC0415
-    from ..checks.run import run_checks  # noqa: PLC0415
-    from ..design.load import parse_design  # noqa: PLC0415
 
     try:
         d = parse_design(design_data(pt.template, pt.overrides))
@@ -318,7 +321,6 @@ def run(out_dir: Path, quick: bool = False, seed: int = 1) -> dict[str, Any]:
 
 def _u_path(bend: float, leg: float = 6.0):
     """Line, half circle of radius ``bend`` (in the x-z plane), line back: a U of two legs."""
-    from ..geometry.path import Arc, Line, Path as GPath  # noqa: PLC0415
 
     a = Line((0.0, 0.0, 0.0), (leg, 0.0, 0.0))
     arc = Arc((leg, 0.0, bend), bend, (0.0, 0.0, -1.0), (1.0, 0.0, 0.0), math.pi)
@@ -328,7 +330,6 @@ def _u_path(bend: float, leg: float = 6.0):
 
 def edge_cases(radius: float = 1.0) -> list[tuple[str, float, Any, float | None]]:
     """(case, parameter, node, exact volume or None when the node must be refused)."""
-    from ..parts.description import Box, Cylinder, Difference, Sweep, Union_  # noqa: PLC0415
 
     r = radius
     cases: list[tuple[str, float, Any, float | None]] = []
@@ -354,7 +355,6 @@ def edge_cases(radius: float = 1.0) -> list[tuple[str, float, Any, float | None]
 
 def _polygon_cylinder_volume(radius: float, length: float, tol: float) -> float:
     """Volume of the inscribed n-gon prism the kernels make of a cylinder at ``tol``."""
-    from ..kernels.tube import circle_segments  # noqa: PLC0415
 
     n = circle_segments(radius, tol)
     return 0.5 * n * radius * radius * math.sin(2 * math.pi / n) * length
@@ -385,8 +385,6 @@ def kernel_edges(tol: float = 0.02, occ: bool = True) -> list[dict[str, Any]]:
     inscribed polygon's volume is the mesh kernel's target, so its error is reported against
     the exact solid), ``invalid`` (a mesh that is not closed) or ``broken`` (any other
     exception, or an invalid OCC shape)."""
-    from ..kernels.mesh import build_mesh  # noqa: PLC0415
-    from .geometry import angular_tol, occ_available  # noqa: PLC0415
 
     kernels: dict[str, Any] = {"mesh": lambda node: build_mesh(node, tol)}
     if occ and occ_available():

@@ -12,35 +12,32 @@ from ..design.schema import Design
 from ..foundation.errors import DesignCheckError
 from ..layout.types import Layout
 from ..foundation.results import CheckResult
+from ..parts.cores import core_fit_checks, core_parts
+from ..parts.molds import mold_checks
+from ..routing.checks import routing_checks
+from ..routing.comb import comb_fingers
+from ..routing.networks import route_networks
+from ..strain.checks import strain_checks
 
 Paths = dict  # network -> geometry.path.Path
 Contributor = Callable[[Design, Layout, Paths], list[CheckResult]]
 
 
 def _routing(design: Design, layout: Layout, paths: Paths) -> list[CheckResult]:
-    from ..routing.checks import routing_checks  # noqa: PLC0415
-
     return routing_checks(design, layout, paths)
 
 
 def _cores(design: Design, layout: Layout, paths: Paths) -> list[CheckResult]:
     """Each PVA core on the bed (best in-plane rotation) and under the print height (issue 3)."""
-    from ..parts.cores import core_fit_checks, core_parts  # noqa: PLC0415
-    from ..routing.comb import comb_fingers  # noqa: PLC0415
-
     fingers = comb_fingers(design, layout) if design.channels.topology == "comb" else None
     return core_fit_checks(design, core_parts(design, paths, fingers))
 
 
 def _mold(design: Design, layout: Layout, paths: Paths) -> list[CheckResult]:
-    from ..parts.molds import mold_checks  # noqa: PLC0415  (issue 4)
-
     return mold_checks(design, core_paths=paths)
 
 
 def _strain(design: Design, layout: Layout, paths: Paths) -> list[CheckResult]:
-    from ..strain.checks import strain_checks  # noqa: PLC0415  (issue 4)
-
     return strain_checks(design, layout)
 
 
@@ -58,8 +55,6 @@ def _refusal(exc: DesignCheckError, group: str) -> CheckResult:
 def fabrication_checks(design: Design, layout: Layout) -> list[CheckResult]:
     """Route the cores once, then run every contributor; a refusal becomes a failed check
     named by the error (a routing refusal once, not again by every part that needs paths)."""
-    from ..routing.serpentine import route_networks  # noqa: PLC0415
-
     out: list[CheckResult] = []
     try:
         paths: Paths | None = route_networks(design, layout)

@@ -7,8 +7,10 @@ from dataclasses import dataclass, field
 from ..design.schema import Design
 from ..foundation.errors import DesignCheckError
 from ..layout.types import Layout
-from ..layout.windows import make_layout
+from ..layout.rules import make_layout
 from .design_checks import layout_checks
+from ..predict.checks import prediction_checks
+from .fabrication import fabrication_checks
 from ..foundation.results import CheckResult
 
 
@@ -31,9 +33,7 @@ class CheckReport:
 def _extra_checks(design: Design, layout: Layout) -> list[CheckResult]:
     """Checks contributed by the routing, fabrication and prediction modules."""
     out: list[CheckResult] = []
-    from ..checks.fabrication import fabrication_checks  # noqa: PLC0415
     out += fabrication_checks(design, layout)
-    from ..predict.checks import prediction_checks  # noqa: PLC0415  (issue 5)
     out += prediction_checks(design, layout)
     return out
 

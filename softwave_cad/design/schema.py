@@ -10,6 +10,8 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from ..foundation.errors import FieldError
+
 
 class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False, frozen=True,
@@ -83,7 +85,6 @@ class Actuation(_Strict):
     @model_validator(mode="after")
     def _limits_ordered(self) -> "Actuation":
         if self.controller_min_mbar >= self.controller_max_mbar:
-            from ..foundation.errors import FieldError
             raise FieldError("actuation.controller_min_mbar", self.controller_min_mbar,
                              f"must be < actuation.controller_max_mbar = "
                              f"{self.controller_max_mbar}")

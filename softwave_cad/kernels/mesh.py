@@ -25,7 +25,8 @@ from ..foundation.errors import InputError, ProofError
 from ..parts.description import (Box, Cylinder, Difference, Intersection, Node, Prism, Sweep,
                                  Union_)
 from .meshdata import MeshData
-from .tube import circle_segments, polygon_area, sweep_mesh
+from ..geometry.sweep import circle_segments, polygon_area
+from .tube import sweep_mesh
 
 
 # Welding distance: 200x below the default chordal tolerance (0.02 mm; sampled edges are far

@@ -18,7 +18,7 @@ from ..geometry.profile import OffsetCurve2D, Polyline2D, Profile2D
 from ..parts.description import (Box, Cylinder, Difference, Intersection, Node, Prism, Sweep,
                                  Union_)
 from .meshdata import MeshData
-from .tube import tip_frames, tip_twist
+from ..geometry.sweep import tip_frames, tip_twist
 
 SPLINE_STEP_MM = 2.0  # spacing of interpolation points on the pre-curve
 TWIST_TOL_RAD = 1e-6  # largest teardrop tip-frame twist the OCC sweep accepts

@@ -1,5 +1,5 @@
 """The "optimal" layout rule: channel positions that minimise the predicted shape error under the
-window rule's fabrication constraints (:func:`~softwave_cad.layout.windows.window_problem`):
+window rule's fabrication constraints (:func:`~softwave_cad.layout.window_problem.window_problem`):
 same channels, networks, windows and signs; centre spacing >= 2 r + gap; inside each window;
 end walls.
 
@@ -25,7 +25,8 @@ from ..design.schema import Design
 from ..wave.density import wavenumber
 from .chain_qp import solve_chain_qp
 from .types import Layout
-from .windows import _assemble, window_layout, window_problem
+from .assemble import assemble_layout
+from .window_problem import window_problem
 
 GRID_MM = 0.1   # quadrature grid of J; J is piecewise quadratic in x_k between nodes
 
@@ -79,14 +80,14 @@ class ShapeError:
         return float(np.sqrt(self.value(xk) / 2.0))
 
 
-def optimal_layout(design: Design) -> Layout:
-    """Window-rule channels moved to minimise the predicted shape error J (module docstring).
+def optimal_layout(design: Design, base: Layout) -> Layout:
+    """Window-rule channels moved to minimise the predicted shape error J (module docstring);
+    ``base`` is the window rule's layout of the design (its phi0, notes and network 3).
 
     Raises:
         DesignCheckError: ``layout_feasible`` when the window constraints cannot be met (as for
             the window rule).
     """
-    base = window_layout(design)          # feasibility diagnosis and phi0 of the window rule
     items, s = window_problem(design)
     c = np.array([d["ideal"] for d in items])
     lo = np.array([d["lo"] for d in items])
@@ -126,5 +127,5 @@ def optimal_layout(design: Design) -> Layout:
         xs.append(ch.x_mm)
         ideals.append(ch.ideal_x_mm)
         sg.append(ch.sign)
-    return _assemble("optimal", design, base.phi0_per_mm, all_nets, xs, ideals, sg,
+    return assemble_layout("optimal", design, base.phi0_per_mm, all_nets, xs, ideals, sg,
                      (*base.notes, note))

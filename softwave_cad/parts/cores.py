@@ -10,7 +10,8 @@ from numpy.typing import NDArray
 from ..foundation.results import CheckResult, check
 from ..design.schema import Design
 from ..geometry.path import Arc, Path, PrecurveRun
-from ..kernels.tube import profile_area, tip_frames
+from ..geometry.sweep import profile_area, tip_frames
+from ..routing.comb import comb_volume
 from ..foundation.errors import InputError
 from .description import Node, Part, Sweep, Union_
 
@@ -201,8 +202,6 @@ def core_parts(design: Design, paths: dict[int, Path],
         solid: Node = sw
         exact = sweep_exact_volume(sw)
         if fingers is not None:
-            from ..routing.comb import comb_volume  # noqa: PLC0415
-
             solid = Union_((sw,) + tuple(Sweep(f, r, core.profile, TIP) for f in fingers[n]))
             exact = comb_volume(r, paths[n], fingers[n])
         m = print_transform(design, solid)

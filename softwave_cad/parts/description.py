@@ -13,8 +13,11 @@ import numpy as np
 
 from ..geometry.path import Path
 from ..geometry.profile import Profile2D
+from ..geometry.sweep import Sweep
 
 Vec3 = tuple[float, float, float]
+
+__all__ = ["Sweep"]  # a path swept by a profile: pure geometry (geometry.sweep), a CSG leaf here
 
 
 @dataclass(frozen=True)
@@ -30,17 +33,6 @@ class Cylinder:
     p0: Vec3
     p1: Vec3
     radius: float
-
-
-@dataclass(frozen=True)
-class Sweep:
-    """Profile swept along a G1 path; circle of ``radius`` or a teardrop with that radius
-    whose tip points +``tip`` (a unit vector normal to the path everywhere, e.g. +y)."""
-
-    path: Path
-    radius: float
-    profile: Literal["circle", "teardrop"] = "circle"
-    tip: Vec3 = (0.0, 1.0, 0.0)
 
 
 @dataclass(frozen=True)

@@ -13,12 +13,13 @@ from ..foundation.errors import DesignCheckError, ProofError
 from ..export.mesh_files import write_3mf, write_stl
 from ..kernels.mesh import build_mesh
 from ..parts.cores import core_fit_checks, core_length, core_parts, exact_bbox
-from ..kernels.tube import tip_twist
+from ..geometry.sweep import tip_twist
 from ..parts.cores import TIP
 from ..parts.description import Part, Sweep
 from ..proof.mesh_proof import diagnose_file, proof_checks, require, volume_bound
 from ..routing import route_networks, routing_checks
-from ..routing.serpentine import routing_frame
+from ..routing.comb import comb_fingers
+from ..routing.lanes import routing_frame
 from .context import BuildContext
 
 STEP_VOLUME_REL_TOL = 1e-6
@@ -98,8 +99,6 @@ def run(ctx: BuildContext) -> None:
                 "path); OCC sweeps only twist-free frames. Write STL/3MF, or use "
                 "fabrication.core.profile = \"circle\".", ["teardrop_step"])
     if d.channels.topology == "comb":
-        from ..routing.comb import comb_fingers  # noqa: PLC0415
-
         fingers = comb_fingers(d, ctx.layout)
     parts = core_parts(d, paths, fingers)
     fit = core_fit_checks(d, parts)

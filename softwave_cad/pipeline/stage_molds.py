@@ -19,7 +19,7 @@ from ..foundation.errors import DesignCheckError, ProofError
 from ..export.mesh_files import write_3mf, write_stl
 from ..kernels.mesh import build_mesh
 from ..kernels.meshdata import MeshData
-from ..parts.assembly_proof import assembly_proof, overhang_area
+from ..proof.assembly_proof import assembly_proof, overhang_area
 from ..parts.cores import core_parts
 from ..parts.description import Part
 from ..parts.molds import MoldPlan, mold_checks, mold_plan, parts_of_plan

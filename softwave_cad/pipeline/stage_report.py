@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..checks.design_checks import layout_checks
 from ..foundation.errors import ProofError
 from ..predict.checks import prediction_checks
 from ..predict.discrete import predict
@@ -78,11 +79,7 @@ def run(ctx: BuildContext) -> None:
         ctx.add_file(path, role="plot", material=None, caption=caption)
         images.append((f"plots/{name}", caption))
     checks = list(prediction_checks(d, lay, pr))
-    try:
-        from ..checks.design_checks import layout_checks
-        checks = layout_checks(d, lay) + checks
-    except ImportError:  # pragma: no cover - layout checks live in another module
-        pass
+    checks = layout_checks(d, lay) + checks
     html_path = write_report(ctx.out_dir / "report.html", d, lay, figures, images, checks)
     refs = check_html(html_path)
     if sorted(refs) != sorted(i[0] for i in images):

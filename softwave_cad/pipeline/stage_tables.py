@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 
+from ..foundation.errors import ProofError
 from ..wave.pressure import schedule_table
 from ..wave.schedule_of import nominal_pressure_of, schedule_of
 from .context import BuildContext
@@ -23,7 +24,6 @@ def run(ctx: BuildContext) -> None:
                         f"{c.ideal_x_mm:.6f}", f"{c.shift_mm:.6f}"])
     rows = list(csv.DictReader(p.open()))
     if len(rows) != len(lay.channels):
-        from ..foundation.errors import ProofError  # noqa: PLC0415
         raise ProofError(f"{p.name}: read back {len(rows)} rows, wrote {len(lay.channels)}")
     ctx.add_file(p, "channel_layout", None, rows=len(rows))
 
@@ -38,7 +38,6 @@ def run(ctx: BuildContext) -> None:
             w.writerow([f"{ti:.6f}"] + [f"{v:.4f}" for v in row])
     back = list(csv.reader(q.open()))
     if back[0] != header or len(back) != len(t) + 1:
-        from ..foundation.errors import ProofError  # noqa: PLC0415
         raise ProofError(f"{q.name}: read-back mismatch")
     ctx.add_file(q, "pressure_schedule", None, rows=len(t), columns=header)
     lo, hi = sched.extremes()

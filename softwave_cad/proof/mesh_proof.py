@@ -12,8 +12,7 @@ import numpy as np
 
 from ..foundation.errors import InputError, ProofError
 from ..geometry.profile import OffsetCurve2D
-from ..kernels.tube import (chord_twists, circle_segments, polygon_area, profile_area,
-                            profile_polygon, sweep_path_samples)
+from ..geometry.sweep import chord_twists, circle_segments, polygon_area, profile_area, profile_polygon, sweep_path_samples
 from ..parts.description import (Box, Cylinder, Difference, Intersection, Node, Part, Prism,
                                  Sweep, Union_)
 

@@ -18,6 +18,7 @@ from ..wave.body_curve import body_curve
 from ..predict.discrete import Prediction
 from ..predict.maps import PhaseSweep, PressureMap
 from ..wave.density import shape, wavenumber
+from ..wave.locomotion import analytic_twr
 from ..wave.pressure import InletSchedule, schedule_table
 
 DPI = 100
@@ -156,7 +157,6 @@ def plot_phase_sweep(sweep: PhaseSweep, path: Path) -> Path:
     fig, ax = _figure()
     ax.plot(sweep.theta_rad, sweep.twr, "o", color="tab:red", label="predicted (layout)")
     th = np.linspace(0.0, np.pi, 200)
-    from ..wave.locomotion import analytic_twr
     ax.plot(th, analytic_twr(th), "k--", label="analytic TWR(theta)")
     ax.set_xlabel("theta (rad)")
     ax.set_ylabel("TWR")

@@ -14,8 +14,10 @@ from scipy.spatial import cKDTree
 from ..foundation.results import CheckResult, check
 from ..design.schema import Design
 from ..geometry.path import Arc, Line, Path
+from ..geometry.sweep import Sweep, tip_twist
 from ..layout.types import Layout
-from .serpentine import Frame, routing_frame
+from .comb import comb_fingers
+from .lanes import Frame, routing_frame
 
 GROUP = "routing"
 
@@ -228,8 +230,6 @@ def routing_checks(design: Design, layout: Layout, paths: dict[int, Path]) -> li
     spacing = min(0.5, r)
     pieces = [Piece(n, 0, sample_path(p, tol, spacing, fr)) for n, p in sorted(paths.items())]
     if design.channels.topology == "comb":
-        from .comb import comb_fingers  # noqa: PLC0415
-
         for n, fingers in comb_fingers(design, layout).items():
             main = next(pc.samples for pc in pieces if pc.network == n and pc.index == 0)
             for i, f in enumerate(fingers):
@@ -306,9 +306,6 @@ def routing_checks(design: Design, layout: Layout, paths: dict[int, Path]) -> li
                                GROUP))
 
     if core.profile == "teardrop" and "step" in design.fabrication.formats:
-        from ..kernels.tube import tip_twist  # noqa: PLC0415
-        from ..parts.description import Sweep  # noqa: PLC0415
-
         tw = max(tip_twist(Sweep(p, r, "teardrop", (0.0, 1.0, 0.0))) for p in paths.values())
         out.append(check("teardrop_step", float(np.degrees(tw)), "<=", float(np.degrees(1e-6)),
                          "deg", group=GROUP, detail="STEP of a teardrop core whose tip frame "

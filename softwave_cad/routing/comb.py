@@ -11,7 +11,8 @@ import numpy as np
 from ..design.schema import Design
 from ..geometry.path import Line, Path
 from ..layout.types import Layout
-from .serpentine import Frame, route_network, routing_frame
+from ..foundation.errors import DesignCheckError
+from .lanes import Frame, route_lane, routing_frame
 
 
 def finger_end_z(fr: Frame, network: int) -> float:
@@ -36,7 +37,17 @@ def comb_fingers(design: Design, layout: Layout) -> dict[int, list[Path]]:
 def comb_lanes(design: Design) -> dict[int, Path]:
     """The lane of each network: stub, the pre-curve over the whole length, stub."""
     fr = routing_frame(design)
-    return {n: route_network(fr, n, []) for n in (1, 2)}
+    return {n: route_lane(fr, n) for n in (1, 2)}
+
+
+def comb_networks(design: Design, layout: Layout) -> dict[int, Path]:
+    """The lanes of a comb (its fingers: :func:`comb_fingers`); circular profile only."""
+    if design.fabrication.core.profile != "circle":
+        raise DesignCheckError(
+            "Check `comb_profile` failed: the comb topology is built with "
+            "fabrication.core.profile = \"circle\" only (its exact volume is closed-form "
+            "for circular fingers).", ["comb_profile"])
+    return comb_lanes(design)
 
 
 def steinmetz_half(radius: float) -> float:

@@ -27,9 +27,11 @@ from ..kernels.meshdata import MeshData
 from ..geometry.profile import OffsetCurve2D, Polyline2D, Profile2D
 from ..wave.precurve import PreCurve
 from ..wave.body_curve import body_curve
-from .body import body_part
-from .description import Box, Cylinder, Prism
-from .molds import MoldPlan
+from ..parts.body import body_part
+from ..parts.description import Box, Cylinder, Prism
+from ..parts.molds import MoldPlan
+from ..routing.checks import lane_end_wall
+from .mesh_proof import abs_volume_error_bound
 
 GROUP = "assembly"
 
@@ -84,8 +86,6 @@ def end_wall_bound(design: Design) -> float:
     The end wall binds channels (crossings, U-turns: the routing check measures those); lanes
     and their fillets run along the sides, bound by the side wall; a mesh does not tell them
     apart, so the proof holds every tube to the smaller of the two."""
-    from ..routing.checks import lane_end_wall  # noqa: PLC0415  (one rule for both)
-
     return lane_end_wall(design)
 
 
@@ -239,8 +239,6 @@ def assembly_proof(design: Design, plan: MoldPlan, mold: dict[str, MeshData],
     extra = mesh_boolean([mesh_boolean(openings, "union"), body_mesh], "difference")
     tools = [mold[nm] for nm in names] + ([extra] if extra.triangles else [])
     cavity = mesh_boolean([box, *tools], "difference")
-    from ..proof.mesh_proof import abs_volume_error_bound  # noqa: PLC0415
-
     exact = float(body.exact_volume_mm3)
     bound = abs_volume_error_bound(body.solid, tol)
     res.figures.update({
