@@ -1,11 +1,12 @@
-# softwave-cad: `make run` builds the default design into output/, `make test` runs the tests.
+# softwave-cad: `make run` builds the default design into output/, `make test` runs the tests,
+# `make lint` checks the import layers, lint and types.
 PYTHON ?= python3
 VENV   ?= .venv
 BIN    := $(VENV)/bin
 DESIGN ?= templates/precurved.toml
 OUT    ?= output
 
-.PHONY: setup run test check bench clean
+.PHONY: setup run test lint check bench clean
 
 $(BIN)/softwave-cad: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -23,6 +24,11 @@ check: setup
 
 test: setup
 	$(BIN)/python -m pytest -q
+
+lint: setup
+	$(BIN)/lint-imports --no-cache --no-logo
+	$(BIN)/ruff check softwave_cad tests
+	$(BIN)/mypy softwave_cad
 
 bench: setup
 	$(BIN)/softwave-cad bench -o $(OUT)/bench

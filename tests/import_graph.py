@@ -16,6 +16,7 @@ Run ``python tests/import_graph.py`` to print the figures.
 from __future__ import annotations
 
 import ast
+import tomllib
 from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
@@ -25,26 +26,18 @@ import grimp
 ROOT_PACKAGE = "softwave_cad"
 PACKAGE_DIR = Path(__file__).resolve().parents[1] / ROOT_PACKAGE
 
-#: Layers from top to bottom; a layer may import any layer below it, never one above.
-#: Subpackages on one line are independent of each other.
-LAYERS: tuple[tuple[str, ...], ...] = (
-    ("cli",),
-    ("bench",),
-    ("pipeline",),
-    ("report", "checks"),
-    ("strain", "predict"),
-    ("analysis",),
-    ("export", "proof"),
-    ("occ",),
-    ("kernels",),
-    ("parts",),
-    ("routing",),
-    ("geometry",),
-    ("layout",),
-    ("wave",),
-    ("design",),
-    ("foundation",),
-)
+def contract_layers(pyproject: Path = PACKAGE_DIR.parent / "pyproject.toml"
+                    ) -> tuple[tuple[str, ...], ...]:
+    """Layers of the import-linter ``layers`` contract, top to bottom; names on one layer
+    ("a | b") are independent of each other."""
+    config = tomllib.loads(pyproject.read_text())["tool"]["importlinter"]
+    contract = next(c for c in config["contracts"] if c.get("id") == "layers")
+    return tuple(tuple(n.strip() for n in layer.split("|")) for layer in contract["layers"])
+
+
+#: Layers from top to bottom (the contract in pyproject.toml); a layer may import any layer
+#: below it, never one above.
+LAYERS = contract_layers()
 
 
 def subpackage(module: str) -> str:
@@ -53,8 +46,8 @@ def subpackage(module: str) -> str:
     return parts[1] if len(parts) > 1 else ""
 
 
-def layer_index(sub: str) -> int | None:
-    for i, names in enumerate(LAYERS):
+def layer_index(sub: str, layers: tuple[tuple[str, ...], ...] = LAYERS) -> int | None:
+    for i, names in enumerate(layers):
         if sub in names:
             return i
     return None
@@ -117,9 +110,12 @@ def _sccs(nodes: set[str], adj: dict[str, set[str]]) -> list[list[str]]:
     return out
 
 
-def _function_level_unique() -> tuple[int, int]:
-    total = internal = 0
-    for path in PACKAGE_DIR.rglob("*.py"):
+def function_level_imports(package: str = ROOT_PACKAGE, package_dir: Path = PACKAGE_DIR
+                           ) -> list[tuple[str, int, str, bool]]:
+    """(file, line, imported module as written, imports the package itself) of every import
+    inside a function body."""
+    out = []
+    for path in sorted(package_dir.rglob("*.py")):
         tree = ast.parse(path.read_text(), str(path))
         seen: set[int] = set()
         for node in ast.walk(tree):
@@ -128,18 +124,22 @@ def _function_level_unique() -> tuple[int, int]:
             for inner in ast.walk(node):
                 if isinstance(inner, ast.Import | ast.ImportFrom) and id(inner) not in seen:
                     seen.add(id(inner))
-                    total += 1
                     if isinstance(inner, ast.ImportFrom):
-                        own = inner.level > 0 or (inner.module or "").startswith(ROOT_PACKAGE)
+                        own = inner.level > 0 or (inner.module or "").startswith(package)
+                        target = "." * inner.level + (inner.module or "")
                     else:
-                        own = any(a.name.startswith(ROOT_PACKAGE) for a in inner.names)
-                    internal += own
-    return total, internal
+                        own = any(a.name.startswith(package) for a in inner.names)
+                        target = ", ".join(a.name for a in inner.names)
+                    out.append((str(path.relative_to(package_dir.parent)), inner.lineno, target,
+                                own))
+    return out
 
 
-def measure() -> GraphFigures:
-    """Build the graph (grimp, function-level imports included) and count."""
-    graph = grimp.build_graph(ROOT_PACKAGE, cache_dir=None)
+def measure(package: str = ROOT_PACKAGE, package_dir: Path = PACKAGE_DIR,
+            layers: tuple[tuple[str, ...], ...] = LAYERS) -> GraphFigures:
+    """Build the graph (grimp, function-level imports included) and count. ``package`` has
+    to be importable (on ``sys.path``)."""
+    graph = grimp.build_graph(package, cache_dir=None)
     sub_adj: dict[str, set[str]] = {}
     mod_adj: dict[str, set[str]] = {}
     upward: list[tuple[str, str]] = []
@@ -148,7 +148,7 @@ def measure() -> GraphFigures:
         sa, sb = subpackage(a), subpackage(b)
         if sa and sb and sa != sb:
             sub_adj.setdefault(sa, set()).add(sb)
-            ia, ib = layer_index(sa), layer_index(sb)
+            ia, ib = layer_index(sa, layers), layer_index(sb, layers)
             if ia is not None and ib is not None:
                 if ib < ia:
                     upward.append((a, b))
@@ -162,8 +162,9 @@ def measure() -> GraphFigures:
              mod_adj.items()}
     for comp in _sccs(set(inner) | {b for v in inner.values() for b in v}, inner):
         cycles.append(comp)
-    fl_total, fl_internal = _function_level_unique()
-    return GraphFigures(cycles, sorted(upward), sorted(sibling), fl_total, fl_internal)
+    fl = function_level_imports(package, package_dir)
+    return GraphFigures(cycles, sorted(upward), sorted(sibling), len(fl),
+                        sum(own for *_, own in fl))
 
 
 if __name__ == "__main__":

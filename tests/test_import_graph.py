@@ -1,0 +1,80 @@
+"""The package's import graph (grimp, function-level imports included) has no cycle between
+subpackages or between modules of one subpackage, and no import up the layers of the
+import-linter contract; function-level imports of the package itself are left only where a
+subcommand is loaded on demand (cli/). The figures are printed (``pytest -s``) for the record.
+"""
+
+from __future__ import annotations
+
+import sys
+import textwrap
+from pathlib import Path
+
+import pytest
+
+from import_graph import LAYERS, function_level_imports, measure
+
+# cli/ loads a subcommand's implementation only when that subcommand runs (`--help` and the
+# other subcommands do not import numpy/scipy/manifold3d for it); the OCC kernel is imported
+# on demand because importing it imports cadquery. Nothing else may import the package late.
+LAZY_INTERNAL_OK = ("softwave_cad/cli/",)
+LAZY_TARGETS_OK = ("kernels.occ", "kernels", "export.step_file", "proof.step_proof")
+
+
+@pytest.fixture(scope="module")
+def figures():
+    out = measure()
+    print("\nimport graph:", out.summary())
+    return out
+
+
+def test_no_cycles(figures):
+    assert figures.cycles == []
+
+
+def test_no_upward_or_sibling_imports(figures):
+    assert figures.upward == []
+    assert figures.sibling == []
+
+
+def test_function_level_imports_of_the_package_only_in_cli():
+    own = [(f, line, target) for f, line, target, internal in function_level_imports()
+           if internal]
+    late = [(f, line, target) for f, line, target in own if not f.startswith(LAZY_INTERNAL_OK)
+            and target.lstrip(".").removeprefix("softwave_cad.") not in LAZY_TARGETS_OK]
+    assert late == []
+
+
+def test_every_subpackage_has_a_layer():
+    pkg = Path(__file__).resolve().parents[1] / "softwave_cad"
+    subs = {p.parent.name for p in pkg.glob("*/__init__.py")}
+    placed = {n for layer in LAYERS for n in layer}
+    assert subs <= placed, subs - placed
+
+
+def _package(root: Path, files: dict[str, str]) -> None:
+    for rel, text in files.items():
+        p = root / rel
+        p.parent.mkdir(parents=True, exist_ok=True)
+        p.write_text(textwrap.dedent(text))
+
+
+def test_measure_finds_a_cycle_an_upward_edge_and_a_lazy_import(tmp_path, monkeypatch):
+    """The measurement is not blind: a made-up package with a cycle hidden in a function-level
+    import, and an import up its layers."""
+    _package(tmp_path, {
+        "fakepkg/__init__.py": "",
+        "fakepkg/low/__init__.py": "",
+        "fakepkg/low/a.py": "def f():\n    from ..high import b\n    return b\n",
+        "fakepkg/high/__init__.py": "",
+        "fakepkg/high/b.py": "from ..low import a\n",
+        "fakepkg/high/c.py": "from . import d\n",
+        "fakepkg/high/d.py": "from . import c\n",
+    })
+    monkeypatch.syspath_prepend(str(tmp_path))
+    out = measure("fakepkg", tmp_path / "fakepkg", (("high",), ("low",)))
+    sys.modules.pop("fakepkg", None)
+    assert ["high", "low"] in out.cycles
+    assert ["fakepkg.high.c", "fakepkg.high.d"] in out.cycles
+    assert out.upward == [("fakepkg.low.a", "fakepkg.high.b")]
+    assert out.function_level == 1 and out.function_level_internal == 1
