@@ -135,6 +135,19 @@ def function_level_imports(package: str = ROOT_PACKAGE, package_dir: Path = PACK
     return out
 
 
+def all_imports(package_dir: Path = PACKAGE_DIR) -> list[tuple[str, int, str]]:
+    """(file, line, imported module as written) of every import statement, any level."""
+    out = []
+    for path in sorted(package_dir.rglob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text(), str(path))):
+            rel = str(path.relative_to(package_dir.parent))
+            if isinstance(node, ast.ImportFrom):
+                out.append((rel, node.lineno, "." * node.level + (node.module or "")))
+            elif isinstance(node, ast.Import):
+                out.extend((rel, node.lineno, a.name) for a in node.names)
+    return out
+
+
 def measure(package: str = ROOT_PACKAGE, package_dir: Path = PACKAGE_DIR,
             layers: tuple[tuple[str, ...], ...] = LAYERS) -> GraphFigures:
     """Build the graph (grimp, function-level imports included) and count. ``package`` has

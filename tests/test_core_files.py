@@ -43,7 +43,7 @@ def read_binary_stl(path) -> np.ndarray:
 def test_every_format_written_read_back_and_proved(tmp_path):
     d = design_from("straight")
     ctx = run_stage(tmp_path, d, formats=("stl", "3mf", "step"))
-    from softwave_cad.proof.step_proof import diagnose_step
+    from softwave_cad.occ import diagnose_step
 
     tol = d.fabrication.core.chordal_tolerance_mm
     names = sorted(f["path"] for f in ctx.files)

@@ -6,19 +6,23 @@ subcommand is loaded on demand (cli/). The figures are printed (``pytest -s``) f
 
 from __future__ import annotations
 
+import os
+import subprocess
 import sys
 import textwrap
 from pathlib import Path
 
 import pytest
 
-from import_graph import LAYERS, function_level_imports, measure
+from import_graph import LAYERS, all_imports, function_level_imports, measure
 
 # cli/ loads a subcommand's implementation only when that subcommand runs (`--help` and the
-# other subcommands do not import numpy/scipy/manifold3d for it); the OCC kernel is imported
-# on demand because importing it imports cadquery. Nothing else may import the package late.
-LAZY_INTERNAL_OK = ("softwave_cad/cli/",)
-LAZY_TARGETS_OK = ("kernels.occ", "kernels", "export.step_file", "proof.step_proof")
+# other subcommands do not import numpy/scipy/manifold3d for it); the OCC adapter
+# (occ/__init__.py) loads the modules that import cadquery/OCP on first use. Nothing else
+# imports the package late.
+LAZY_INTERNAL_OK = ("softwave_cad/cli/", "softwave_cad/occ/__init__.py")
+OCC_MODULES = ("softwave_cad.occ.kernel", "softwave_cad.occ.step_export",
+               "softwave_cad.occ.step_readback")
 
 
 @pytest.fixture(scope="module")
@@ -40,9 +44,34 @@ def test_no_upward_or_sibling_imports(figures):
 def test_function_level_imports_of_the_package_only_in_cli():
     own = [(f, line, target) for f, line, target, internal in function_level_imports()
            if internal]
-    late = [(f, line, target) for f, line, target in own if not f.startswith(LAZY_INTERNAL_OK)
-            and target.lstrip(".").removeprefix("softwave_cad.") not in LAZY_TARGETS_OK]
+    late = [(f, line, target) for f, line, target in own if not f.startswith(LAZY_INTERNAL_OK)]
     assert late == []
+
+
+def test_cadquery_and_ocp_only_inside_occ():
+    """No module outside softwave_cad/occ/ imports cadquery or OCP, at any level."""
+    outside = [(f, line, target) for f, line, target in all_imports()
+               if target.split(".")[0] in ("cadquery", "OCP")
+               and not f.startswith("softwave_cad/occ/")]
+    assert outside == []
+
+
+def test_importing_everything_but_the_occ_kernel_loads_no_cadquery():
+    """Every module of the package but the three OCC modules (the adapter included) imports
+    without cadquery/OCP: an STL-only build never loads them."""
+    code = textwrap.dedent(f"""
+        import importlib, pkgutil, sys
+        import softwave_cad
+        skip = {OCC_MODULES!r}
+        for m in pkgutil.walk_packages(softwave_cad.__path__, "softwave_cad."):
+            if m.name not in skip:
+                importlib.import_module(m.name)
+        print(sorted(n for n in sys.modules if n.split(".")[0] in ("cadquery", "OCP")))
+    """)
+    root = Path(__file__).resolve().parents[1]
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         cwd=root, env={**os.environ, "PYTHONPATH": str(root)}, check=True)
+    assert out.stdout.strip() == "[]"
 
 
 def test_every_subpackage_has_a_layer():

@@ -185,7 +185,7 @@ def test_hundreds_of_channels_mesh_only():
 @pytest.mark.occ
 @pytest.mark.parametrize("name", ["straight", "precurved"])
 def test_occ_core_volume_is_pappus(name):
-    from softwave_cad.kernels.occ import build_occ, occ_solids, occ_volume
+    from softwave_cad.occ import build_occ, occ_solids, occ_volume
 
     d = design_from(name)
     part = core_parts(d, route_networks(d, make_layout(d)))[0]
@@ -196,7 +196,7 @@ def test_occ_core_volume_is_pappus(name):
 
 @pytest.mark.occ
 def test_occ_primitives_and_teardrop():
-    from softwave_cad.kernels.occ import build_occ, occ_volume, volume_rule
+    from softwave_cad.occ import build_occ, occ_volume, volume_rule
 
     a, b = Box((0, 0, 0), (2, 2, 2)), Box((1, 1, 1), (3, 3, 3))
     assert occ_volume(build_occ(Difference(a, (b,)))) == pytest.approx(7.0, rel=1e-9)
@@ -257,7 +257,7 @@ def test_kernels_agree_volume_and_hausdorff():
     two)."""
     import trimesh
 
-    from softwave_cad.kernels.occ import build_occ, occ_volume, tessellate
+    from softwave_cad.occ import build_occ, occ_volume, tessellate
 
     curve = PreCurve(2.0, 2 * np.pi / 140)
     run = PrecurveRun(curve, 0.0, 30.0, 0.0)

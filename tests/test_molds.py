@@ -400,7 +400,7 @@ def test_tampered_stl_fails_its_proof(tmp_path):
 
 @pytest.mark.occ
 def test_step_molds_read_back(tmp_path):
-    from softwave_cad.proof.step_proof import diagnose_step
+    from softwave_cad.occ import diagnose_step
 
     d = design("straight", fabrication__printer__bed_x_mm=400.0)
     ctx = _build(d, tmp_path, ("stl", "step"))

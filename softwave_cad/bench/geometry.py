@@ -10,7 +10,6 @@ pruned with per-triangle bounding spheres (provably the nearest triangle is kept
 
 from __future__ import annotations
 
-import importlib.util
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable
@@ -31,6 +30,7 @@ from ..layout.rules import make_layout
 from ..parts.cores import core_parts
 from ..routing.networks import route_networks
 from .designs import template_design
+from .. import occ as occ_kernel
 
 TOLERANCES = (0.2, 0.1, 0.05, 0.02, 0.01)
 QUICK_TOLERANCES = (0.2, 0.05, 0.02)
@@ -113,9 +113,8 @@ def hausdorff(a: MeshData, b: MeshData, count: int = 2000, seed: int = 0) -> flo
 
 
 def occ_available() -> bool:
-    """Whether the OCC adapter (kernels/occ.py) and cadquery are installed."""
-    return (importlib.util.find_spec("softwave_cad.kernels.occ") is not None
-            and importlib.util.find_spec("OCP") is not None)
+    """Whether cadquery and its OCP are installed (the OCC kernel: ``softwave_cad.occ``)."""
+    return occ_kernel.available()
 
 
 def kernel_builders() -> dict[str, Callable[[Any, float], MeshData]]:
@@ -123,10 +122,8 @@ def kernel_builders() -> dict[str, Callable[[Any, float], MeshData]]:
 
     out: dict[str, Callable[[Any, float], MeshData]] = {"mesh": build_mesh}
     if occ_available():
-        from ..kernels import occ  # noqa: PLC0415
-
         def occ_mesh(node: Any, tol: float) -> MeshData:
-            return occ.tessellate(occ.build_occ(node), tol, angular_tol(tol, node),
+            return occ_kernel.tessellate(occ_kernel.build_occ(node), tol, angular_tol(tol, node),
                                   relative=False)
 
         out["occ"] = occ_mesh

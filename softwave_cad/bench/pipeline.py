@@ -24,6 +24,7 @@ from ..parts.cores import core_parts
 from ..parts.molds import mold_parts
 from ..routing.networks import route_networks
 from ..kernels.mesh import build_mesh
+from .. import occ as occ_kernel
 
 STAGE_COLUMNS = ("template", "formats", "stage", "level", "median_s", "runs")
 PART_COLUMNS = ("template", "part", "node", "kernel", "tol_mm", "median_s", "triangles",
@@ -76,10 +77,8 @@ def kernel_times(design: Design, repeat: int = 1, with_occ: bool = True
     r = design.channels.radius_mm
     kernels: dict[str, Any] = {"mesh": lambda node: build_mesh(node, tol)}
     if with_occ and occ_available():
-        from ..kernels import occ  # noqa: PLC0415
-
-        occ.build_occ(solid_parts(design)[0].solid)  # warm up: import cadquery/OCP first
-        kernels["occ"] = lambda node: occ.tessellate(occ.build_occ(node), tol,
+        occ_kernel.build_occ(solid_parts(design)[0].solid)  # warm up: import cadquery/OCP first
+        kernels["occ"] = lambda node: occ_kernel.tessellate(occ_kernel.build_occ(node), tol,
                                                      angular_tol(tol, node, r), relative=False)
     rows = []
     for part in solid_parts(design):

@@ -44,6 +44,7 @@ from ..parts.description import Box, Cylinder, Difference, Sweep, Union_
 from ..geometry.sweep import circle_segments
 from ..kernels.mesh import build_mesh
 from .geometry import angular_tol, occ_available
+from .. import occ as occ_kernel
 
 # group -> template, {field: (low, high, "lin"|"log"|"int")}
 GROUPS: dict[str, tuple[str, dict[str, tuple[float, float, str]]]] = {
@@ -157,12 +158,10 @@ def validate_output(folder: Path) -> list[str]:
 
 def occ_check(design: Any) -> str:
     """Sweep both cores in OCC; '' when valid, else what broke."""
-    from ..kernels import occ  # noqa: PLC0415
-
     out = []
     for part in template_cores(design):
         try:
-            shape = occ.build_occ(part.solid)
+            shape = occ_kernel.build_occ(part.solid)
             if len(shape.Solids()) != 1:
                 out.append(f"{part.name}: {len(shape.Solids())} solids")
         except Exception as exc:  # noqa: BLE001 - OCC failing is what is recorded
@@ -388,10 +387,9 @@ def kernel_edges(tol: float = 0.02, occ: bool = True) -> list[dict[str, Any]]:
 
     kernels: dict[str, Any] = {"mesh": lambda node: build_mesh(node, tol)}
     if occ and occ_available():
-        from ..kernels import occ as occk  # noqa: PLC0415
 
-        kernels["occ"] = lambda node: occk.tessellate(
-            occk.build_occ(node), tol, angular_tol(tol, node, 1.0), relative=False)
+        kernels["occ"] = lambda node: occ_kernel.tessellate(
+            occ_kernel.build_occ(node), tol, angular_tol(tol, node, 1.0), relative=False)
     rows = []
     for case, param, node, exact in edge_cases():
         exact = _exact_of(case, exact)

@@ -28,6 +28,7 @@ from ..foundation.errors import InputError
 from .path import Arc, Path, PrecurveRun
 
 Vec3 = tuple[float, float, float]
+TEARDROP_TIP: Vec3 = (0.0, 1.0, 0.0)  # teardrop tip up (design +y), i.e. up on the bed
 
 
 @dataclass(frozen=True)

@@ -1,1 +1,2 @@
-"""Solid kernels: ``mesh`` (manifold3d) and ``occ`` (cadquery/OCC, imported lazily)."""
+"""Solid kernels: ``mesh`` (manifold3d) and the tube mesh; the OCC kernel is fenced in
+``softwave_cad.occ``."""

@@ -10,12 +10,12 @@ from numpy.typing import NDArray
 from ..foundation.results import CheckResult, check
 from ..design.schema import Design
 from ..geometry.path import Arc, Path, PrecurveRun
-from ..geometry.sweep import profile_area, tip_frames
+from ..geometry.sweep import TEARDROP_TIP, profile_area, tip_frames
 from ..routing.comb import comb_volume
 from ..foundation.errors import InputError
 from .description import Node, Part, Sweep, Union_
 
-TIP = (0.0, 1.0, 0.0)  # teardrop tip up (design +y), i.e. up on the bed
+TIP = TEARDROP_TIP
 # design (x, y, z) -> print (x, -z, y): the mid-surface lies flat, design y is print height
 TO_BED = np.array([[1.0, 0.0, 0.0, 0.0],
                    [0.0, 0.0, -1.0, 0.0],

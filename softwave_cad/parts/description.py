@@ -1,7 +1,7 @@
 """CSG description of a solid part; kernel-neutral pure data (design coordinates, mm).
 
 A part is described once here and built by ``softwave_cad.kernels.mesh`` (manifold3d) or
-``softwave_cad.kernels.occ`` (cadquery/OCC). No geometry decision is made in a builder.
+``softwave_cad.occ`` (cadquery/OCC). No geometry decision is made in a builder.
 """
 
 from __future__ import annotations

@@ -13,17 +13,16 @@ from ..foundation.errors import DesignCheckError, ProofError
 from ..export.mesh_files import write_3mf, write_stl
 from ..kernels.mesh import build_mesh
 from ..parts.cores import core_fit_checks, core_length, core_parts, exact_bbox
-from ..geometry.sweep import tip_twist
-from ..parts.cores import TIP
-from ..parts.description import Part, Sweep
+from ..occ import build_occ, diagnose_step, occ_volume, transformed, volume_rule, write_step
+from ..parts.description import Part
 from ..proof.mesh_proof import diagnose_file, proof_checks, require, volume_bound
+from ..proof.step_proof import step_proof_checks
 from ..routing import route_networks, routing_checks
 from ..routing.comb import comb_fingers
-from ..routing.lanes import routing_frame
+from ..routing.step_refusals import refuse_step
 from .context import BuildContext
 
 STEP_VOLUME_REL_TOL = 1e-6
-TWIST_TOL_RAD = 1e-6  # as kernels.occ.TWIST_TOL_RAD (not imported: occ loads lazily)
 
 
 def bbox_tolerance(tol: float) -> float:
@@ -42,10 +41,6 @@ def _prove_mesh_file(path, part: Part, bound: float, bbox, tol: float) -> dict[s
 
 def _step(ctx: BuildContext, part: Part, matrix: np.ndarray, bbox, tol: float
           ) -> tuple[dict[str, Any], float, float]:
-    from ..export.step_file import transformed, write_step  # noqa: PLC0415
-    from ..kernels.occ import build_occ, occ_volume, volume_rule  # noqa: PLC0415
-    from ..proof.step_proof import diagnose_step, step_proof_checks  # noqa: PLC0415
-
     t0 = time.perf_counter()
     shape = build_occ(part.solid)
     t_occ = time.perf_counter() - t0
@@ -81,23 +76,7 @@ def run(ctx: BuildContext) -> None:
                                                  f"{c.bound}): {c.detail}" for c in failed),
             [c.name for c in failed])
     fingers = None
-    if d.channels.topology == "comb" and "step" in ctx.formats and \
-            np.isfinite(routing_frame(d).curve.min_radius_mm()):
-        raise DesignCheckError(
-            "Check `comb_step` failed: STEP of comb cores on a pre-curved body is refused: "
-            "each finger meets its lane as two equal-radius tubes with crossing axes, whose "
-            "surfaces touch tangentially at two points, and OCC's fuse of such junctions on "
-            "the pre-curve's spline faces gives invalid solids (measured). Write STL/3MF, or "
-            "use channels.topology = \"serpentine\".", ["comb_step"])
-    if "step" in ctx.formats and d.fabrication.core.profile == "teardrop":
-        twist = max(tip_twist(Sweep(p, d.channels.radius_mm, "teardrop", TIP))
-                    for p in paths.values())
-        if twist > TWIST_TOL_RAD:
-            raise DesignCheckError(
-                f"Check `teardrop_step` failed: the teardrop's tip frame twists by "
-                f"{np.degrees(twist):.3g} deg along the core (tip kept up on a non-planar "
-                "path); OCC sweeps only twist-free frames. Write STL/3MF, or use "
-                "fabrication.core.profile = \"circle\".", ["teardrop_step"])
+    refuse_step(d, paths, ctx.formats)
     if d.channels.topology == "comb":
         fingers = comb_fingers(d, ctx.layout)
     parts = core_parts(d, paths, fingers)

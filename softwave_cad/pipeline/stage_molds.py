@@ -19,11 +19,13 @@ from ..foundation.errors import DesignCheckError, ProofError
 from ..export.mesh_files import write_3mf, write_stl
 from ..kernels.mesh import build_mesh
 from ..kernels.meshdata import MeshData
+from ..occ import build_occ, diagnose_step, transformed, write_step
 from ..proof.assembly_proof import assembly_proof, overhang_area
 from ..parts.cores import core_parts
 from ..parts.description import Part
 from ..parts.molds import MoldPlan, mold_checks, mold_plan, parts_of_plan
 from ..proof.mesh_proof import abs_volume_error_bound, diagnose_file, proof_checks, require
+from ..proof.step_proof import step_proof_checks
 from ..routing import route_networks
 from .context import BuildContext
 
@@ -80,10 +82,6 @@ def placement_proof(name: str, printed: MeshData, design) -> dict[str, Any]:
 
 def _step(ctx: BuildContext, part: Part, matrix, bbox, mesh_volume: float, tol: float
           ) -> dict[str, Any]:
-    from ..export.step_file import transformed, write_step  # noqa: PLC0415
-    from ..kernels.occ import build_occ  # noqa: PLC0415
-    from ..proof.step_proof import diagnose_step, step_proof_checks  # noqa: PLC0415
-
     shape = build_occ(part.solid)
     path = ctx.out_dir / f"{part.name}.step"
     write_step(path, transformed(shape, matrix), part.name)

@@ -1,65 +1,13 @@
-"""Read-back proof of a STEP file: a fresh OCC import (new reader, nothing shared with the
-writer) -> solids count, B-rep validity, volume, bounding box. Units mm."""
+"""Read-back proof of a STEP file: what a fresh OCC import measured (``occ.read_step``:
+solids count, B-rep validity, volume, bounding box) against the exact part. Units mm."""
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
-from pathlib import Path as FsPath
 from typing import Any
 
 import numpy as np
 
-from ..foundation.errors import ProofError
-
-
-@dataclass(frozen=True)
-class StepDiagnosis:
-    path: str
-    solids: int
-    valid: bool
-    volume_mm3: float
-    bbox: tuple[tuple[float, float, float], tuple[float, float, float]]
-    length_unit: str
-
-    def as_dict(self) -> dict[str, Any]:
-        return asdict(self)
-
-
-def diagnose_step(path: str | FsPath, rule: str = "adaptive") -> StepDiagnosis:
-    """Import a STEP file with a fresh STEPControl_Reader and measure it (volume by the given
-    integration rule, see ``kernels.occ.volume_rule``)."""
-    from OCP.BRepBndLib import BRepBndLib  # noqa: PLC0415
-    from OCP.BRepCheck import BRepCheck_Analyzer  # noqa: PLC0415
-    from OCP.Bnd import Bnd_Box  # noqa: PLC0415
-    from OCP.IFSelect import IFSelect_ReturnStatus  # noqa: PLC0415
-    from OCP.STEPControl import STEPControl_Reader  # noqa: PLC0415
-    from OCP.TopAbs import TopAbs_SOLID  # noqa: PLC0415
-    from OCP.TopExp import TopExp_Explorer  # noqa: PLC0415
-    from OCP.TColStd import TColStd_SequenceOfAsciiString  # noqa: PLC0415
-
-    p = FsPath(path)
-    reader = STEPControl_Reader()
-    if reader.ReadFile(str(p)) != IFSelect_ReturnStatus.IFSelect_RetDone:
-        raise ProofError(f"{p.name}: STEP file cannot be read back.")
-    units, names = TColStd_SequenceOfAsciiString(), TColStd_SequenceOfAsciiString()
-    reader.FileUnits(units, names, TColStd_SequenceOfAsciiString())
-    unit = units.Value(1).ToCString() if units.Length() else "?"
-    reader.TransferRoots()
-    shape = reader.OneShape()
-    exp = TopExp_Explorer(shape, TopAbs_SOLID)
-    solids = 0
-    while exp.More():
-        solids += 1
-        exp.Next()
-    valid = bool(BRepCheck_Analyzer(shape).IsValid())
-    from ..kernels.occ import occ_volume  # noqa: PLC0415  (same integration rule, fresh shape)
-
-    volume = occ_volume(shape, rule)
-    box = Bnd_Box()
-    BRepBndLib.AddOptimal_s(shape, box, False, False)
-    x0, y0, z0, x1, y1, z1 = box.Get()
-    return StepDiagnosis(p.name, solids, valid, volume,
-                         ((x0, y0, z0), (x1, y1, z1)), unit.lower())
+from ..occ.diagnosis import StepDiagnosis
 
 
 def step_proof_checks(diag: StepDiagnosis, expected_volume: float, rel_tol: float,

@@ -14,10 +14,10 @@ from scipy.spatial import cKDTree
 from ..foundation.results import CheckResult, check
 from ..design.schema import Design
 from ..geometry.path import Arc, Line, Path
-from ..geometry.sweep import Sweep, tip_twist
 from ..layout.types import Layout
 from .comb import comb_fingers
 from .lanes import Frame, routing_frame
+from .step_refusals import step_refusals
 
 GROUP = "routing"
 
@@ -298,18 +298,7 @@ def routing_checks(design: Design, layout: Layout, paths: dict[int, Path]) -> li
                          group=GROUP, detail=f"a stub end cap at {end} reaches only {pmin:.4g}"
                          " mm beyond the end face (flush or inside the body)"))
 
-    if design.channels.topology == "comb" and np.isfinite(fr.curve.min_radius_mm()):
-        step = "step" in design.fabrication.formats
-        out.append(CheckResult("comb_step", not step, "step" if step else "no step", "no step",
-                               "==", "", "STEP of comb cores on a pre-curved body is refused "
-                               "(equal-radius T-junctions; OCC fuse fails)" if step else "",
-                               GROUP))
-
-    if core.profile == "teardrop" and "step" in design.fabrication.formats:
-        tw = max(tip_twist(Sweep(p, r, "teardrop", (0.0, 1.0, 0.0))) for p in paths.values())
-        out.append(check("teardrop_step", float(np.degrees(tw)), "<=", float(np.degrees(1e-6)),
-                         "deg", group=GROUP, detail="STEP of a teardrop core whose tip frame "
-                         "twists (non-planar path) is refused: OCC sweeps twist-free frames"))
+    out += step_refusals(design, paths, design.fabrication.formats)
 
     gap, ang = 0.0, 0.0
     for p in paths.values():

@@ -1,41 +1,41 @@
-"""cadquery / OCC adapter: exact B-rep of any node of ``parts.description``.
+"""The OCC kernel (cadquery): exact B-rep of any node of ``parts.description``.
 
-The only module importing cadquery (lazily, inside functions). Sweeps follow a wire of exact
-edges (lines, arcs through three points, the pre-curve as a dense interpolating spline with
-exact end tangents); a teardrop keeps its tip towards ``Sweep.tip`` (constant binormal mode,
-the same frame as the mesh kernel). Lengths in mm.
+Imported only through :mod:`softwave_cad.occ` (the adapter loads it on first use). Sweeps
+follow a wire of exact edges (lines, arcs through three points, the pre-curve as a dense
+interpolating spline with exact end tangents); a teardrop keeps its tip towards
+``Sweep.tip`` (constant binormal mode, the same frame as the mesh kernel). Lengths in mm.
 """
 
 from __future__ import annotations
 
 from typing import Any
 
+import cadquery as cq
 import numpy as np
+from OCP.BRepBuilderAPI import BRepBuilderAPI_TransitionMode
+from OCP.BRepGProp import BRepGProp
+from OCP.BRepMesh import BRepMesh_IncrementalMesh
+from OCP.BRepOffsetAPI import BRepOffsetAPI_MakePipeShell
+from OCP.GProp import GProp_GProps
 
 from ..foundation.errors import InputError, ProofError
+from ..foundation.tolerances import TOL
 from ..geometry.path import Arc, Line, Path, PrecurveRun
 from ..geometry.profile import OffsetCurve2D, Polyline2D, Profile2D
 from ..parts.description import (Box, Cylinder, Difference, Intersection, Node, Prism, Sweep,
                                  Union_)
-from .meshdata import MeshData
 from ..geometry.sweep import tip_frames, tip_twist
+from ..kernels.meshdata import MeshData
+from .volume_rule import volume_rule
 
 SPLINE_STEP_MM = 2.0  # spacing of interpolation points on the pre-curve
-TWIST_TOL_RAD = 1e-6  # largest teardrop tip-frame twist the OCC sweep accepts
-
-
-def _cq():
-    import cadquery as cq  # noqa: PLC0415
-
-    return cq
 
 
 def _vec(p) -> Any:
-    return _cq().Vector(*map(float, p))
+    return cq.Vector(*map(float, p))
 
 
 def _edges(path: Path) -> list[Any]:
-    cq = _cq()
     out = []
     for seg in path.segments:
         if isinstance(seg, Line):
@@ -59,12 +59,11 @@ def _edges(path: Path) -> list[Any]:
 
 def path_wire(path: Path) -> Any:
     """cadquery Wire of the exact path."""
-    return _cq().Wire.assembleEdges(_edges(path))
+    return cq.Wire.assembleEdges(_edges(path))
 
 
 def _profile_wire(sw: Sweep) -> Any:
     """Profile at the path start in the plane normal to the tangent (frame as the mesh)."""
-    cq = _cq()
     p0 = sw.path.segments[0].point(0.0)
     t0 = sw.path.segments[0].tangent(0.0)
     if sw.profile == "circle":
@@ -88,19 +87,16 @@ def _sweep(sw: Sweep) -> Any:
     along ``Sweep.tip`` in the mesh kernel; OCC follows that only where the tip frame is
     twist-free, and refuses otherwise (its constant-binormal and auxiliary-spine modes tilt
     the section off the normal plane: measured 1 % off Pappus on a pre-curve run)."""
-    cq = _cq()
-    from OCP.BRepBuilderAPI import BRepBuilderAPI_TransitionMode  # noqa: PLC0415
-    from OCP.BRepOffsetAPI import BRepOffsetAPI_MakePipeShell  # noqa: PLC0415
     if sw.path.min_bend_radius() <= sw.radius:
         raise InputError(f"Argument `Sweep.radius` = {sw.radius} has to be less than the "
                          f"path's minimal bend radius {sw.path.min_bend_radius():.6g} mm.")
     if sw.profile == "teardrop":
         twist = tip_twist(sw)
-        if twist > TWIST_TOL_RAD:
+        if twist > TOL.twist_rad:
             raise InputError(
                 f"Argument `Sweep` (teardrop) has a tip frame that twists by "
                 f"{np.degrees(twist):.3g} deg along its path; OCC sweeps it only when the "
-                f"twist is below {TWIST_TOL_RAD:g} rad (use the mesh kernel, or a circle).")
+                f"twist is below {TOL.twist_rad:g} rad (use the mesh kernel, or a circle).")
     builder = BRepOffsetAPI_MakePipeShell(path_wire(sw.path).wrapped)
     builder.SetMode(False)
     builder.SetTransitionMode(BRepBuilderAPI_TransitionMode.BRepBuilderAPI_RightCorner)
@@ -113,7 +109,6 @@ def _sweep(sw: Sweep) -> Any:
 
 
 def _profile_face(profile: Profile2D) -> Any:
-    cq = _cq()
     edges = []
     for e in profile.edges:
         if isinstance(e, Polyline2D):
@@ -141,7 +136,6 @@ def _checked(shape: Any, op: str) -> Any:
 
 def build_occ(node: Node) -> Any:
     """Exact OCC shape (cadquery Shape) of a description node, design coordinates, mm."""
-    cq = _cq()
     if isinstance(node, Box):
         lo, hi = np.asarray(node.lo, float), np.asarray(node.hi, float)
         d = hi - lo
@@ -176,30 +170,9 @@ def build_occ(node: Node) -> Any:
                      f"{type(node).__name__}.")
 
 
-def _has_spline_prism(node: Node) -> bool:
-    if isinstance(node, Prism):
-        return any(isinstance(e, OffsetCurve2D) for e in node.profile.edges)
-    if isinstance(node, (Union_, Intersection)):
-        return any(_has_spline_prism(c) for c in node.children)
-    if isinstance(node, Difference):
-        return _has_spline_prism(node.base) or any(_has_spline_prism(c) for c in node.tools)
-    return False
-
-
-def volume_rule(node: Node) -> str:
-    """Integration rule for a node's B-rep: "fixed" when it holds a prism of a spline profile,
-    else "adaptive". Measured: OCC's fixed Gauss rule is off by 5e-6 on a 140 mm swept
-    pre-curve; its adaptive rule is off by 1e-4 (with a tiny error estimate) on a prism whose
-    planar end faces are bounded by splines."""
-    return "fixed" if _has_spline_prism(node) else "adaptive"
-
-
 def occ_volume(shape: Any, rule: str = "adaptive", eps: float = 1e-9) -> float:
     """Volume of the exact B-rep by OCC's Gauss integration ("adaptive" to ``eps``, or
-    "fixed"), mm^3. Choose the rule with :func:`volume_rule`."""
-    from OCP.BRepGProp import BRepGProp  # noqa: PLC0415
-    from OCP.GProp import GProp_GProps  # noqa: PLC0415
-
+    "fixed"), mm^3. Choose the rule with :func:`~.volume_rule.volume_rule`."""
     topo = getattr(shape, "wrapped", shape)
     props = GProp_GProps()
     if rule == "fixed":
@@ -221,8 +194,6 @@ def tessellate(shape: Any, tol: float, angular_tol: float = 0.1,
     merged), outward wound. ``relative`` (cadquery's default) scales ``tol`` by each edge's
     size; ``relative=False`` makes ``tol`` an absolute deflection in mm (added for the bench)."""
     if not relative:
-        from OCP.BRepMesh import BRepMesh_IncrementalMesh  # noqa: PLC0415
-
         BRepMesh_IncrementalMesh(shape.wrapped, tol, False, angular_tol, False)
     verts, tris = shape.tessellate(tol, angular_tol)
     v = np.array([[p.x, p.y, p.z] for p in verts], dtype=float)

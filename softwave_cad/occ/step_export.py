@@ -1,19 +1,23 @@
-"""STEP (AP214) writer for OCC shapes, units mm. Imports OCP lazily."""
+"""STEP (AP214) writer for OCC shapes, units mm."""
 
 from __future__ import annotations
 
 from pathlib import Path as FsPath
 from typing import Any
 
+import cadquery as cq
+import numpy as np
+from OCP.BRepBuilderAPI import BRepBuilderAPI_Transform
+from OCP.gp import gp_Trsf
+from OCP.IFSelect import IFSelect_ReturnStatus
+from OCP.Interface import Interface_Static
+from OCP.STEPControl import STEPControl_AsIs, STEPControl_Writer
+
 from ..foundation.errors import ProofError
 
 
 def write_step(path: str | FsPath, shape: Any, name: str = "softwave-cad") -> FsPath:
     """Write a cadquery Shape (or TopoDS_Shape) to a STEP file in millimetres."""
-    from OCP.IFSelect import IFSelect_ReturnStatus  # noqa: PLC0415
-    from OCP.Interface import Interface_Static  # noqa: PLC0415
-    from OCP.STEPControl import STEPControl_AsIs, STEPControl_Writer  # noqa: PLC0415
-
     topo = getattr(shape, "wrapped", shape)
     writer = STEPControl_Writer()
     Interface_Static.SetCVal_s("write.step.schema", "AP214IS")
@@ -29,11 +33,6 @@ def write_step(path: str | FsPath, shape: Any, name: str = "softwave-cad") -> Fs
 
 def transformed(shape: Any, matrix) -> Any:
     """Copy of a cadquery Shape moved by a 4x4 rigid transform (design -> print)."""
-    import cadquery as cq  # noqa: PLC0415
-    import numpy as np  # noqa: PLC0415
-    from OCP.BRepBuilderAPI import BRepBuilderAPI_Transform  # noqa: PLC0415
-    from OCP.gp import gp_Trsf  # noqa: PLC0415
-
     m = np.asarray(matrix, float).reshape(4, 4)
     trsf = gp_Trsf()
     trsf.SetValues(*map(float, m[:3].ravel()))
