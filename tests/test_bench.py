@@ -25,6 +25,7 @@ from softwave_cad.kernels.mesh import build_mesh
 from softwave_cad.kernels.meshdata import MeshData
 from softwave_cad.geometry.sweep import ring_sag
 from softwave_cad.parts.description import Part, Sweep
+from softwave_cad.proof.output_folder import reread_output
 
 
 def cube(half: float) -> MeshData:
@@ -254,14 +255,14 @@ def built_straight(tmp_path_factory):
 
 
 def test_validate_output_accepts_a_build_and_catches_damage(built_straight):
-    assert stability.validate_output(built_straight) == []
+    assert reread_output(built_straight) == []
     man = json.loads((built_straight / "manifest.json").read_text())
     stl = next(f["path"] for f in man["files"] if f["format"] == "stl")
     p = built_straight / stl
     data = p.read_bytes()
     # a valid binary STL holding only the first ten triangles: open, and the hash differs
     p.write_bytes(data[:80] + (10).to_bytes(4, "little") + data[84:84 + 50 * 10])
-    problems = stability.validate_output(built_straight)
+    problems = reread_output(built_straight)
     p.write_bytes(data)
     assert any(stl in q and "sha256" in q for q in problems)
     assert any(stl in q and "watertight=False" in q for q in problems)

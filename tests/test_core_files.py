@@ -144,7 +144,7 @@ def test_corrupt_file_fails_its_proof(tmp_path, straight):
     p = write_stl(tmp_path / "core_net1.stl", bad)
     proof = proof_checks(diagnose_file(p), part.exact_volume_mm3, volume_bound(part, 0.02),
                          exact_bbox(part.solid), 0.05)
-    assert not proof["passed"] and not proof["checks"]["watertight"]["passed"]
+    assert not proof.passed and not proof.check("watertight").passed
     with pytest.raises(ProofError, match="core_net1.stl.*watertight"):
         require(proof, p.name)
 

@@ -19,7 +19,9 @@ from softwave_cad.pipeline.context import BuildContext
 from softwave_cad.foundation.errors import DesignCheckError, FieldError, ProofError
 from softwave_cad.kernels.mesh import build_mesh, mesh_boolean
 from softwave_cad.layout.rules import make_layout
-from softwave_cad.proof.assembly_proof import assembly_proof, overhang_area, thickness_mm
+from softwave_cad.proof.assembly_proof import assembly_proof, thickness_mm
+from softwave_cad.proof.mesh_proof import prove_file_of_mesh
+from softwave_cad.proof.placement import overhang_area
 from softwave_cad.parts.body import body_part, body_volume_mm3, mid_length_mm
 from softwave_cad.parts.cores import core_parts
 from softwave_cad.parts.molds import mold_checks, mold_plan, parts_of_plan, placed_bounds
@@ -395,7 +397,7 @@ def test_tampered_stl_fails_its_proof(tmp_path):
     stl.write_bytes(bytes(data[:84 + 50 * (n - 1)]))
     rec = next(s for s in ctx.solids if s["name"] == "mold_bottom")
     with pytest.raises(ProofError, match="watertight"):
-        stage_molds._mesh_proof(stl, rec["volume_mm3"], rec["bbox_mm"], 0)
+        prove_file_of_mesh(stl, rec["volume_mm3"], rec["bbox_mm"], 0)
 
 
 @pytest.mark.occ

@@ -45,6 +45,7 @@ from ..geometry.sweep import circle_segments
 from ..kernels.mesh import build_mesh
 from .geometry import angular_tol, occ_available
 from .. import occ as occ_kernel
+from ..proof.output_folder import reread_output
 
 # group -> template, {field: (low, high, "lin"|"log"|"int")}
 GROUPS: dict[str, tuple[str, dict[str, tuple[float, float, str]]]] = {
@@ -117,45 +118,6 @@ def reproduce(template: str, overrides: dict[str, Any], out_root: Path | None = 
     return build(d, Path(out_root or tempfile.mkdtemp(prefix="swrepro-")), ("stl",))
 
 
-def validate_output(folder: Path) -> list[str]:
-    """Problems found re-reading every file a build recorded (empty when all are valid)."""
-    import ezdxf  # noqa: PLC0415
-    import trimesh  # noqa: PLC0415
-
-    problems = []
-    man = json.loads((folder / "manifest.json").read_text())
-    for rec in man["files"]:
-        p = folder / rec["path"]
-        if not p.is_file():
-            problems.append(f"{rec['path']}: missing")
-            continue
-        data = p.read_bytes()
-        if len(data) != rec["size_bytes"] or hashlib.sha256(data).hexdigest() != rec["sha256"]:
-            problems.append(f"{rec['path']}: size/sha256 differ from the manifest")
-        fmt = rec["format"]
-        try:
-            if fmt == "stl":
-                m = trimesh.load(str(p), force="mesh")
-                m.merge_vertices()
-                if not (m.is_watertight and m.is_winding_consistent and m.volume > 0):
-                    problems.append(f"{rec['path']}: watertight={m.is_watertight} winding="
-                                    f"{m.is_winding_consistent} volume={m.volume:.4g}")
-            elif fmt == "dxf":
-                doc = ezdxf.readfile(str(p))
-                if len(doc.modelspace()) == 0:
-                    problems.append(f"{rec['path']}: empty modelspace")
-            elif fmt == "csv":
-                with p.open(newline="") as fh:
-                    rows = list(csv.reader(fh))
-                if len(rows) < 2 or any(len(r) != len(rows[0]) for r in rows):
-                    problems.append(f"{rec['path']}: ragged or empty table")
-            elif fmt == "json":
-                json.loads(data)
-        except Exception as exc:  # noqa: BLE001 - a file that cannot be read is the finding
-            problems.append(f"{rec['path']}: cannot be read ({type(exc).__name__}: {exc})")
-    return problems
-
-
 def occ_check(design: Any) -> str:
     """Sweep both cores in OCC; '' when valid, else what broke."""
     out = []
@@ -208,7 +170,7 @@ def classify(pt: Point, build_all: bool = True, occ: bool = False) -> Point:
             pt.outcome, pt.stage = "crash", stage["name"]
             pt.detail = f"{type(exc).__name__}: {exc} | {traceback.format_exc(limit=-2)}"[:600]
             return pt
-        problems = validate_output(out)
+        problems = reread_output(out)
     if problems:
         pt.outcome, pt.stage, pt.detail = "invalid_file", "read-back", "; ".join(problems)[:600]
         return pt

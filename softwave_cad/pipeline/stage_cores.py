@@ -5,11 +5,11 @@ and prove it. Routing checks run (and refuse) before any kernel does."""
 from __future__ import annotations
 
 import time
-from typing import Any
 
 import numpy as np
 
 from ..foundation.errors import DesignCheckError, ProofError
+from ..foundation.results import ProofResult
 from ..export.mesh_files import write_3mf, write_stl
 from ..kernels.mesh import build_mesh
 from ..parts.cores import core_fit_checks, core_length, core_parts, exact_bbox
@@ -31,16 +31,15 @@ def bbox_tolerance(tol: float) -> float:
     return tol + 1e-3
 
 
-def _prove_mesh_file(path, part: Part, bound: float, bbox, tol: float) -> dict[str, Any]:
-    diag = diagnose_file(path)
-    proof = proof_checks(diag, part.exact_volume_mm3, bound, bbox, bbox_tolerance(tol))
+def _prove_mesh_file(path, part: Part, bound: float, bbox, tol: float) -> ProofResult:
+    proof = proof_checks(diagnose_file(path), part.exact_volume_mm3, bound, bbox,
+                         bbox_tolerance(tol))
     require(proof, path.name)
-    proof["diagnosis"] = diag.as_dict()
     return proof
 
 
 def _step(ctx: BuildContext, part: Part, matrix: np.ndarray, bbox, tol: float
-          ) -> tuple[dict[str, Any], float, float]:
+          ) -> tuple[ProofResult, float, float]:
     t0 = time.perf_counter()
     shape = build_occ(part.solid)
     t_occ = time.perf_counter() - t0
@@ -51,12 +50,11 @@ def _step(ctx: BuildContext, part: Part, matrix: np.ndarray, bbox, tol: float
     diag = diagnose_step(path, rule)
     proof = step_proof_checks(diag, part.exact_volume_mm3, STEP_VOLUME_REL_TOL, bbox,
                               bbox_tolerance(tol))
-    bad = [k for k, v in proof["checks"].items() if not v["passed"]]
-    if bad:
-        raise ProofError(f"{path.name}: read-back proof failed: {', '.join(bad)} "
-                         f"({ {k: proof['checks'][k]['figure'] for k in bad} }).")
-    proof["diagnosis"] = diag.as_dict()
-    ctx.add_file(path, "core", "PVA", solid=part.name, proof=proof, kernel="occ")
+    if not proof.passed:
+        raise ProofError(f"{path.name}: read-back proof failed: "
+                         f"{', '.join(c.name for c in proof.failed)} "
+                         f"({ {c.name: c.figure for c in proof.failed} }).")
+    ctx.add_file(path, "core", "PVA", solid=part.name, proof=proof.as_dict(), kernel="occ")
     return proof, vol, t_occ
 
 
@@ -99,15 +97,16 @@ def run(ctx: BuildContext) -> None:
         bound = volume_bound(part, tol)
         bbox_print = exact_bbox(part.solid, m)
         printed = mesh.transformed(m)
-        proofs: dict[str, Any] = {}
+        proofs: dict[str, ProofResult] = {}
 
         stl = write_stl(ctx.out_dir / f"{part.name}.stl", printed, part.name)
         proofs["stl"] = _prove_mesh_file(stl, part, bound, bbox_print, tol)
-        ctx.add_file(stl, "core", "PVA", solid=part.name, proof=proofs["stl"], kernel="mesh")
+        ctx.add_file(stl, "core", "PVA", solid=part.name, proof=proofs["stl"].as_dict(),
+                     kernel="mesh")
         if "3mf" in ctx.formats:
             f3 = write_3mf(ctx.out_dir / f"{part.name}.3mf", [(part.name, mesh, m)])
             proofs["3mf"] = _prove_mesh_file(f3, part, bound, bbox_print, tol)
-            ctx.add_file(f3, "core", "PVA", solid=part.name, proof=proofs["3mf"],
+            ctx.add_file(f3, "core", "PVA", solid=part.name, proof=proofs["3mf"].as_dict(),
                          kernel="mesh")
         occ_vol = None
         if "step" in ctx.formats:
@@ -123,9 +122,8 @@ def run(ctx: BuildContext) -> None:
             triangles=mesh.triangles,
             bbox_mm=[list(b) for b in printed.bbox], bbox_design_mm=[list(lo), list(hi)],
             transform_design_to_print=m.tolist(), build_time_mesh_s=t_mesh,
-            checks={fmt: {k: v["passed"] for k, v in pr["checks"].items()}
-                    for fmt, pr in proofs.items()},
-            proofs=proofs)
+            checks={fmt: pr.passes() for fmt, pr in proofs.items()},
+            proofs={fmt: pr.as_dict() for fmt, pr in proofs.items()})
     ctx.timings_s["cores_mesh_kernel"] = t_mesh_total
     if "step" in ctx.formats:
         ctx.timings_s["cores_occ_kernel"] = t_occ_total

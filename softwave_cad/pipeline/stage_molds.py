@@ -11,7 +11,6 @@ ProofError.
 from __future__ import annotations
 
 import time
-from typing import Any
 
 import numpy as np
 
@@ -20,17 +19,19 @@ from ..export.mesh_files import write_3mf, write_stl
 from ..kernels.mesh import build_mesh
 from ..kernels.meshdata import MeshData
 from ..occ import build_occ, diagnose_step, transformed, write_step
-from ..proof.assembly_proof import assembly_proof, overhang_area
+from ..foundation.results import ProofResult
+from ..foundation.tolerances import TOL
+from ..proof.assembly_file import prove_assembly_file
+from ..proof.assembly_proof import assembly_proof
 from ..parts.cores import core_parts
 from ..parts.description import Part
 from ..parts.molds import MoldPlan, mold_checks, mold_plan, parts_of_plan
-from ..proof.mesh_proof import abs_volume_error_bound, diagnose_file, proof_checks, require
+from ..proof.mesh_proof import abs_volume_error_bound, prove_file_of_mesh
+from ..proof.placement import placement_proof
 from ..proof.step_proof import step_proof_checks
 from ..routing import route_networks
 from .context import BuildContext
 
-STL_VOLUME_REL = 1e-5     # float32 STL rounding of a kernel mesh, relative volume
-STL_BBOX_MM = 1e-3        # float32 rounding of coordinates up to ~1 m
 ASSEMBLY = "assembly.3mf"
 
 
@@ -45,81 +46,19 @@ def expected_genus(plan: MoldPlan, part: Part) -> int:
     return holes + 2 * len(secs)
 
 
-def _mesh_proof(path, mesh_volume: float, bbox, genus: int) -> dict[str, Any]:
-    diag = diagnose_file(path)
-    proof = proof_checks(diag, mesh_volume, STL_VOLUME_REL, bbox, STL_BBOX_MM)
-    proof["checks"].pop("genus_0", None)
-    proof["checks"]["genus"] = {"passed": diag.genus == genus, "figure": diag.genus,
-                                "bound": genus}
-    proof["passed"] = all(c["passed"] for c in proof["checks"].values())
-    require(proof, path.name)
-    proof["diagnosis"] = diag.as_dict()
-    return proof
-
-
-def placement_proof(name: str, printed: MeshData, design) -> dict[str, Any]:
-    """On the bed: lowest point at Z = 0, footprint inside the bed, below the max height, and no
-    downward face steeper than 45 degrees off the bed (prints without support)."""
-    pr = design.fabrication.printer
-    (x0, y0, z0), (x1, y1, z1) = printed.bbox
-    over = overhang_area(printed)
-    figs = {"bed_min_z_mm": z0, "footprint_mm": [x1 - x0, y1 - y0], "height_mm": z1 - z0,
-            "overhang_area_mm2": over}
-    bad = []
-    if abs(z0) > 1e-6:
-        bad.append(f"lowest point at Z = {z0:.6g} mm, not on the bed")
-    if x0 < -1e-6 or y0 < -1e-6 or x1 > pr.bed_x_mm + 1e-6 or y1 > pr.bed_y_mm + 1e-6:
-        bad.append(f"footprint [{x0:.2f}, {x1:.2f}] x [{y0:.2f}, {y1:.2f}] mm leaves the "
-                   f"{pr.bed_x_mm:g} x {pr.bed_y_mm:g} mm bed")
-    if z1 > pr.max_height_mm + 1e-6:
-        bad.append(f"{z1:.2f} mm taller than max_height_mm = {pr.max_height_mm:g}")
-    if over > 1e-6:
-        bad.append(f"{over:.3g} mm2 of overhang would need support")
-    if bad:
-        raise ProofError(f"{name}: print placement proof failed: {'; '.join(bad)}.")
-    return figs
-
-
 def _step(ctx: BuildContext, part: Part, matrix, bbox, mesh_volume: float, tol: float
-          ) -> dict[str, Any]:
+          ) -> ProofResult:
     shape = build_occ(part.solid)
     path = ctx.out_dir / f"{part.name}.step"
     write_step(path, transformed(shape, matrix), part.name)
     diag = diagnose_step(path)
     rel = abs_volume_error_bound(part.solid, tol) / mesh_volume
-    proof = step_proof_checks(diag, mesh_volume, rel, bbox, 2 * tol + STL_BBOX_MM)
-    bad = [k for k, v in proof["checks"].items() if not v["passed"]]
-    if bad:
-        raise ProofError(f"{path.name}: read-back proof failed: {', '.join(bad)}.")
-    proof["diagnosis"] = diag.as_dict()
-    ctx.add_file(path, "mold", "PLA", solid=part.name, proof=proof, kernel="occ")
+    proof = step_proof_checks(diag, mesh_volume, rel, bbox, 2 * tol + TOL.stl_bbox_mm)
+    if not proof.passed:
+        raise ProofError(f"{path.name}: read-back proof failed: "
+                         f"{', '.join(c.name for c in proof.failed)}.")
+    ctx.add_file(path, "mold", "PLA", solid=part.name, proof=proof.as_dict(), kernel="occ")
     return proof
-
-
-def prove_assembly_file(path, objects: dict[str, MeshData]) -> dict[str, Any]:
-    """Read assembly.3mf back with trimesh: the same named objects, each watertight with the
-    volume and bounding box of its mesh."""
-    import trimesh  # noqa: PLC0415
-
-    scene = trimesh.load(str(path), force="scene")
-    got = set(scene.geometry)
-    if got != set(objects):
-        raise ProofError(f"{path.name}: objects {sorted(got)} read back, expected "
-                         f"{sorted(objects)}.")
-    worst_v, worst_b = 0.0, 0.0
-    for name, mesh in objects.items():
-        tm = scene.geometry[name].copy()
-        tm.apply_transform(scene.graph.get(name)[0] if name in scene.graph.nodes else np.eye(4))
-        tm.merge_vertices()
-        if not tm.is_watertight:
-            raise ProofError(f"{path.name}: object {name} is not watertight.")
-        dv = abs(float(tm.volume) - mesh.volume) / mesh.volume
-        db = float(np.abs(np.asarray(tm.bounds) - np.asarray(mesh.bbox)).max())
-        if dv > STL_VOLUME_REL or db > STL_BBOX_MM:
-            raise ProofError(f"{path.name}: object {name} reads back with volume off by "
-                             f"{dv:.3g} (relative) and bbox off by {db:.3g} mm.")
-        worst_v, worst_b = max(worst_v, dv), max(worst_b, db)
-    return {"objects": sorted(got), "volume_rel_max": worst_v, "bbox_dev_max_mm": worst_b}
 
 
 def run(ctx: BuildContext) -> None:
@@ -152,16 +91,17 @@ def run(ctx: BuildContext) -> None:
         meshes[part.name] = mesh
         m = np.asarray(part.print_transform, float)
         printed = mesh.transformed(m)
-        place = placement_proof(part.name, printed, d)
+        place = placement_proof(part.name, printed, d.fabrication.printer)
         genus = expected_genus(plan, part)
-        proofs = {}
+        proofs: dict[str, ProofResult] = {}
         stl = write_stl(ctx.out_dir / f"{part.name}.stl", printed, part.name)
-        proofs["stl"] = _mesh_proof(stl, printed.volume, printed.bbox, genus)
-        ctx.add_file(stl, "mold", "PLA", solid=part.name, proof=proofs["stl"], kernel="mesh")
+        proofs["stl"] = prove_file_of_mesh(stl, printed.volume, printed.bbox, genus)
+        ctx.add_file(stl, "mold", "PLA", solid=part.name, proof=proofs["stl"].as_dict(),
+                     kernel="mesh")
         if "3mf" in ctx.formats:
             f3 = write_3mf(ctx.out_dir / f"{part.name}.3mf", [(part.name, mesh, m)])
-            proofs["3mf"] = _mesh_proof(f3, printed.volume, printed.bbox, genus)
-            ctx.add_file(f3, "mold", "PLA", solid=part.name, proof=proofs["3mf"],
+            proofs["3mf"] = prove_file_of_mesh(f3, printed.volume, printed.bbox, genus)
+            ctx.add_file(f3, "mold", "PLA", solid=part.name, proof=proofs["3mf"].as_dict(),
                          kernel="mesh")
         if "step" in ctx.formats:
             proofs["step"] = _step(ctx, part, m, printed.bbox, printed.volume, tol)
@@ -170,12 +110,12 @@ def run(ctx: BuildContext) -> None:
                       volume_mm3=mesh.volume, exact_volume_mm3=None, triangles=mesh.triangles,
                       genus=genus, bbox_mm=[list(b) for b in printed.bbox],
                       bbox_design_mm=[list(lo), list(hi)],
-                      transform_design_to_print=m.tolist(), placement=place,
+                      transform_design_to_print=m.tolist(), placement=place.as_dict(),
                       build_time_mesh_s=t_mesh,
-                      checks={fmt: {k: v["passed"] for k, v in pr["checks"].items()}
-                              for fmt, pr in proofs.items()}, proofs=proofs)
-        sizes.append(f"{part.name} {place['footprint_mm'][0]:.1f} x "
-                     f"{place['footprint_mm'][1]:.1f} x {place['height_mm']:.1f} mm")
+                      checks={fmt: pr.passes() for fmt, pr in proofs.items()},
+                      proofs={fmt: pr.as_dict() for fmt, pr in proofs.items()})
+        sizes.append(f"{part.name} {place.footprint_mm[0]:.1f} x "
+                     f"{place.footprint_mm[1]:.1f} x {place.height_mm:.1f} mm")
     ctx.timings_s["molds_mesh_kernel"] = t_kernel
     ctx.timings_s["molds_files_and_proofs"] = time.perf_counter() - t_files - t_kernel
 
@@ -193,7 +133,7 @@ def run(ctx: BuildContext) -> None:
     objects = {**{k: core_meshes[k] for k in sorted(core_meshes)}, **meshes}
     asm = write_3mf(ctx.out_dir / ASSEMBLY, [(k, v, None) for k, v in objects.items()])
     asm_proof = prove_assembly_file(asm, objects)
-    ctx.add_file(asm, "assembly (design coordinates)", None, proof=asm_proof,
+    ctx.add_file(asm, "assembly (design coordinates)", None, proof=asm_proof.as_dict(),
                  transforms_design_to_print={p.name: [list(r) for r in p.print_transform]
                                              for p in parts})
     f = proof.figures

@@ -261,16 +261,3 @@ def assembly_proof(design: Design, plan: MoldPlan, mold: dict[str, MeshData],
     res.figures["silicone_volume_mm3"] = sil
     res.figures["silicone_mass_g"] = sil * rho * 1e-6
     return res
-
-
-def overhang_area(mesh: MeshData, max_angle_deg: float = 45.0, bed_z: float = 0.0,
-                  z_tol: float = 1e-6) -> float:
-    """Area (mm^2) of downward faces steeper than ``max_angle_deg`` from vertical that do not
-    lie on the bed (a mesh in print placement): what would need support."""
-    a, b, c = (mesh.vertices[mesh.faces[:, i]] for i in range(3))
-    n = np.cross(b - a, c - a)
-    ar = 0.5 * np.linalg.norm(n, axis=1)
-    nz = np.divide(n[:, 2], 2 * ar, out=np.zeros_like(ar), where=ar > 0)
-    down = nz < -np.sin(np.radians(90.0 - max_angle_deg))
-    on_bed = np.max(np.stack([a[:, 2], b[:, 2], c[:, 2]]), axis=0) <= bed_z + z_tol
-    return float(ar[down & ~on_bed].sum())

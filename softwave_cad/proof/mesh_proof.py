@@ -11,6 +11,8 @@ from typing import Any
 import numpy as np
 
 from ..foundation.errors import InputError, ProofError
+from ..foundation.results import ProofCheck, ProofResult
+from ..foundation.tolerances import TOL
 from ..geometry.profile import OffsetCurve2D
 from ..geometry.sweep import chord_twists, circle_segments, polygon_area, profile_area, profile_polygon, sweep_path_samples
 from ..parts.description import (Box, Cylinder, Difference, Intersection, Node, Part, Prism,
@@ -71,37 +73,49 @@ def diagnose_file(path: str | FsPath) -> MeshDiagnosis:
 
 
 def proof_checks(diag: MeshDiagnosis, expected_volume: float, volume_bound: float,
-                 expected_bbox, bbox_tol: float) -> dict[str, Any]:
-    """Pass/fail of every proof with its figure: watertight, winding, one shell, genus 0,
+                 expected_bbox, bbox_tol: float, genus: int | None = None) -> ProofResult:
+    """Pass/fail of every proof with its figure: watertight, winding, one shell, genus 0 (or,
+    given ``genus``, that many through holes: a check named "genus" after the others),
     |V - V_exact| / V_exact <= volume_bound, every bbox coordinate within bbox_tol."""
     rel = abs(diag.volume_mm3 - expected_volume) / expected_volume
     lo = np.asarray(expected_bbox[0], float)
     hi = np.asarray(expected_bbox[1], float)
     dev = float(max(np.abs(np.asarray(diag.bbox[0]) - lo).max(),
                     np.abs(np.asarray(diag.bbox[1]) - hi).max()))
-    checks = {
-        "watertight": {"passed": diag.watertight, "figure": diag.watertight},
-        "winding_consistent": {"passed": diag.winding_consistent,
-                               "figure": diag.winding_consistent},
-        "one_shell": {"passed": diag.shells == 1, "figure": diag.shells, "bound": 1},
-        "genus_0": {"passed": diag.genus == 0, "figure": diag.genus, "bound": 0},
-        "volume": {"passed": bool(rel <= volume_bound * (1 + 1e-6) + 1e-12),
-                   "figure": rel, "bound": volume_bound, "unit": "relative",
-                   "volume_mm3": diag.volume_mm3, "exact_volume_mm3": expected_volume},
-        "bbox": {"passed": bool(dev <= bbox_tol), "figure": dev, "bound": bbox_tol,
-                 "unit": "mm", "bbox_mm": [list(diag.bbox[0]), list(diag.bbox[1])],
-                 "expected_bbox_mm": [lo.tolist(), hi.tolist()]},
-    }
-    return {"passed": all(c["passed"] for c in checks.values()), "checks": checks,
-            "triangles": diag.triangles}
+    checks = [
+        ProofCheck("watertight", diag.watertight, diag.watertight),
+        ProofCheck("winding_consistent", diag.winding_consistent, diag.winding_consistent),
+        ProofCheck("one_shell", diag.shells == 1, diag.shells, 1),
+        ProofCheck("genus_0", diag.genus == 0, diag.genus, 0),
+        ProofCheck("volume", bool(rel <= volume_bound * (1 + 1e-6) + 1e-12), rel, volume_bound,
+                   "relative", {"volume_mm3": diag.volume_mm3,
+                                "exact_volume_mm3": expected_volume}),
+        ProofCheck("bbox", bool(dev <= bbox_tol), dev, bbox_tol, "mm",
+                   {"bbox_mm": [list(diag.bbox[0]), list(diag.bbox[1])],
+                    "expected_bbox_mm": [lo.tolist(), hi.tolist()]}),
+    ]
+    if genus is not None:
+        checks = [c for c in checks if c.name != "genus_0"]
+        checks.append(ProofCheck("genus", diag.genus == genus, diag.genus, genus))
+    return ProofResult(tuple(checks), {"triangles": diag.triangles}, diag.as_dict())
 
 
-def require(proof: dict[str, Any], filename: str) -> None:
+def require(proof: ProofResult, filename: str) -> None:
     """Raise ProofError naming the file and every failed check."""
-    bad = [f"{k} ({v['figure']!r} vs {v.get('bound', True)!r})"
-           for k, v in proof["checks"].items() if not v["passed"]]
+    bad = [f"{c.name} ({c.figure!r} vs {True if c.bound is None else c.bound!r})"
+           for c in proof.failed]
     if bad:
         raise ProofError(f"{filename}: read-back proof failed: {', '.join(bad)}.")
+
+
+def prove_file_of_mesh(path: FsPath, mesh_volume: float, bbox, genus: int) -> ProofResult:
+    """Proof of a file written from a kernel mesh (a mold part, placed for printing): the
+    reader's volume and bbox equal the mesh's to float32 STL rounding (``TOL.stl_volume_rel``,
+    ``TOL.stl_bbox_mm``), and the file has ``genus`` through holes. Raises ProofError."""
+    proof = proof_checks(diagnose_file(path), mesh_volume, TOL.stl_volume_rel, bbox,
+                         TOL.stl_bbox_mm, genus=genus)
+    require(proof, path.name)
+    return proof
 
 
 def sweep_volume_deficit(node: Sweep, tol: float) -> float:
