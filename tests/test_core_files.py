@@ -49,12 +49,12 @@ def test_every_format_written_read_back_and_proved(tmp_path):
     names = sorted(f["path"] for f in ctx.files)
     assert names == sorted(f"core_net{n}.{e}" for n in (1, 2) for e in ("stl", "3mf", "step"))
     solids = {s["name"]: s for s in ctx.solids}
-    for part in ctx.artifacts["core_parts"]:
+    for part in ctx.outputs.core_parts:
         rec = solids[part.name]
         exact = np.pi * d.channels.radius_mm ** 2 * part.solid.path.length
         assert rec["exact_volume_mm3"] == pytest.approx(exact, rel=1e-12)
         m = np.asarray(rec["transform_design_to_print"])
-        design_mesh = ctx.artifacts["core_meshes"][part.name]
+        design_mesh = ctx.outputs.core_meshes[part.name]
         # STL: our own parse gives the design mesh moved by the recorded transform
         tris = read_binary_stl(tmp_path / f"{part.name}.stl")
         assert len(tris) == rec["triangles"] == design_mesh.triangles
@@ -82,7 +82,7 @@ def test_every_format_written_read_back_and_proved(tmp_path):
         assert np.allclose(sd.bbox, rec["bbox_mm"], atol=tol + 1e-3)  # mesh within tol
         assert all(all(v.values()) for v in rec["checks"].values())
     # design-coordinate meshes for the mold stage, routing figures for the manifest
-    assert set(ctx.artifacts["core_paths"]) == {1, 2}
+    assert set(ctx.outputs.core_paths) == {1, 2}
     assert {c["name"] for c in ctx.figures["routing_checks"]} >= {"tube_clearance",
                                                                   "bend_radius"}
 
@@ -212,8 +212,8 @@ def test_comb_cores_both_kernels_and_steinmetz_volume(tmp_path):
     ctx = run_stage(tmp_path, d, lay, formats=("stl", "step"))
     r = d.channels.radius_mm
     for rec, n_f in zip(sorted(ctx.solids, key=lambda s: s["name"]), (3, 2)):
-        lanes = ctx.artifacts["core_paths"]
-        fingers = ctx.artifacts["core_fingers"]
+        lanes = ctx.outputs.core_paths
+        fingers = ctx.outputs.core_fingers
         n = int(rec["name"][-1])
         assert len(fingers[n]) == n_f
         total = lanes[n].length + sum(f.length for f in fingers[n])
@@ -242,7 +242,7 @@ def test_precurved_teardrop_mesh_tip_up_step_refused(tmp_path, monkeypatch):
     ctx = run_stage(tmp_path / "a", d)
     assert all(all(v.values()) for rec in ctx.solids for v in rec["checks"].values())
     # every ring's tip points up (design +y): the stub ends stay tip-up for the mold seats
-    for part in ctx.artifacts["core_parts"]:
+    for part in ctx.outputs.core_parts:
         for seg in (part.solid.path.segments[0], part.solid.path.segments[-1]):
             t = seg.tangent(0.5)
             from softwave_cad.geometry.sweep import tip_frames

@@ -16,6 +16,7 @@ from scipy.integrate import quad
 
 from softwave_cad.pipeline import stage_molds
 from softwave_cad.pipeline.context import BuildContext
+from support import with_core_outputs
 from softwave_cad.foundation.errors import DesignCheckError, FieldError, ProofError
 from softwave_cad.kernels.mesh import build_mesh, mesh_boolean
 from softwave_cad.layout.rules import make_layout
@@ -183,7 +184,8 @@ def test_split_off_fails_check_with_size_needed(tmp_path):
     need = plan.x_hi - plan.x_lo
     assert not fit.passed and fit.figure == pytest.approx(need)
     assert f"needs a bed of {need:.2f} x {plan.footprint_width:.2f} mm" in fit.detail
-    ctx = BuildContext(design=d, layout=make_layout(d), out_dir=tmp_path, formats=("stl",))
+    ctx = with_core_outputs(BuildContext(design=d, layout=make_layout(d), out_dir=tmp_path,
+                                         formats=("stl",)))
     with pytest.raises(DesignCheckError, match="mold_fits_bed"):
         stage_molds.run(ctx)
     assert not any(tmp_path.iterdir())
@@ -191,7 +193,8 @@ def test_split_off_fails_check_with_size_needed(tmp_path):
 
 # ---------------------------------------------------------------- solids and the stage
 def _build(d, tmp_path, formats=("stl",)) -> BuildContext:
-    ctx = BuildContext(design=d, layout=make_layout(d), out_dir=tmp_path, formats=formats)
+    ctx = with_core_outputs(BuildContext(design=d, layout=make_layout(d), out_dir=tmp_path,
+                                         formats=formats))
     stage_molds.run(ctx)
     return ctx
 
@@ -558,7 +561,8 @@ def test_precurved_stub_lengths_around_the_wall_build_or_are_refused(tmp_path, t
     if not rep.passed:   # refused before any kernel runs, by name
         assert all(r.name for r in rep.failed)
         return
-    ctx = BuildContext(design=d, layout=rep.layout, out_dir=tmp_path, formats=("stl",))
+    ctx = with_core_outputs(BuildContext(design=d, layout=rep.layout, out_dir=tmp_path,
+                                         formats=("stl",)))
     stage_molds.run(ctx)     # raises ProofError if a file does not read back valid
     assert all(c["passed"] for c in ctx.figures["mold_checks"])
     for rec in ctx.solids:

@@ -39,7 +39,7 @@ def test_figures_for_the_manifest(built):
     assert f["predicted_direction"] == "forward"
     # amplitude and speed agree with the crawling formula of the equivalent mixed wave
     d = built.design
-    pr = built.artifacts["prediction"]
+    pr = built.outputs.prediction
     k = 2 * np.pi / d.wave.wavelength_mm
     th = pr.theta_equivalent_rad
     assert abs(th - np.pi / 2) < 0.1
@@ -84,7 +84,7 @@ def test_html_references_existing_files_and_summary(built):
 
 def test_predicted_wave_csv_reidentifies_to_the_same_wave(built):
     rec = read_csv(built.out_dir / "predicted_wave.csv")
-    pr = built.artifacts["prediction"]
+    pr = built.outputs.prediction
     assert np.array_equal(rec.y, pr.y_mm)
     d = built.design
     fit = identify(rec.t, rec.x, rec.y, frequency_hz=d.wave.frequency_hz,

@@ -49,7 +49,7 @@ def _contributors() -> list[tuple[str, Contributor, bool]]:
 
 def _refusal(exc: DesignCheckError, group: str) -> CheckResult:
     name = exc.checks[0] if exc.checks else group
-    return CheckResult(name, False, None, None, "", "", str(exc).split(": ", 1)[-1], group)
+    return CheckResult(name, False, None, None, "", "", exc.detail, group)
 
 
 def fabrication_checks(design: Design, layout: Layout) -> list[CheckResult]:

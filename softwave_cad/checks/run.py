@@ -45,8 +45,7 @@ def run_checks(design: Design, with_extras: bool = True) -> CheckReport:
         layout = make_layout(design)
     except DesignCheckError as exc:
         name = exc.checks[0] if exc.checks else "layout"
-        msg = str(exc).split(": ", 1)[-1]
-        rep.results.append(CheckResult(name, False, None, None, "", "", msg))
+        rep.results.append(CheckResult(name, False, None, None, "", "", exc.detail))
         return rep
     rep.layout = layout
     rep.results += layout_checks(design, layout)

@@ -36,13 +36,27 @@ class FieldError(InputError):
 
 
 class DesignCheckError(SoftwaveError):
-    """Each field is fine but the design is not buildable; names the failed check(s)."""
+    """Each field is fine but the design is not buildable; names the failed check(s).
+
+    Args:
+        message: the whole sentence a user reads.
+        checks: names of the failed checks.
+        detail: where and why, without the check's name (a failed check's ``detail``);
+            the message when not given.
+    """
 
     exit_code = 1
 
-    def __init__(self, message: str, checks: list[str] | None = None):
+    def __init__(self, message: str, checks: list[str] | None = None,
+                 detail: str | None = None):
         self.checks = checks or []
+        self.detail = message if detail is None else detail
         super().__init__(message)
+
+    @classmethod
+    def check_failed(cls, name: str, detail: str) -> DesignCheckError:
+        """"Check `name` failed: detail", naming the check."""
+        return cls(f"Check `{name}` failed: {detail}", [name], detail)
 
 
 class InternalError(SoftwaveError):

@@ -30,19 +30,19 @@ def window_layout(design: Design) -> Layout:
     k = wavenumber(design.wave.wavelength_mm)
     phi0 = phi0_from_count(design.channels.count_per_network, k, design.body.length_mm)
     if not items:
-        raise DesignCheckError("layout_feasible: no channel falls in any window "
-                               "(count_per_network too small for this body)", ["layout_feasible"])
+        detail = "no channel falls in any window (count_per_network too small for this body)"
+        raise DesignCheckError(f"layout_feasible: {detail}", ["layout_feasible"], detail)
     c = np.array([d["ideal"] for d in items])
     lo = np.array([d["lo"] for d in items])
     hi = np.array([d["hi"] for d in items])
     bad = feasibility(lo, hi, s)
     if bad is not None:
         a, b = items[bad.first], items[bad.last]
-        raise DesignCheckError(
-            f"layout_feasible: channels {bad.first + 1}..{bad.last + 1} (x ideal "
-            f"{a['ideal']:.2f}..{b['ideal']:.2f} mm) need {bad.needed_mm:.2f} mm at spacing "
-            f"{s:.2f} mm but their windows give {bad.available_mm:.2f} mm "
-            f"(reduce count_per_network, radius_mm or min_gap_mm)", ["layout_feasible"])
+        detail = (f"channels {bad.first + 1}..{bad.last + 1} (x ideal "
+                  f"{a['ideal']:.2f}..{b['ideal']:.2f} mm) need {bad.needed_mm:.2f} mm at "
+                  f"spacing {s:.2f} mm but their windows give {bad.available_mm:.2f} mm "
+                  f"(reduce count_per_network, radius_mm or min_gap_mm)")
+        raise DesignCheckError(f"layout_feasible: {detail}", ["layout_feasible"], detail)
     x = solve_chain_qp(c, lo, hi, s)
     nets = [d["network"] for d in items]
     signs = [d["sign"] for d in items]

@@ -153,10 +153,9 @@ def stub_lines(core_paths: dict[int, Path]) -> list[tuple[int, Line, bool]]:
     for n, p in sorted(core_paths.items()):
         for seg, start in ((p.segments[0], True), (p.segments[-1], False)):
             if not isinstance(seg, Line):
-                raise DesignCheckError(f"Check `stub_seat` failed: network {n} core path "
+                raise DesignCheckError.check_failed("stub_seat", f"network {n} core path "
                                        f"{'starts' if start else 'ends'} with a "
-                                       f"{type(seg).__name__}, not a straight stub.",
-                                       ["stub_seat"])
+                                       f"{type(seg).__name__}, not a straight stub.")
             out.append((n, seg, start))
     return out
 
@@ -192,10 +191,9 @@ def _seats(design: Design, core_paths: dict[int, Path], plan_x: tuple[float, flo
         tang = np.array([1.0, float(curve.dy(end_x)), 0.0])
         tang /= np.linalg.norm(tang)
         if abs(abs(float(u @ tang)) - 1.0) > 1e-9 or abs(float(p_body[1] - curve.y(end_x))) > 1e-6:
-            raise DesignCheckError(f"Check `stub_seat` failed: network {n} stub at x = {end_x:g} "
+            raise DesignCheckError.check_failed("stub_seat", f"network {n} stub at x = {end_x:g} "
                                    f"does not leave along the mid-surface tangent, so it cannot "
-                                   f"sit in a half-round seat on the parting surface.",
-                                   ["stub_seat"])
+                                   f"sit in a half-round seat on the parting surface.")
         face = x_lo if start else x_hi
         # distance along the stub from its body end to the plane x = face
         to_face = abs(face - p_body[0]) / abs(u[0])

@@ -5,10 +5,52 @@ from __future__ import annotations
 import hashlib
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 from ..design.schema import Design
+from ..foundation.errors import InternalError
+from ..foundation.results import CheckResult
+from ..geometry.path import Path as CorePath
+from ..kernels.meshdata import MeshData
 from ..layout.types import Layout
+from ..parts.description import Part
+from ..predict.discrete import Prediction
+from ..predict.maps import PhaseSweep, PressureMap
+
+T = TypeVar("T")
+
+
+@dataclass
+class StageOutputs:
+    """What one stage hands on to later ones (None until the stage that makes it ran).
+
+    Attributes:
+        check_results: every check result of the design (the pipeline's ``run_checks``).
+        core_paths: routed centreline of each network (cores stage), design coordinates.
+        core_fingers: comb fingers of each network, or None for a serpentine (cores stage).
+        core_parts: the core part descriptions (cores stage).
+        core_meshes: core meshes by part name, design coordinates (cores stage).
+        prediction, pressure_map, phase_sweep: the predicted wave and its maps (prediction
+            stage).
+    """
+
+    check_results: list[CheckResult] | None = None
+    core_paths: dict[int, CorePath] | None = None
+    core_fingers: dict[int, list[CorePath]] | None = None
+    core_parts: list[Part] | None = None
+    core_meshes: dict[str, MeshData] | None = None
+    prediction: Prediction | None = None
+    pressure_map: PressureMap | None = None
+    phase_sweep: PhaseSweep | None = None
+
+
+def required(value: T | None, what: str) -> T:
+    """``value``, or InternalError when the stage that makes ``what`` has not run (a stage
+    order bug, not bad input)."""
+    if value is None:
+        raise InternalError(f"build stage order: {what} is needed before the stage that "
+                            "makes it ran")
+    return value
 
 
 @dataclass
@@ -18,7 +60,7 @@ class BuildContext:
     Stages write files under ``out_dir`` (a temporary folder renamed into place only when the
     whole build succeeded) and record them with :meth:`add_file`; solids with :meth:`add_solid`;
     scalar results (predicted TWR, silicone mass, ...) in ``figures``; stage times in
-    ``timings_s``. ``artifacts`` passes objects between stages (e.g. core paths, meshes).
+    ``timings_s``. ``outputs`` passes objects between stages (:class:`StageOutputs`).
     """
 
     design: Design
@@ -29,7 +71,7 @@ class BuildContext:
     solids: list[dict[str, Any]] = field(default_factory=list)
     figures: dict[str, Any] = field(default_factory=dict)
     timings_s: dict[str, float] = field(default_factory=dict)
-    artifacts: dict[str, Any] = field(default_factory=dict)
+    outputs: StageOutputs = field(default_factory=StageOutputs)
     messages: list[str] = field(default_factory=list)
 
     def add_file(self, path: Path, role: str, material: str | None = None,

@@ -24,7 +24,7 @@ STAGES: list[tuple[str, str]] = [
     ("tables", "stage_tables"),
     ("strain_layers", "stage_strain_layers"),
     ("cores", "stage_cores"),
-    ("molds", "stage_molds"),   # after cores: uses ctx.artifacts core_paths / core_meshes
+    ("molds", "stage_molds"),   # after cores: uses ctx.outputs core_paths / core_meshes
     ("prediction", "stage_prediction"),
     ("report", "stage_report"),
 ]
@@ -62,7 +62,7 @@ def build(design: Design, out_root: Path, formats: tuple[str, ...] | None = None
     tmp = Path(tempfile.mkdtemp(prefix=f".{design.name}.tmp-", dir=out_root))
     tmp.chmod(0o755)
     ctx = BuildContext(design=design, layout=rep.layout, out_dir=tmp, formats=fmts)
-    ctx.artifacts["check_results"] = rep.results  # stages reuse them instead of re-checking
+    ctx.outputs.check_results = rep.results  # stages reuse them instead of re-checking
     ctx.timings_s["checks_and_layout"] = time.perf_counter() - t0
     try:
         for name, mod in (stages if stages is not None else STAGES):

@@ -64,7 +64,7 @@ def run(ctx: BuildContext) -> None:
     tol = d.fabrication.core.chordal_tolerance_mm
     t0 = time.perf_counter()
     paths = route_networks(d, ctx.layout)
-    done = [c for c in ctx.artifacts.get("check_results", ()) if c.group == "routing"]
+    done = [c for c in ctx.outputs.check_results or () if c.group == "routing"]
     checks = done or routing_checks(d, ctx.layout, paths)  # run_checks already measured them
     ctx.figures["routing_checks"] = [c.as_dict() for c in checks]
     failed = [c for c in checks if not c.passed]
@@ -127,7 +127,7 @@ def run(ctx: BuildContext) -> None:
     ctx.timings_s["cores_mesh_kernel"] = t_mesh_total
     if "step" in ctx.formats:
         ctx.timings_s["cores_occ_kernel"] = t_occ_total
-    ctx.artifacts["core_paths"] = paths
-    ctx.artifacts["core_fingers"] = fingers
-    ctx.artifacts["core_parts"] = parts
-    ctx.artifacts["core_meshes"] = meshes
+    ctx.outputs.core_paths = paths
+    ctx.outputs.core_fingers = fingers
+    ctx.outputs.core_parts = parts
+    ctx.outputs.core_meshes = meshes

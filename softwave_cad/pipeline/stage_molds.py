@@ -23,14 +23,12 @@ from ..foundation.results import ProofResult
 from ..foundation.tolerances import TOL
 from ..proof.assembly_file import prove_assembly_file
 from ..proof.assembly_proof import assembly_proof
-from ..parts.cores import core_parts
 from ..parts.description import Part
 from ..parts.molds import MoldPlan, mold_checks, mold_plan, parts_of_plan
 from ..proof.mesh_proof import abs_volume_error_bound, prove_file_of_mesh
 from ..proof.placement import placement_proof
 from ..proof.step_proof import step_proof_checks
-from ..routing import route_networks
-from .context import BuildContext
+from .context import BuildContext, required
 
 ASSEMBLY = "assembly.3mf"
 
@@ -66,9 +64,8 @@ def run(ctx: BuildContext) -> None:
     d = ctx.design
     tol = d.fabrication.core.chordal_tolerance_mm
     t0 = time.perf_counter()
-    paths = ctx.artifacts.get("core_paths") or route_networks(d, ctx.layout)
-    core_meshes: dict[str, MeshData] = ctx.artifacts.get("core_meshes") or {
-        p.name: build_mesh(p.solid, tol) for p in core_parts(d, paths)}
+    paths = required(ctx.outputs.core_paths, "core_paths")
+    core_meshes = required(ctx.outputs.core_meshes, "core_meshes")
     plan = mold_plan(d, paths)
     parts = parts_of_plan(d, plan)
     checks = mold_checks(d, parts, plan=plan)

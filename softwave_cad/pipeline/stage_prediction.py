@@ -14,7 +14,7 @@ from .context import BuildContext
 
 def run(ctx: BuildContext) -> None:
     """Predict; figures predicted_twr, amplitude_mm, speed_mm_per_cycle, deviation_mm, ...;
-    artifacts prediction, pressure_map, phase_sweep for the report stage."""
+    outputs prediction, pressure_map, phase_sweep for the report stage."""
     d, lay = ctx.design, ctx.layout
     pr = predict(d, lay)
     pmap = pressure_map(d, lay)
@@ -27,7 +27,7 @@ def run(ctx: BuildContext) -> None:
     wp = working_point(d, lay)
     if wp is not None:
         ctx.figures.update(p_hat_min_deviation_mbar=wp[0], min_deviation_mm=wp[1])
-    ctx.artifacts.update(prediction=pr, pressure_map=pmap, phase_sweep=sweep)
+    ctx.outputs.prediction, ctx.outputs.pressure_map, ctx.outputs.phase_sweep = pr, pmap, sweep
 
     path = ctx.out_dir / "predicted_wave.csv"
     write_csv(path, pr.t_s, pr.x_mm, pr.y_mm)

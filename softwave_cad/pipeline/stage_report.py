@@ -10,11 +10,10 @@ import numpy as np
 from ..checks.design_checks import layout_checks
 from ..foundation.errors import ProofError
 from ..predict.checks import prediction_checks
-from ..predict.discrete import predict
-from ..predict.maps import phase_sweep, pressure_map
+from ..predict.maps import pressure_map
 from ..report import plots
 from ..report.html import referenced_files, write_report
-from .context import BuildContext
+from .context import BuildContext, required
 
 
 def _check_png(path: Path) -> None:
@@ -45,9 +44,9 @@ def check_html(path: Path) -> list[str]:
 
 def run(ctx: BuildContext) -> None:
     d, lay = ctx.design, ctx.layout
-    pr = ctx.artifacts.get("prediction") or predict(d, lay)
-    pmap = ctx.artifacts.get("pressure_map") or pressure_map(d, lay)
-    sweep = ctx.artifacts.get("phase_sweep") or phase_sweep(d, lay)
+    pr = required(ctx.outputs.prediction, "prediction")
+    pmap = required(ctx.outputs.pressure_map, "pressure_map")
+    sweep = required(ctx.outputs.phase_sweep, "phase_sweep")
     figures = ctx.figures or pr.figures()
     # the map is affine in (p1_hat, p2_hat): a fine grid for the contour costs nothing more
     fine = pressure_map(d, lay, n=45, theta_rad=pmap.theta_rad)

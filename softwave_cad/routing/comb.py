@@ -43,10 +43,10 @@ def comb_lanes(design: Design) -> dict[int, Path]:
 def comb_networks(design: Design, layout: Layout) -> dict[int, Path]:
     """The lanes of a comb (its fingers: :func:`comb_fingers`); circular profile only."""
     if design.fabrication.core.profile != "circle":
-        raise DesignCheckError(
-            "Check `comb_profile` failed: the comb topology is built with "
+        raise DesignCheckError.check_failed(
+            "comb_profile", "the comb topology is built with "
             "fabrication.core.profile = \"circle\" only (its exact volume is closed-form "
-            "for circular fingers).", ["comb_profile"])
+            "for circular fingers).")
     return comb_lanes(design)
 
 

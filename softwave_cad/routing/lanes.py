@@ -86,18 +86,17 @@ def route_lane(fr: Frame, network: int, detours: Iterable[Detour] = ()) -> Path:
         x_f, x_g, gsegs = detour.leave_x, detour.return_x, detour.segments
         if x_f < x_prev - 1e-12:
             where = "the end face x = 0" if x_prev == 0.0 else f"the lane at x = {x_prev:.3f}"
-            raise DesignCheckError(
-                f"Check `lane_room` failed: network {network} fillet into x = "
-                f"{detour.first_channel_x:.3f} mm starts at x = {x_f:.3f} mm, before {where}.",
-                ["lane_room"])
+            raise DesignCheckError.check_failed(
+                "lane_room", f"network {network} fillet into x = "
+                f"{detour.first_channel_x:.3f} mm starts at x = {x_f:.3f} mm, before {where}.")
         if x_f > x_prev:
             segs.append(PrecurveRun(cv, x_prev, x_f, zl))
         segs.extend(gsegs)
         x_prev = x_g
     if x_prev > fr.length:
-        raise DesignCheckError(
-            f"Check `lane_room` failed: network {network} fillet ends at x = {x_prev:.3f} mm "
-            f"beyond the end face x = {fr.length} mm.", ["lane_room"])
+        raise DesignCheckError.check_failed(
+            "lane_room", f"network {network} fillet ends at x = {x_prev:.3f} mm "
+            f"beyond the end face x = {fr.length} mm.")
     if fr.length > x_prev:
         segs.append(PrecurveRun(cv, x_prev, fr.length, zl))
     p1, t1 = lane_point(cv, fr.length, zl), lane_tangent(cv, fr.length)

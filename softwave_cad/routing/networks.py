@@ -26,7 +26,7 @@ def route_networks(design: Design, layout: Layout) -> dict[int, Path]:
     the comb topology the lane with its stubs (fingers: ``routing.comb.comb_fingers``)."""
     other = [n for n in layout.networks if n not in (1, 2)]
     if other:
-        raise DesignCheckError(
-            f"Check `networks` failed: network(s) {other} cannot be routed in one layer with "
-            "two side lanes (only networks 1 and 2 are).", ["networks"])
+        raise DesignCheckError.check_failed(
+            "networks", f"network(s) {other} cannot be routed in one layer with "
+            "two side lanes (only networks 1 and 2 are).")
     return TOPOLOGIES[design.channels.topology](design, layout)

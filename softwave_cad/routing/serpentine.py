@@ -48,10 +48,10 @@ def _group_segments(fr: Frame, network: int, group: list[Channel]
     """Segments of one group: (lane x where it leaves, lane x where it returns, segments)."""
     name = f"network {network} group at x = {group[0].x_mm:.3f} mm ({len(group)} channels)"
     if len(group) % 2:
-        raise DesignCheckError(
-            f"Check `parity` failed: serpentine {name} holds an odd number of crossings; a "
+        raise DesignCheckError.check_failed(
+            "parity", f"serpentine {name} holds an odd number of crossings; a "
             "group entered and left from the same lane needs an even count (or use "
-            "channels.topology = \"comb\").", ["parity"])
+            "channels.topology = \"comb\").")
     cv, rb, sg = fr.curve, fr.bend_radius, fr.direction(network)
     zl = fr.lane_z(network)
     z_apex_far = fr.lane_z(3 - network) - sg * (2 * fr.tube_radius + fr.gap)
@@ -77,11 +77,10 @@ def _group_segments(fr: Frame, network: int, group: list[Channel]
         else:              # back towards the lane
             z0, z1, heading = far_in, near_out, -sg * Z
         if sg * (z1 - z0) * (1 if i % 2 == 0 else -1) <= 0.0:
-            raise DesignCheckError(
-                f"Check `crossing_length` failed: crossing at x = {xs[i]:.3f} mm of {name} "
+            raise DesignCheckError.check_failed(
+                "crossing_length", f"crossing at x = {xs[i]:.3f} mm of {name} "
                 f"has no room between the fillets/U-turns (span {abs(z1 - z0):.3f} mm, "
-                "bend radius or channel spacing too large for the body width).",
-                ["crossing_length"])
+                "bend radius or channel spacing too large for the body width).")
         a = np.array([xs[i], ys[i], z0])
         b = np.array([xs[i], ys[i], z1])
         segs.append(Line(tuple(a), tuple(b)))

@@ -61,4 +61,4 @@ def refuse_step(design: Design, paths: dict[int, Path], formats: Iterable[str]) 
     """Raise the first failed STEP refusal as a DesignCheckError naming it."""
     for c in step_refusals(design, paths, formats):
         if not c.passed:
-            raise DesignCheckError(f"Check `{c.name}` failed: {c.detail}", [c.name])
+            raise DesignCheckError.check_failed(c.name, c.detail)
