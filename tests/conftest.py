@@ -10,9 +10,9 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from hypothesis import settings
 
 from softwave_cad.design.overrides import apply_overrides
-from hypothesis import settings
 
 # CI runs the property tests on fixed examples (a red CI must be reproducible); locally every
 # run draws new ones. `SOFTWAVE_HYPOTHESIS=thorough` asks for many more examples.
@@ -53,7 +53,7 @@ def hand_layout(pairs: list[tuple[float, int]]):
 def run_cli(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
     """Run the real console entry point in a subprocess (exit codes and stderr as a user sees)."""
     return subprocess.run([sys.executable, "-c", "from softwave_cad.cli import main; main()",
-                           *args], capture_output=True, text=True, cwd=cwd or ROOT)
+                           *args], capture_output=True, text=True, cwd=cwd or ROOT, check=False)
 
 
 @pytest.fixture

@@ -14,16 +14,18 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from softwave_cad.bench import geometry, math as bmath, pipeline, scaling, stability
+from softwave_cad.bench import geometry, pipeline, scaling, stability
+from softwave_cad.bench import math as bmath
 from softwave_cad.bench.coldstart import CAD_MODULES, run_cli
 from softwave_cad.bench.designs import template_design
 from softwave_cad.bench.runner import format_table, key_figures
 from softwave_cad.bench.timing import loglog_exponent, measure, read_csv, write_csv
-from softwave_cad.foundation.errors import FieldError, InputError
-from softwave_cad.geometry.path import Arc, Line, Path as GPath
+from softwave_cad.foundation.errors import FieldError, InternalError
+from softwave_cad.geometry.path import Arc, Line
+from softwave_cad.geometry.path import Path as GPath
+from softwave_cad.geometry.sweep import ring_sag
 from softwave_cad.kernels.mesh import build_mesh
 from softwave_cad.kernels.meshdata import MeshData
-from softwave_cad.geometry.sweep import ring_sag
 from softwave_cad.parts.description import Part, Sweep
 from softwave_cad.proof.output_folder import reread_output
 
@@ -50,7 +52,7 @@ def test_measure_calls_runs_and_reports_median_and_peak():
     assert t.min_s == min(t.runs_s)
     assert t.peak_bytes >= 8_000_000
     assert t.value.shape == (1_000_000,)
-    with pytest.raises(InputError, match="repeat"):
+    with pytest.raises(InternalError, match="repeat"):
         measure(fn, repeat=0)
 
 
@@ -69,7 +71,7 @@ def test_exponents_of_synthetic_linear_and_quadratic_stages():
     ex = scaling.exponents(rows)
     assert ex["lin"] == pytest.approx(1.0, abs=1e-9)
     assert ex["quad"] == pytest.approx(2.0, abs=1e-9)
-    with pytest.raises(InputError):
+    with pytest.raises(InternalError):
         loglog_exponent([1.0], [1.0])
 
 
@@ -281,7 +283,7 @@ def test_cli_bench_math_writes_consistent_files(tmp_path):
     out = tmp_path / "bench"
     proc = subprocess.run([sys.executable, "-c", "from softwave_cad.cli import main; main()",
                            "bench", "-o", str(out), "--quick", "--only", "math"],
-                          capture_output=True, text=True)
+                          capture_output=True, text=True, check=False)
     assert proc.returncode == 0, proc.stderr
     summary = json.loads((out / "bench.json").read_text())
     assert list(summary["benches"]) == ["math"] and summary["machine"]["nproc"] >= 1

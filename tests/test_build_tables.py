@@ -8,11 +8,11 @@ import json
 
 import numpy as np
 import pytest
-
 from conftest import design_from, run_cli
-from softwave_cad.pipeline.pipeline import build
+
 from softwave_cad.foundation.errors import SoftwaveError
 from softwave_cad.layout.rules import make_layout
+from softwave_cad.pipeline.pipeline import build
 from softwave_cad.wave.schedule_of import nominal_pressure_of
 
 TABLES_ONLY = [("tables", "stage_tables")]
@@ -28,8 +28,8 @@ def test_tables_read_back(tmp_path, straight):
     for row, c in zip(rows, lay.channels):
         assert float(row["x_mm"]) == pytest.approx(c.x_mm, abs=1e-6)
         assert row["side"] in ("top", "bottom")
-        assert float(row["shift_mm"]) == pytest.approx(float(row["x_mm"]) - float(row["ideal_x_mm"]),
-                                                       abs=2e-6)
+        shift = float(row["x_mm"]) - float(row["ideal_x_mm"])
+        assert float(row["shift_mm"]) == pytest.approx(shift, abs=2e-6)
     sched = np.genfromtxt(out / "pressure_schedule.csv", delimiter=",", names=True)
     assert sched.dtype.names == ("t_s", "p1_mbar", "p2_mbar")
     p0 = nominal_pressure_of(straight, lay)

@@ -89,7 +89,8 @@ def test_bad_calibration_inputs(tmp_path):
 def _csv(path, p, angle, deg=False):
     col = "angle_deg" if deg else "angle_rad"
     vals = np.degrees(angle) if deg else angle
-    path.write_text(f"p_mbar,{col}\n" + "".join(f"{float(a)!r},{float(b)!r}\n" for a, b in zip(p, vals)))
+    rows = "".join(f"{float(a)!r},{float(b)!r}\n" for a, b in zip(p, vals))
+    path.write_text(f"p_mbar,{col}\n" + rows)
     return path
 
 
@@ -117,7 +118,8 @@ def test_cli_calibrate_bad_input_exit_2(tmp_path):
     for path, words in bad:
         proc = subprocess.run([sys.executable, "-c", "from softwave_cad.cli import main; main()",
                                "calibrate", str(path), "--channels", "12",
-                               "--youngs-modulus-mpa", "0.97"], capture_output=True, text=True)
+                               "--youngs-modulus-mpa", "0.97"], capture_output=True, text=True,
+                              check=False)
         assert proc.returncode == 2, proc.stderr
         lines = proc.stderr.strip().splitlines()
         assert len(lines) == 1 and words in lines[0]

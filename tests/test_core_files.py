@@ -10,13 +10,13 @@ import pytest
 from conftest import design_from
 from test_routing import TWO, hand_layout
 
-from softwave_cad.pipeline import stage_cores
-from softwave_cad.pipeline.context import BuildContext
-from softwave_cad.foundation.errors import DesignCheckError, ProofError
 from softwave_cad.export.mesh_files import write_stl
+from softwave_cad.foundation.errors import DesignCheckError, ProofError
 from softwave_cad.kernels.meshdata import MeshData
 from softwave_cad.layout.rules import make_layout
 from softwave_cad.parts.cores import bed_fit, core_parts, exact_bbox
+from softwave_cad.pipeline import stage_cores
+from softwave_cad.pipeline.context import BuildContext
 from softwave_cad.proof.mesh_proof import diagnose_file, proof_checks, require, volume_bound
 from softwave_cad.routing import route_networks
 from softwave_cad.routing.lanes import routing_frame
@@ -109,7 +109,7 @@ def test_bed_placement_flat_rotated_and_overhang():
     lo, hi = exact_bbox(part.solid, m)
     assert np.allclose(m[:3, :3], [[1, 0, 0], [0, 0, -1], [0, 1, 0]])   # no rotation needed
     assert lo[2] == pytest.approx(0.0, abs=1e-12) and hi[2] == pytest.approx(2.0, abs=1e-9)
-    assert 0 <= lo[0] and hi[0] <= 400 and 0 <= lo[1] and hi[1] <= 400
+    assert lo[0] >= 0 and hi[0] <= 400 and lo[1] >= 0 and hi[1] <= 400
     # a long narrow bed across: fits only turned by 90 degrees
     d2 = design_from("straight", fabrication__printer__bed_x_mm=70.0,
                      fabrication__printer__bed_y_mm=330.0)
@@ -117,7 +117,7 @@ def test_bed_placement_flat_rotated_and_overhang():
     m2 = np.asarray(part2.print_transform)
     lo2, hi2 = exact_bbox(part2.solid, m2)
     assert abs(m2[0, 0]) < 1e-12 and abs(abs(m2[1, 0]) - 1) < 1e-12
-    assert -1e-9 <= lo2[0] and hi2[0] <= 70 + 1e-9 and -1e-9 <= lo2[1] and hi2[1] <= 330 + 1e-9
+    assert lo2[0] >= -1e-9 and hi2[0] <= 70 + 1e-9 and lo2[1] >= -1e-9 and hi2[1] <= 330 + 1e-9
     # a 220 mm bed: best at 45 degrees, overhang = bbox of the rotated core
     d3 = design_from("straight", fabrication__printer__bed_x_mm=220.0,
                      fabrication__printer__bed_y_mm=220.0)

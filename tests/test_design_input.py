@@ -5,7 +5,6 @@ from __future__ import annotations
 import re
 
 import pytest
-
 from conftest import TEMPLATES, run_cli
 
 BASE = (TEMPLATES / "precurved.toml").read_text()
@@ -25,7 +24,8 @@ CASES = [
     ("amplitude_mm = 2.0", "amplitude_mm = nan", "wave.amplitude_mm", "finite"),
     ("wavelength_mm = 140.0", "wavelength_mm = inf", "wave.wavelength_mm", "finite"),
     ("radius_mm = 1.0", 'radius_mm = "one"', "channels.radius_mm", "type"),
-    ("youngs_modulus_mpa = 0.97", "youngs_modulus_mpa = 500.0", "body.youngs_modulus_mpa", "<= 100"),
+    ("youngs_modulus_mpa = 0.97", "youngs_modulus_mpa = 500.0", "body.youngs_modulus_mpa",
+     "<= 100"),
     ("count_per_network = 16", "count_per_network = 0", "channels.count_per_network", ">= 1"),
     ("count_per_network = 16", "count_per_network = 16.5", "channels.count_per_network", "type"),
     ('direction = "forward"', 'direction = "sideways"', "wave.direction", "one of"),

@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import pytest
-
 from conftest import design_from, hand_layout
+
 from softwave_cad.checks.run import run_checks
 from softwave_cad.layout.rules import make_layout
 from softwave_cad.routing import route_networks, routing_checks

@@ -11,8 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from softwave_cad.analysis.data_io import read_csv, read_npz, read_wave_data, write_csv
-from softwave_cad.analysis.identify import (coefficient_transformation, identify,
-                                            synthetic_wave)
+from softwave_cad.analysis.identify import coefficient_transformation, identify, synthetic_wave
 from softwave_cad.cli import cli
 from softwave_cad.foundation.errors import InputError
 from softwave_cad.wave.locomotion import analytic_twr
@@ -233,7 +232,8 @@ def test_cli_bad_data_exit_2(tmp_path):
     ]
     for path, extra, words in cases:
         proc = subprocess.run([sys.executable, "-c", "from softwave_cad.cli import main; main()",
-                               "analyze", str(path), *extra], capture_output=True, text=True)
+                               "analyze", str(path), *extra], capture_output=True, text=True,
+                              check=False)
         assert proc.returncode == 2, (words, proc.stderr)
         lines = proc.stderr.strip().splitlines()
         assert len(lines) == 1 and words in lines[0] and "Traceback" not in proc.stderr

@@ -13,7 +13,6 @@ import textwrap
 from pathlib import Path
 
 import pytest
-
 from import_graph import LAYERS, all_imports, function_level_imports, measure
 
 # cli/ loads a subcommand's implementation only when that subcommand runs (`--help` and the

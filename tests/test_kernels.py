@@ -9,17 +9,38 @@ from conftest import design_from
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from softwave_cad.foundation.errors import InputError, ProofError
+from softwave_cad.foundation.errors import InternalError, ProofError
 from softwave_cad.geometry.path import Arc, Line, Path, PrecurveRun
 from softwave_cad.geometry.profile import OffsetCurve2D, Polyline2D, Profile2D
+from softwave_cad.geometry.sweep import (
+    RING_SHARE,
+    circle_segments,
+    path_samples,
+    path_tolerance,
+    profile_polygon,
+    ring_sag,
+    ring_segments,
+    rotation_minimising_frames,
+    sweep_path_samples,
+    teardrop_area,
+    tip_frames,
+    tip_twist,
+)
 from softwave_cad.kernels.mesh import build_mesh, to_manifold
 from softwave_cad.kernels.meshdata import MeshData
-from softwave_cad.geometry.sweep import RING_SHARE, circle_segments, path_samples, path_tolerance, profile_polygon, ring_sag, ring_segments, rotation_minimising_frames, sweep_path_samples, teardrop_area, tip_frames, tip_twist
 from softwave_cad.kernels.tube import sweep_mesh
 from softwave_cad.layout.rules import make_layout
 from softwave_cad.parts.cores import core_parts, sweep_exact_volume
-from softwave_cad.parts.description import (Box, Cylinder, Difference, Intersection, Part,
-                                            Prism, Sweep, Union_)
+from softwave_cad.parts.description import (
+    Box,
+    Cylinder,
+    Difference,
+    Intersection,
+    Part,
+    Prism,
+    Sweep,
+    Union_,
+)
 from softwave_cad.proof.mesh_proof import abs_volume_error_bound, volume_bound
 from softwave_cad.routing import route_networks
 from softwave_cad.wave.precurve import PreCurve
@@ -143,7 +164,7 @@ def test_rotation_minimising_frames_do_not_twist_on_a_plane_curve():
 
 
 def test_sweep_below_bend_radius_refused():
-    with pytest.raises(InputError, match="Sweep.radius"):
+    with pytest.raises(InternalError, match="Sweep.radius"):
         build_mesh(Sweep(hairpin(radius=1.0), 1.0), TOL)
 
 
@@ -164,7 +185,7 @@ def test_hundreds_of_channels_mesh_only():
     x = 10.0
     for blk in range(100):
         n = 1 + blk % 2
-        for i in range(4):
+        for _i in range(4):
             chs.append(Channel(n, 0, x, 0.0, 1, x, blk))
             x += 4.0
         x += 15.0
@@ -222,7 +243,7 @@ def test_occ_primitives_and_teardrop():
     path = Path((run, Arc(tuple(c), 5.0, (0, 0, -1.0), tuple(t1), np.pi / 2)))
     tw = Sweep(path, 1.0, "teardrop", (0.0, 1.0, 0.0))
     assert tip_twist(tw) > 1e-3
-    with pytest.raises(InputError, match="twists"):
+    with pytest.raises(InternalError, match="twists"):
         build_occ(tw)
 
 

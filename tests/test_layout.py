@@ -4,18 +4,22 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import design_from
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 from scipy.optimize import minimize
 
-from conftest import design_from
 from softwave_cad.checks.run import run_checks
 from softwave_cad.foundation.errors import DesignCheckError, SoftwaveError
 from softwave_cad.layout.chain_qp import feasibility, solve_chain_qp
-from softwave_cad.layout.discrete import (channel_count, numeric_positions, paper_positions,
-                                          phi0_from_count)
-from softwave_cad.layout.strain_pattern import strain_segments
+from softwave_cad.layout.discrete import (
+    channel_count,
+    numeric_positions,
+    paper_positions,
+    phi0_from_count,
+)
 from softwave_cad.layout.rules import make_layout
+from softwave_cad.layout.strain_pattern import strain_segments
 from softwave_cad.layout.window_problem import windows
 from softwave_cad.wave.density import shape, wavenumber
 

@@ -8,25 +8,24 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import design_from as design
 import trimesh
+from conftest import design_from as design
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.integrate import quad
-
-from softwave_cad.pipeline import stage_molds
-from softwave_cad.pipeline.context import BuildContext
 from support import with_core_outputs
+
 from softwave_cad.foundation.errors import DesignCheckError, FieldError, ProofError
 from softwave_cad.kernels.mesh import build_mesh, mesh_boolean
 from softwave_cad.layout.rules import make_layout
-from softwave_cad.proof.assembly_proof import assembly_proof, thickness_mm
-from softwave_cad.proof.mesh_proof import prove_file_of_mesh
-from softwave_cad.proof.placement import overhang_area
 from softwave_cad.parts.body import body_part, body_volume_mm3, mid_length_mm
 from softwave_cad.parts.cores import core_parts
 from softwave_cad.parts.molds import mold_checks, mold_plan, parts_of_plan, placed_bounds
-from softwave_cad.proof.mesh_proof import abs_volume_error_bound
+from softwave_cad.pipeline import stage_molds
+from softwave_cad.pipeline.context import BuildContext
+from softwave_cad.proof.assembly_proof import assembly_proof, thickness_mm
+from softwave_cad.proof.mesh_proof import abs_volume_error_bound, prove_file_of_mesh
+from softwave_cad.proof.placement import overhang_area
 from softwave_cad.routing import route_networks
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -159,7 +158,7 @@ def test_bed_smaller_than_any_section_is_refused():
         mold_plan(d, {})
     msg = str(exc.value)
     assert "`fabrication.printer.bed_x_mm` = 30.0: must be >= " in msg and "\n" not in msg
-    got = float(msg.split("must be >= ")[1].split(" mm")[0])
+    got = float(msg.split("must be >= ")[1].split(" mm", maxsplit=1)[0])
     assert got >= need - 1e-9   # never below the smallest possible section
     ok = mold_plan(design("precurved", fabrication__printer__bed_x_mm=got,
                           fabrication__printer__bed_y_mm=100.0), {})
@@ -504,11 +503,11 @@ def _no_float32_merge(m, name):
 
 
 def test_precurved_blind_seat_design_builds_and_every_file_proves(tmp_path):
-    from softwave_cad.pipeline.pipeline import build
     from softwave_cad.checks.run import run_checks
     from softwave_cad.kernels.mesh import build_manifold, merge_near_vertices
     from softwave_cad.parts.description import Difference, Prism
     from softwave_cad.parts.molds import _half_profile
+    from softwave_cad.pipeline.pipeline import build
 
     d = _bug1()
     rep = run_checks(d)

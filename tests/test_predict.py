@@ -2,16 +2,15 @@
 
 from __future__ import annotations
 
-
 import numpy as np
 import pytest
 from conftest import design_from
 
-from softwave_cad.layout.types import Channel, Layout
-from softwave_cad.layout.rules import make_layout
 from softwave_cad.layout.paper import paper_layout
+from softwave_cad.layout.rules import make_layout
+from softwave_cad.layout.types import Channel, Layout
 from softwave_cad.predict.checks import prediction_checks
-from softwave_cad.predict.discrete import (deflection, equivalent_mixed_wave, predict)
+from softwave_cad.predict.discrete import deflection, equivalent_mixed_wave, predict
 from softwave_cad.predict.maps import phase_sweep, pressure_map
 from softwave_cad.wave.locomotion import analytic_twr
 from softwave_cad.wave.pressure import InletSchedule

@@ -9,8 +9,13 @@ import math
 
 import pytest
 
-from softwave_cad.bench.pin import (REGRESSION_DIR, compare, entry_design, entry_figures,
-                                    load_designs)
+from softwave_cad.bench.pin import (
+    REGRESSION_DIR,
+    compare,
+    entry_design,
+    entry_figures,
+    load_designs,
+)
 from softwave_cad.checks.run import run_checks
 
 ENTRIES = load_designs()

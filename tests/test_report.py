@@ -11,11 +11,11 @@ from matplotlib.image import imread
 
 from softwave_cad.analysis.data_io import read_csv
 from softwave_cad.analysis.identify import identify
-from softwave_cad.pipeline import stage_prediction, stage_report
-from softwave_cad.pipeline.context import BuildContext
 from softwave_cad.design.load import load_design
 from softwave_cad.foundation.errors import ProofError
 from softwave_cad.layout.rules import make_layout
+from softwave_cad.pipeline import stage_prediction, stage_report
+from softwave_cad.pipeline.context import BuildContext
 from softwave_cad.report import plots
 from softwave_cad.report.html import referenced_files
 

@@ -12,11 +12,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.integrate import quad
 
-from softwave_cad.pipeline.context import BuildContext
-from softwave_cad.pipeline import stage_strain_layers
 from softwave_cad.foundation.errors import FieldError, ProofError
 from softwave_cad.layout.strain_pattern import strain_segments
 from softwave_cad.layout.types import Layout
+from softwave_cad.pipeline import stage_strain_layers
+from softwave_cad.pipeline.context import BuildContext
 from softwave_cad.strain.dxf_writer import prove_strain_dxf, write_strain_dxf
 from softwave_cad.strain.nesting import Item, nest, sheet_count
 from softwave_cad.strain.strips import strain_strips
@@ -51,7 +51,7 @@ def test_straight_strips_are_half_wavelengths_with_shorter_ends():
     lam = d.wave.wavelength_mm
     lengths = [s.length_mm for s in strips]
     assert lengths[0] == pytest.approx(3 * lam / 8)
-    assert all(L == pytest.approx(lam / 2) for L in lengths[1:-1])
+    assert all(pytest.approx(lam / 2) == L for L in lengths[1:-1])
     assert sum(lengths) == pytest.approx(d.body.length_mm)
     assert [s.side for s in strips] == ["bottom", "top", "bottom", "top", "bottom"]
     assert all(s.width_mm == d.body.width_mm for s in strips)
@@ -237,8 +237,8 @@ def test_stage_records_file_and_figures(tmp_path):
     assert rec["format"] == "dxf" and rec["size_bytes"] == (tmp_path / rec["path"]).stat().st_size
     lengths = [s["length_mm"] for s in ctx.figures["strain_strips"]]
     for s, L in zip(ctx.figures["strain_strips"], lengths):
-        assert L == pytest.approx(numeric_face_length(d, s["x0_mm"], s["x1_mm"], s["side"]),
-                                  abs=1e-4)
+        assert pytest.approx(numeric_face_length(d, s["x0_mm"], s["x1_mm"], s["side"]),
+                                  abs=1e-4) == L
     doc = ezdxf.readfile(str(tmp_path / "strain_layers.dxf"))
     assert len(doc.modelspace().query('LWPOLYLINE[layer=="CUT"]')) == len(lengths) == 5
     assert ctx.figures["strain_length_max_error_mm"] < 0.01

@@ -9,8 +9,13 @@ from hypothesis import strategies as st
 from scipy.integrate import quad
 
 from softwave_cad.wave.density import cumulative_abs, cumulative_abs_inverse, shape, wavenumber
-from softwave_cad.wave.locomotion import (analytic_twr, average_velocity, distance_per_cycle,
-                                          instantaneous_velocity, twr)
+from softwave_cad.wave.locomotion import (
+    analytic_twr,
+    average_velocity,
+    distance_per_cycle,
+    instantaneous_velocity,
+    twr,
+)
 from softwave_cad.wave.precurve import PreCurve
 from softwave_cad.wave.pressure import InletSchedule, nominal_pressure_mbar
 
@@ -24,7 +29,8 @@ def test_cumulative_density_closed_form_matches_quadrature(net, lam):
         exact = quad(lambda s: abs(shape(net, k, s)), 0.0, x, limit=400, points=zeros or None,
                      epsabs=1e-13, epsrel=1e-13)[0]
         assert cumulative_abs(net, k, x) == pytest.approx(exact, rel=1e-10, abs=1e-10)
-        assert cumulative_abs_inverse(net, k, cumulative_abs(net, k, x)) == pytest.approx(x, abs=1e-9)
+        back = cumulative_abs_inverse(net, k, cumulative_abs(net, k, x))
+        assert back == pytest.approx(x, abs=1e-9)
 
 
 def test_phi3_cancels_constant_curvature():
@@ -106,7 +112,8 @@ def test_crawling_distance_per_cycle_is_pi_A_h_k():
 
 
 def test_precurve_is_the_negated_constant_deflection():
-    """y0'' = -(A k^2)(... ) cancels the constant part of p1p2_positive: y0'' = A k^2 (cos + sin)."""
+    """y0'' = -(A k^2)(... ) cancels the constant part of p1p2_positive:
+    y0'' = A k^2 (cos + sin)."""
     pc = PreCurve(2.0, wavenumber(140))
     x = np.linspace(0, 280, 41)
     k = pc.k

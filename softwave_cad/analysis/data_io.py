@@ -57,9 +57,9 @@ def read_csv(path: str | Path) -> WaveRecord:
     for j, row in enumerate(rows[1:], start=2):
         if len(row) > x.size + 1:
             raise InputError(f"{p}: row {j} has {len(row)} cells; the header has {x.size + 1}")
-        row = row + [""] * (x.size + 1 - len(row))
-        t.append(_number(row[0], f"{p}: row {j} column t_s", False))
-        y.append([_number(c, f"{p}: row {j}", True) for c in row[1:]])
+        cells = row + [""] * (x.size + 1 - len(row))
+        t.append(_number(cells[0], f"{p}: row {j} column t_s", False))
+        y.append([_number(c, f"{p}: row {j}", True) for c in cells[1:]])
     if not t:
         raise InputError(f"{p}: no data rows below the header")
     return _checked(np.array(t), x, np.array(y, dtype=float), str(p))

@@ -225,7 +225,7 @@ def fit_temporal(t: NDArray[np.float64], series: NDArray[np.float64], omega: flo
     """
     q = temporal_matrix(t, omega, nt)
     sol, *_ = np.linalg.lstsq(q, series, rcond=None)
-    return sol.T, condition_number(q)
+    return np.asarray(sol.T, dtype=np.float64), condition_number(q)
 
 
 def _x_frame(x: NDArray[np.float64]) -> tuple[float, float]:

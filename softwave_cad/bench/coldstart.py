@@ -43,7 +43,7 @@ def run_cli(args: list[str], cwd: Path | None = None) -> dict[str, Any]:
         env = {**os.environ, ENV_FLAG: str(mod_file)}
         t0 = time.perf_counter()
         proc = subprocess.run([sys.executable, "-c", PROBE, *args], capture_output=True,
-                              text=True, env=env, cwd=cwd)
+                              text=True, env=env, cwd=cwd, check=False)
         wall = time.perf_counter() - t0
         mods = json.loads(mod_file.read_text()) if mod_file.exists() else []
     return {"wall_s": wall, "exit_code": proc.returncode, "modules": mods,

@@ -4,20 +4,21 @@
 from __future__ import annotations
 
 import tomllib
-from functools import lru_cache
+from collections.abc import Mapping
+from functools import cache
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 from ..design.load import parse_design
+from ..design.overrides import apply_overrides
 from ..design.schema import Design
 from ..foundation.errors import FieldError
-from ..design.overrides import apply_overrides
 
 TEMPLATES_DIR = Path(__file__).resolve().parents[2] / "templates"
 TEMPLATES = ("precurved", "straight")
 
 
-@lru_cache(maxsize=None)
+@cache
 def _template_data(name: str) -> dict[str, Any]:
     path = TEMPLATES_DIR / f"{name}.toml"
     if not path.is_file():

@@ -10,27 +10,28 @@ pruned with per-triangle bounding spheres (provably the nearest triangle is kept
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
-from ..design.schema import Design
-from ..kernels.meshdata import MeshData
-from ..parts.description import Part, Sweep
-from .chart import save_chart
-from .timing import measure, write_csv
-from ..kernels.mesh import build_mesh
-from ..geometry.path import Path as GPath
-from ..parts.cores import sweep_exact_volume
-from ..layout.rules import make_layout
-from ..parts.cores import core_parts
-from ..routing.networks import route_networks
-from .designs import template_design
 from .. import occ as occ_kernel
+from ..design.schema import Design
+from ..foundation.tolerances import TOL
+from ..geometry.path import Path as GPath
+from ..kernels.mesh import build_mesh
+from ..kernels.meshdata import MeshData
+from ..layout.rules import make_layout
+from ..parts.cores import core_parts, sweep_exact_volume
+from ..parts.description import Part, Sweep
+from ..routing.networks import route_networks
+from .chart import save_chart
+from .designs import template_design
+from .timing import measure, write_csv
 
 TOLERANCES = (0.2, 0.1, 0.05, 0.02, 0.01)
 QUICK_TOLERANCES = (0.2, 0.05, 0.02)
@@ -66,7 +67,7 @@ def point_mesh_distance(points: NDArray[np.float64], mesh: MeshData,
     best = np.full(len(pts), np.inf)
     _min_pairs(best, pts, tri, pi, ti, chunk)
     # radius classes: factor 4 apart
-    cls = np.floor(np.log(np.maximum(rad, 1e-12) / max(rad.min(), 1e-12)) / np.log(4.0))
+    cls = np.floor(np.log(np.maximum(rad, TOL.zero) / max(rad.min(), TOL.zero)) / np.log(4.0))
     for c in np.unique(cls):
         ids = np.flatnonzero(cls == c)
         sub = cKDTree(cen[ids])
@@ -199,7 +200,7 @@ def bench_part(part: Part, tolerances: tuple[float, ...], ref_tol: float,
 
 
 def equal_accuracy_ratios(rows: list[GeometryRow], fast: str = "mesh", slow: str = "occ"
-                          ) -> list[dict[str, float]]:
+                          ) -> list[dict[str, Any]]:
     """For each part and each Hausdorff distance H reached by ``fast``, the time ``slow``
     needs for the same H, interpolated log-log along its own tolerance sweep (only where H
     lies inside the range ``slow`` covered); ratio = slow time / fast time."""

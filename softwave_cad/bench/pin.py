@@ -16,17 +16,17 @@ from typing import Any
 
 import numpy as np
 
+from ..checks.run import run_checks
 from ..design.load import parse_design
 from ..design.schema import Design
 from ..foundation.errors import DesignCheckError
-from .designs import design_data
-from ..checks.run import run_checks
 from ..kernels.mesh import build_mesh
 from ..parts.cores import sweep_exact_volume
 from ..parts.description import Sweep
 from ..parts.molds import mold_parts
 from ..predict.discrete import predict
 from ..routing.networks import route_networks
+from .designs import design_data
 
 REGRESSION_DIR = Path(__file__).resolve().parents[2] / "tests" / "regression"
 # figure key suffix -> (relative, absolute) tolerance; counts and names compare exactly

@@ -12,19 +12,19 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
+from .. import occ as occ_kernel
 from ..design.schema import Design
-from ..parts.description import Part
-from .designs import TEMPLATES, template_design
-from .geometry import angular_tol, occ_available
-from .chart import save_chart
-from .timing import measure, write_csv
-from ..pipeline.pipeline import STAGES, build
+from ..kernels.mesh import build_mesh
 from ..layout.rules import make_layout
 from ..parts.cores import core_parts
+from ..parts.description import Part
 from ..parts.molds import mold_parts
+from ..pipeline.pipeline import STAGES, build
 from ..routing.networks import route_networks
-from ..kernels.mesh import build_mesh
-from .. import occ as occ_kernel
+from .chart import save_chart
+from .designs import TEMPLATES, template_design
+from .geometry import angular_tol, occ_available
+from .timing import measure, write_csv
 
 STAGE_COLUMNS = ("template", "formats", "stage", "level", "median_s", "runs")
 PART_COLUMNS = ("template", "part", "node", "kernel", "tol_mm", "median_s", "triangles",

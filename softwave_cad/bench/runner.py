@@ -7,10 +7,11 @@ import json
 import os
 import platform
 import time
-from datetime import datetime, timezone
+from collections.abc import Callable
+from datetime import UTC, datetime
 from importlib import metadata
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 from ..foundation.errors import InputError
 from . import BENCHES
@@ -33,7 +34,7 @@ def machine() -> dict[str, Any]:
                 mem = int(line.split()[1]) * 1024
     except OSError:
         pass
-    libs = {}
+    libs: dict[str, str | None] = {}
     for lib in ("numpy", "scipy", "manifold3d", "trimesh", "cadquery", "cadquery-ocp"):
         try:
             libs[lib] = metadata.version(lib)
@@ -53,7 +54,7 @@ def run_benches(out_dir: Path, names: tuple[str, ...] = BENCHES, quick: bool = F
     except OSError as exc:
         raise InputError(f"{out_dir}: cannot create output folder ({exc.strerror})") from None
     summary: dict[str, Any] = {"machine": machine(), "quick": quick,
-                               "started": datetime.now(timezone.utc).isoformat(
+                               "started": datetime.now(UTC).isoformat(
                                    timespec="seconds"), "benches": {}, "wall_s": {}}
     for name in names:
         if progress:

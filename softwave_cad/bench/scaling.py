@@ -7,18 +7,19 @@ with the log-log least-squares exponent of each. Times in s, memory in bytes.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 from ..design.schema import Design
-from .designs import template_design
-from .chart import save_chart
-from .timing import loglog_exponent, measure, write_csv
 from ..kernels.mesh import build_mesh
 from ..layout.rules import make_layout
 from ..parts.cores import core_parts
 from ..routing.checks import routing_checks
 from ..routing.networks import route_networks
+from .chart import save_chart
+from .designs import template_design
+from .timing import loglog_exponent, measure, write_csv
 
 LENGTHS_MM = (140.0, 280.0, 560.0, 1120.0, 2240.0, 4480.0)
 QUICK_LENGTHS_MM = (140.0, 280.0, 560.0)

@@ -20,8 +20,6 @@ solid is recorded as ``occ_broken`` on the point (the method breaking, not the b
 
 from __future__ import annotations
 
-import csv
-import hashlib
 import json
 import math
 import tempfile
@@ -32,20 +30,20 @@ from typing import Any
 
 import numpy as np
 
-from ..foundation.errors import DesignCheckError, InputError, ProofError
-from .designs import design_data
-from .timing import write_csv
-from ..pipeline.pipeline import build
-from ..design.load import parse_design
-from .geometry import template_cores
+from .. import occ as occ_kernel
 from ..checks.run import run_checks
-from ..geometry.path import Arc, Line, Path as GPath
-from ..parts.description import Box, Cylinder, Difference, Sweep, Union_
+from ..design.load import parse_design
+from ..foundation.errors import DesignCheckError, InputError, InternalError, ProofError
+from ..geometry.path import Arc, Line
+from ..geometry.path import Path as GPath
 from ..geometry.sweep import circle_segments
 from ..kernels.mesh import build_mesh
-from .geometry import angular_tol, occ_available
-from .. import occ as occ_kernel
+from ..parts.description import Box, Cylinder, Difference, Sweep, Union_
+from ..pipeline.pipeline import build
 from ..proof.output_folder import reread_output
+from .designs import design_data
+from .geometry import angular_tol, occ_available, template_cores
+from .timing import write_csv
 
 # group -> template, {field: (low, high, "lin"|"log"|"int")}
 GROUPS: dict[str, tuple[str, dict[str, tuple[float, float, str]]]] = {
@@ -341,7 +339,7 @@ def _mesh_validity(mesh) -> tuple[bool, str]:
 
 
 def kernel_edges(tol: float = 0.02, occ: bool = True) -> list[dict[str, Any]]:
-    """Each edge case on each kernel: ``refused`` (a clear InputError), ``valid`` (a closed,
+    """Each edge case on each kernel: ``refused`` (a clear InternalError), ``valid`` (a closed,
     consistently wound mesh; volume error against the exact volume -- for cylinders the
     inscribed polygon's volume is the mesh kernel's target, so its error is reported against
     the exact solid), ``invalid`` (a mesh that is not closed) or ``broken`` (any other
@@ -353,14 +351,14 @@ def kernel_edges(tol: float = 0.02, occ: bool = True) -> list[dict[str, Any]]:
         kernels["occ"] = lambda node: occ_kernel.tessellate(
             occ_kernel.build_occ(node), tol, angular_tol(tol, node, 1.0), relative=False)
     rows = []
-    for case, param, node, exact in edge_cases():
-        exact = _exact_of(case, exact)
+    for case, param, node, given in edge_cases():
+        exact = _exact_of(case, given)
         for kname, fn in kernels.items():
             row: dict[str, Any] = dict(case=case, parameter=param, kernel=kname,
                                        exact_volume_mm3=exact, volume_rel_error=None, detail="")
             try:
                 mesh = fn(node)
-            except InputError as exc:
+            except (InputError, InternalError) as exc:
                 row.update(outcome="refused", detail=str(exc)[:200])
             except Exception as exc:  # noqa: BLE001 - a kernel failing is the finding
                 row.update(outcome="broken", detail=f"{type(exc).__name__}: {exc}"[:200])

@@ -7,13 +7,14 @@ import csv
 import statistics
 import time
 import tracemalloc
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Iterable, Sequence
+from typing import Any
 
 import numpy as np
 
-from ..foundation.errors import InputError
+from ..foundation.errors import InternalError
 
 
 @dataclass(frozen=True)
@@ -39,7 +40,7 @@ def measure(fn: Callable[[], Any], repeat: int = 3, warmup: int = 0,
     tracemalloc sees Python and numpy allocations, not those made inside C++ extensions.
     """
     if repeat < 1:
-        raise InputError(f"Argument `repeat` has to be greater than 0, not {repeat!r}.")
+        raise InternalError(f"Argument `repeat` has to be greater than 0, not {repeat!r}.")
     for _ in range(warmup):
         fn()
     runs, value = [], None
@@ -69,10 +70,10 @@ def loglog_exponent(n: Sequence[float], y: Sequence[float]) -> tuple[float, floa
     """
     n_arr, y_arr = np.asarray(n, float), np.asarray(y, float)
     if len(n_arr) < 2 or len(n_arr) != len(y_arr):
-        raise InputError(f"Argument `n` has to hold at least 2 points matching `y`, not "
+        raise InternalError(f"Argument `n` has to hold at least 2 points matching `y`, not "
                          f"{len(n_arr)} and {len(y_arr)}.")
     if np.any(n_arr <= 0) or np.any(y_arr <= 0):
-        raise InputError("Argument `y` has to be greater than 0 everywhere for a log-log fit.")
+        raise InternalError("Argument `y` has to be greater than 0 everywhere for a log-log fit.")
     b, loga = np.polyfit(np.log(n_arr), np.log(y_arr), 1)
     return float(b), float(np.exp(loga))
 

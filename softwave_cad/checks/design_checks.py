@@ -9,11 +9,12 @@ from __future__ import annotations
 import numpy as np
 
 from ..design.schema import Design
+from ..foundation.results import CheckResult, check
+from ..foundation.tolerances import TOL
 from ..layout.strain_pattern import layer_sign
 from ..layout.types import Layout
 from ..wave.body_curve import body_curve
 from ..wave.density import wavenumber
-from ..foundation.results import CheckResult, check
 from ..wave.schedule_of import schedule_of
 
 
@@ -60,7 +61,8 @@ def sign_conflicts(design: Design, layout: Layout) -> CheckResult:
     bad = []
     for c in layout.channels:
         signs = {layer_sign(layout.strain_segments, float(np.clip(x, 0, design.body.length_mm)))
-                 for x in (c.x_mm - r * (1 - 1e-9), c.x_mm, c.x_mm + r * (1 - 1e-9))}
+                 for x in (c.x_mm - r * (1 - TOL.length_rel), c.x_mm,
+                           c.x_mm + r * (1 - TOL.length_rel))}
         if c.sign == 0 or signs != {c.sign}:
             bad.append(c)
     det = ", ".join(f"net{c.network}#{c.index}@{c.x_mm:.1f}" for c in bad[:6])

@@ -6,12 +6,12 @@ refuses the design outright raises DesignCheckError, reported as its named faile
 
 from __future__ import annotations
 
-from typing import Callable
+from collections.abc import Callable
 
 from ..design.schema import Design
 from ..foundation.errors import DesignCheckError
-from ..layout.types import Layout
 from ..foundation.results import CheckResult
+from ..layout.types import Layout
 from ..parts.cores import core_fit_checks, core_parts
 from ..parts.molds import mold_checks
 from ..routing.checks import routing_checks

@@ -6,12 +6,12 @@ from dataclasses import dataclass, field
 
 from ..design.schema import Design
 from ..foundation.errors import DesignCheckError
-from ..layout.types import Layout
-from ..layout.rules import make_layout
-from .design_checks import layout_checks
-from ..predict.checks import prediction_checks
-from .fabrication import fabrication_checks
 from ..foundation.results import CheckResult
+from ..layout.rules import make_layout
+from ..layout.types import Layout
+from ..predict.checks import prediction_checks
+from .design_checks import layout_checks
+from .fabrication import fabrication_checks
 
 
 @dataclass

@@ -1,6 +1,6 @@
 """Design schema (pydantic) and design-file loading."""
 
-from .schema import Design
 from .load import load_design, parse_design
+from .schema import Design
 
 __all__ = ["Design", "load_design", "parse_design"]

@@ -79,7 +79,7 @@ def parse_design(data: dict[str, Any], source: str | None = None) -> Design:
         inner = (err.get("ctx") or {}).get("error")
         if isinstance(inner, FieldError):
             raise FieldError(inner.field, inner.value, inner.bound, source) from None
-        raise FieldError(field, value, _bound_text(err), source) from None
+        raise FieldError(field, value, _bound_text(dict(err)), source) from None
 
 
 def load_design(path: str | Path) -> Design:

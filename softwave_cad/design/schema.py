@@ -83,7 +83,7 @@ class Actuation(_Strict):
                                      description="check fails if predicted TWR exceeds this")
 
     @model_validator(mode="after")
-    def _limits_ordered(self) -> "Actuation":
+    def _limits_ordered(self) -> Actuation:
         if self.controller_min_mbar >= self.controller_max_mbar:
             raise FieldError("actuation.controller_min_mbar", self.controller_min_mbar,
                              f"must be < actuation.controller_max_mbar = "

@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path as FsPath
-from typing import Sequence
 
 import numpy as np
 from numpy.typing import NDArray
 
-from ..foundation.errors import InputError
+from ..foundation.errors import InternalError
 from ..kernels.meshdata import MeshData
 
 _STL_RECORD = np.dtype([("normal", "<f4", (3,)), ("v", "<f4", (3, 3)), ("attr", "<u2")])
@@ -17,7 +17,7 @@ _STL_RECORD = np.dtype([("normal", "<f4", (3,)), ("v", "<f4", (3, 3)), ("attr", 
 def write_stl(path: str | FsPath, mesh: MeshData, name: str = "softwave-cad") -> FsPath:
     """Binary STL of the mesh (float32 vertices, unit normals), mm."""
     if mesh.triangles == 0:
-        raise InputError(f"Argument `mesh` has to have triangles; {name!r} has none.")
+        raise InternalError(f"Argument `mesh` has to have triangles; {name!r} has none.")
     tri = mesh.vertices[mesh.faces]
     nrm = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
     ln = np.linalg.norm(nrm, axis=1, keepdims=True)
@@ -42,7 +42,7 @@ def write_3mf(path: str | FsPath,
 
     names = [o[0] for o in objects]
     if len(set(names)) != len(names) or not names:
-        raise InputError(f"Argument `objects` has to hold uniquely named meshes, not {names}.")
+        raise InternalError(f"Argument `objects` has to hold uniquely named meshes, not {names}.")
     scene = trimesh.Scene()
     for name, mesh, matrix in objects:
         tm = trimesh.Trimesh(mesh.vertices, mesh.faces, process=False)

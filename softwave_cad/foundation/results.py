@@ -6,6 +6,8 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
+from .tolerances import TOL
+
 
 @dataclass(frozen=True)
 class CheckResult:
@@ -28,7 +30,7 @@ class CheckResult:
 
 
 def check(name: str, figure: float, relation: str, bound: float, unit: str = "",
-          detail: str = "", group: str = "layout", eps: float = 1e-9) -> CheckResult:
+          detail: str = "", group: str = "layout", eps: float = TOL.check_abs) -> CheckResult:
     """Build a :class:`CheckResult` by comparing figure with bound (with a small tolerance)."""
     ok = {
         ">=": figure >= bound - eps,

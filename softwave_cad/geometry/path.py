@@ -5,7 +5,6 @@ to a chordal tolerance. Design coordinates: x along the body, y up, z across; mm
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Union
 
 import numpy as np
 from numpy.typing import NDArray
@@ -25,6 +24,18 @@ def arc_steps(radius: float, angle: float, tol: float) -> int:
         return max(3, int(np.ceil(abs(angle) / (np.pi / 2))))
     d = 2.0 * np.arccos(1.0 - tol / radius)
     return max(1, int(np.ceil(abs(angle) / d)))
+
+
+def vec3(p) -> tuple[float, float, float]:
+    """A point or vector (any sequence of 3 numbers) as a tuple of 3 floats."""
+    x, y, z = (float(v) for v in p)
+    return (x, y, z)
+
+
+def vec2(p) -> tuple[float, float]:
+    """A 2D point (any sequence of 2 numbers) as a tuple of 2 floats."""
+    x, y = (float(v) for v in p)
+    return (x, y)
 
 
 @dataclass(frozen=True)
@@ -122,7 +133,7 @@ class PrecurveRun:
         return np.linspace(0.0, 1.0, n + 1) if span > 0 else np.array([0.0, 1.0])
 
 
-Segment = Union[Line, Arc, PrecurveRun]
+Segment = Line | Arc | PrecurveRun
 
 
 @dataclass(frozen=True)
@@ -157,7 +168,8 @@ class Path:
 
     def sample(self, tol: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Points (n, 3) and unit tangents (n, 3) along the path; joints appear once."""
-        pts, tans = [], []
+        pts: list[NDArray[np.float64]] = []
+        tans: list[NDArray[np.float64]] = []
         for i, seg in enumerate(self.segments):
             ss = seg.sample(tol)
             if i > 0:

@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Union
 
 import numpy as np
 from numpy.typing import NDArray
 
+from ..foundation.tolerances import TOL
 from ..wave.precurve import PreCurve
 
 
@@ -35,14 +35,14 @@ class OffsetCurve2D:
         if not np.isfinite(r):
             xs = np.array([self.x0, self.x1])
         else:
-            r_face = max(r - abs(self.d), 1e-9)
+            r_face = max(r - abs(self.d), TOL.length_mm)
             ds = np.sqrt(8.0 * tol * r_face)
             n = max(1, int(np.ceil(abs(self.x1 - self.x0) / ds)))
             xs = np.linspace(self.x0, self.x1, n + 1)
         return self.curve.offset_points(xs, self.d)
 
 
-Edge2D = Union[Polyline2D, OffsetCurve2D]
+Edge2D = Polyline2D | OffsetCurve2D
 
 
 @dataclass(frozen=True)
@@ -53,12 +53,12 @@ class Profile2D:
 
     def sample(self, tol: float) -> NDArray[np.float64]:
         """Vertices of the closed polygon (last point not repeated)."""
-        pts = []
+        pts: list[NDArray[np.float64]] = []
         for e in self.edges:
             p = e.sample(tol)
-            if pts and np.allclose(pts[-1], p[0], atol=1e-9):
+            if pts and np.allclose(pts[-1], p[0], atol=TOL.length_mm):
                 p = p[1:]
             pts.extend(p)
-        if np.allclose(pts[0], pts[-1], atol=1e-9):
+        if np.allclose(pts[0], pts[-1], atol=TOL.length_mm):
             pts = pts[:-1]
         return np.asarray(pts)

@@ -24,7 +24,8 @@ from typing import Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from ..foundation.errors import InputError
+from ..foundation.errors import InternalError
+from ..foundation.tolerances import TOL
 from .path import Arc, Path, PrecurveRun
 
 Vec3 = tuple[float, float, float]
@@ -51,7 +52,7 @@ def circle_segments(radius: float, tol: float) -> int:
     """Polygon sides of a circle so the chord error r (1 - cos(pi/n)) <= tol:
     n = ceil(pi / acos(1 - tol/r)), at least 6."""
     if tol <= 0:
-        raise InputError(f"Argument `tol` has to be greater than 0, not {tol!r}.")
+        raise InternalError(f"Argument `tol` has to be greater than 0, not {tol!r}.")
     if tol >= radius:
         return MIN_SEGMENTS
     return max(MIN_SEGMENTS, int(np.ceil(np.pi / np.arccos(1.0 - tol / radius))))
@@ -95,7 +96,9 @@ def path_samples(path: Path, tube_radius: float, tol: float
     (number of chords, chord angle in rad; 0 for lines); the outer fibre of a tube of radius
     ``tube_radius`` keeps its chord error <= ``tol`` (the path's own tolerance: a sweep's
     rings use ``sweep_path_samples``)."""
-    pts, tans, info = [], [], []
+    pts: list[NDArray[np.float64]] = []
+    tans: list[NDArray[np.float64]] = []
+    info: list[tuple[int, float]] = []
     for i, seg in enumerate(path.segments):
         ss = seg.sample(segment_tolerance(seg, tube_radius, tol))
         if isinstance(seg, Arc):
@@ -109,13 +112,14 @@ def path_samples(path: Path, tube_radius: float, tol: float
             ss = ss[1:]
         pts.extend(seg.point(s) for s in ss)
         tans.extend(seg.tangent(s) for s in ss)
-    p, t = np.array(pts, dtype=float), np.array(tans, dtype=float)
+    p = np.array(pts, dtype=np.float64)
+    t = np.array(tans, dtype=np.float64)
     t /= np.linalg.norm(t, axis=1, keepdims=True)
     return p, t, info
 
 
-def sweep_path_samples(sweep: Sweep, tol: float
-                       ) -> tuple[NDArray[np.float64], NDArray[np.float64], list[tuple[int, float]]]:
+def sweep_path_samples(sweep: Sweep, tol: float) -> tuple[
+        NDArray[np.float64], NDArray[np.float64], list[tuple[int, float]]]:
     """``path_samples`` at the ring positions of a sweep whose total tolerance is ``tol``: the
     path's share (``path_tolerance``) at the profile's farthest fibre (``profile_reach``)."""
     return path_samples(sweep.path, profile_reach(sweep), path_tolerance(sweep.radius, tol))
@@ -159,8 +163,8 @@ def tip_frames(tangents: NDArray[np.float64], tip) -> NDArray[np.float64]:
     tip = np.asarray(tip, dtype=float)
     a = tip[None, :] - (tangents @ tip)[:, None] * tangents
     norm = np.linalg.norm(a, axis=1)
-    if np.any(norm < 1e-6):
-        raise InputError("Argument `tip` has to be normal to the path; it is parallel to it "
+    if np.any(norm < TOL.normal_min):
+        raise InternalError("Argument `tip` has to be normal to the path; it is parallel to it "
                          f"at sample {int(np.argmin(norm))}.")
     return a / norm[:, None]
 

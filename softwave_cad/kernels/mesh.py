@@ -15,33 +15,30 @@ welds vertices closer than :data:`MERGE_TOL_MM` and rebuilds the manifold (manif
 
 from __future__ import annotations
 
+import manifold3d as m3d
 import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
-import manifold3d as m3d
-
-from ..foundation.errors import InputError, ProofError
-from ..parts.description import (Box, Cylinder, Difference, Intersection, Node, Prism, Sweep,
-                                 Union_)
-from .meshdata import MeshData
+from ..foundation.errors import InternalError, ProofError
 from ..geometry.sweep import circle_segments, polygon_area
+from ..parts.description import Box, Cylinder, Difference, Intersection, Node, Prism, Sweep, Union_
+from .meshdata import MeshData
 from .tube import sweep_mesh
-
 
 # Welding distance: 200x below the default chordal tolerance (0.02 mm; sampled edges are far
 # longer, ~sqrt(8 r tol)), above the float32 spacing of coordinates below 512 mm (6.1e-5 mm).
 MERGE_TOL_MM = 1e-4
 
 
-def _checked(man: "m3d.Manifold", op: str) -> "m3d.Manifold":
+def _checked(man: m3d.Manifold, op: str) -> m3d.Manifold:
     st = man.status()
     if st != m3d.Error.NoError:
         raise ProofError(f"manifold3d operation `{op}` failed with status {st.name}.")
     return man
 
 
-def to_manifold(mesh: MeshData, op: str = "mesh") -> "m3d.Manifold":
+def to_manifold(mesh: MeshData, op: str = "mesh") -> m3d.Manifold:
     """Manifold of a closed oriented MeshData (float64)."""
     # np.array copies: nanobind refuses the read-only arrays to_meshdata returns
     mesh64 = m3d.Mesh64(np.array(mesh.vertices, dtype=np.float64, order="C"),
@@ -49,7 +46,7 @@ def to_manifold(mesh: MeshData, op: str = "mesh") -> "m3d.Manifold":
     return _checked(m3d.Manifold(mesh64), op)
 
 
-def to_meshdata(man: "m3d.Manifold") -> MeshData:
+def to_meshdata(man: m3d.Manifold) -> MeshData:
     """Float64 vertices and int64 faces of a manifold."""
     mesh = man.to_mesh64()
     return MeshData(np.asarray(mesh.vert_properties)[:, :3],
@@ -69,19 +66,19 @@ def _rotation_z_to(d: NDArray[np.float64]) -> NDArray[np.float64]:
     return np.eye(3) + vx + vx @ vx / (1.0 + c)
 
 
-def _box(node: Box) -> "m3d.Manifold":
+def _box(node: Box) -> m3d.Manifold:
     lo, hi = np.asarray(node.lo, float), np.asarray(node.hi, float)
     if np.any(hi <= lo):
-        raise InputError(f"Argument `Box.hi` = {tuple(hi)} has to be greater than `Box.lo` = "
+        raise InternalError(f"Argument `Box.hi` = {tuple(hi)} has to be greater than `Box.lo` = "
                          f"{tuple(lo)} on every axis.")
     return _checked(m3d.Manifold.cube(tuple(hi - lo)).translate(tuple(lo)), "box")
 
 
-def _cylinder(node: Cylinder, tol: float) -> "m3d.Manifold":
+def _cylinder(node: Cylinder, tol: float) -> m3d.Manifold:
     p0, p1 = np.asarray(node.p0, float), np.asarray(node.p1, float)
     h = float(np.linalg.norm(p1 - p0))
     if h <= 0 or node.radius <= 0:
-        raise InputError(f"Argument `Cylinder` has to have length > 0 and radius > 0, not "
+        raise InternalError(f"Argument `Cylinder` has to have length > 0 and radius > 0, not "
                          f"length {h} and radius {node.radius}.")
     n = circle_segments(node.radius, tol)
     cyl = m3d.Manifold.cylinder(h, node.radius, node.radius, n)
@@ -89,10 +86,10 @@ def _cylinder(node: Cylinder, tol: float) -> "m3d.Manifold":
     return _checked(cyl.transform(mat), "cylinder")
 
 
-def _prism(node: Prism, tol: float) -> "m3d.Manifold":
+def _prism(node: Prism, tol: float) -> m3d.Manifold:
     pts = node.profile.sample(tol)
     if node.z1 <= node.z0:
-        raise InputError(f"Argument `Prism.z1` = {node.z1} has to be greater than "
+        raise InternalError(f"Argument `Prism.z1` = {node.z1} has to be greater than "
                          f"`Prism.z0` = {node.z0}.")
     if polygon_area(pts) <= 0:
         pts = pts[::-1]
@@ -101,14 +98,14 @@ def _prism(node: Prism, tol: float) -> "m3d.Manifold":
     return _checked(ext, "prism")
 
 
-def _sweep(node: Sweep, tol: float) -> "m3d.Manifold":
+def _sweep(node: Sweep, tol: float) -> m3d.Manifold:
     if node.path.min_bend_radius() <= node.radius:
-        raise InputError(f"Argument `Sweep.radius` = {node.radius} has to be less than the "
+        raise InternalError(f"Argument `Sweep.radius` = {node.radius} has to be less than the "
                          f"path's minimal bend radius {node.path.min_bend_radius():.6g} mm.")
     return to_manifold(sweep_mesh(node, tol), "sweep")
 
 
-def build_manifold(node: Node, tol: float) -> "m3d.Manifold":
+def build_manifold(node: Node, tol: float) -> m3d.Manifold:
     """Evaluate a description node with manifold3d; ``tol`` is the chordal tolerance, mm."""
     if isinstance(node, Box):
         return _box(node)
@@ -127,11 +124,11 @@ def build_manifold(node: Node, tol: float) -> "m3d.Manifold":
     if isinstance(node, Difference):
         kids = [build_manifold(node.base, tol)] + [build_manifold(c, tol) for c in node.tools]
         return _checked(m3d.Manifold.batch_boolean(kids, m3d.OpType.Subtract), "difference")
-    raise InputError(f"Argument `node` has to be a parts.description node, not "
+    raise InternalError(f"Argument `node` has to be a parts.description node, not "
                      f"{type(node).__name__}.")
 
 
-def merge_near_vertices(man: "m3d.Manifold", what: str) -> "m3d.Manifold":
+def merge_near_vertices(man: m3d.Manifold, what: str) -> m3d.Manifold:
     """Weld vertices closer than MERGE_TOL_MM (clusters of the KD-tree pairs, each moved onto
     its first vertex), drop the triangles that collapse, and rebuild the manifold, its
     ``status()`` checked: a weld that would not leave a closed 2-manifold raises ProofError."""
@@ -188,11 +185,11 @@ def mesh_genus(mesh: MeshData) -> int:
 _OPS = {"union": "Add", "intersection": "Intersect", "difference": "Subtract"}
 
 
-def mesh_boolean(meshes: "list[MeshData]", op: str) -> MeshData:
+def mesh_boolean(meshes: list[MeshData], op: str) -> MeshData:
     """Union, intersection or difference (first minus the rest) of closed meshes, float64;
     an empty result is a MeshData without faces (volume 0). Added for the assembly proof."""
     if op not in _OPS or not meshes:
-        raise InputError(f"Argument `op` has to be one of {sorted(_OPS)} with at least one "
+        raise InternalError(f"Argument `op` has to be one of {sorted(_OPS)} with at least one "
                          f"mesh, not {op!r} with {len(meshes)}.")
     mans = [to_manifold(m, f"{op} operand") for m in meshes]
     res = _checked(m3d.Manifold.batch_boolean(mans, getattr(m3d.OpType, _OPS[op])), op)

@@ -44,7 +44,7 @@ class MeshData:
         lo, hi = self.vertices.min(axis=0), self.vertices.max(axis=0)
         return tuple(map(float, lo)), tuple(map(float, hi))  # type: ignore[return-value]
 
-    def transformed(self, matrix: NDArray[np.float64] | tuple) -> "MeshData":
+    def transformed(self, matrix: NDArray[np.float64] | tuple) -> MeshData:
         """Copy moved by a 4x4 rigid (or mirror) transform; a mirror flips the winding back."""
         m = np.asarray(matrix, dtype=float).reshape(4, 4)
         v = self.vertices @ m[:3, :3].T + m[:3, 3]

@@ -7,8 +7,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..geometry.sweep import (Sweep, profile_polygon, rotation_minimising_frames,
-                              sweep_path_samples, tip_frames)
+from ..geometry.sweep import (
+    Sweep,
+    profile_polygon,
+    rotation_minimising_frames,
+    sweep_path_samples,
+    tip_frames,
+)
 from .meshdata import MeshData
 
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..design.schema import Design
+from ..foundation.tolerances import TOL
 from ..wave.body_curve import body_curve
 from ..wave.density import shape
 from .strain_pattern import strain_segments
@@ -18,7 +19,9 @@ def assemble_layout(rule: str, design: Design, phi0: float, nets: list[int], xs:
     of one network form a group."""
     pc = body_curve(design)
     order = np.lexsort((nets, xs))
-    chans, counters, group, prev = [], {}, -1, None
+    chans: list[Channel] = []
+    counters: dict[int, int] = {}
+    group, prev = -1, None
     for i in order:
         n = nets[i]
         if n != prev:
@@ -35,6 +38,6 @@ def assemble_layout(rule: str, design: Design, phi0: float, nets: list[int], xs:
 
 def sign_at(network: int, k: float, x: float) -> int:
     v = float(shape(network, k, x))
-    return 0 if abs(v) < 1e-9 else int(np.sign(v))
+    return 0 if abs(v) < TOL.density_zero else int(np.sign(v))
 
 

@@ -14,6 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ..foundation.tolerances import TOL
+
 
 @dataclass(frozen=True)
 class Infeasible:
@@ -39,7 +41,7 @@ def feasibility(lo: NDArray[np.float64], hi: NDArray[np.float64], s: float) -> I
         if L[j] > L[best_i]:
             best_i = j
         gap = L[best_i] - U[j]
-        if gap > 1e-12 and gap > worst_gap:
+        if gap > TOL.round_off_mm and gap > worst_gap:
             worst_gap = gap
             worst = Infeasible(best_i, j, needed_mm=(j - best_i) * s,
                                available_mm=float(hi[j] - lo[best_i]))
@@ -79,7 +81,7 @@ def solve_chain_qp(c: ArrayLike, lo: ArrayLike, hi: ArrayLike, s: float) -> NDAr
             sm = sums[-2] + sums[-1]
             lw = max(lows[-2], lows[-1])
             hg = min(highs[-2], highs[-1])
-            if lw > hg + 1e-9:
+            if lw > hg + TOL.length_mm:
                 raise ValueError("Argument `lo`/`hi` leave no room for the spacing `s`.")
             for lst in (starts, counts, sums, lows, highs, vals):
                 lst.pop()

@@ -6,13 +6,14 @@ plus Brent's method) for any density function. x in mm, phi in channels per mm.
 
 from __future__ import annotations
 
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 from numpy.typing import NDArray
 from scipy.integrate import quad
 from scipy.optimize import brentq
 
+from ..foundation.tolerances import TOL
 from ..wave.density import cumulative_abs, cumulative_abs_inverse
 
 
@@ -24,7 +25,7 @@ def phi0_from_count(count: int, k: float, length_mm: float) -> float:
 def channel_count(network: int, k: float, phi0: float, length_mm: float) -> int:
     """Number of j >= 1 with j - 1/2 <= phi0 int_0^l |phi_n/phi0|."""
     total = phi0 * float(cumulative_abs(network, k, length_mm))
-    return int(np.floor(total + 0.5 + 1e-12))
+    return int(np.floor(total + 0.5 + TOL.zero))
 
 
 def paper_positions(network: int, k: float, phi0: float, length_mm: float) -> NDArray[np.float64]:
@@ -47,7 +48,7 @@ def numeric_positions(density: Callable[[float], float], length_mm: float,
     total = quad(absd, 0.0, length_mm, limit=500)[0]
     xs: list[float] = []
     x_prev, f_prev, j = 0.0, 0.0, 1
-    while j - 0.5 <= total + 1e-12:
+    while j - 0.5 <= total + TOL.zero:
         target = j - 0.5
 
         def g(x: float) -> float:

@@ -22,10 +22,11 @@ from numpy.typing import NDArray
 from scipy.optimize import minimize
 
 from ..design.schema import Design
+from ..foundation.tolerances import TOL
 from ..wave.density import wavenumber
+from .assemble import assemble_layout
 from .chain_qp import solve_chain_qp
 from .types import Layout
-from .assemble import assemble_layout
 from .window_problem import window_problem
 
 GRID_MM = 0.1   # quadrature grid of J; J is piecewise quadratic in x_k between nodes
@@ -111,7 +112,7 @@ def optimal_layout(design: Design, base: Layout) -> Layout:
                    options={"maxiter": 500, "ftol": 1e-14})
     x = np.clip(res.x * scale, lo, hi)
     # keep the result only if it is feasible to round-off and no worse than the start
-    feasible = n < 2 or np.all(np.diff(x) >= s - 1e-6)
+    feasible = n < 2 or np.all(np.diff(x) >= s - TOL.fit_mm)
     if not feasible or err.value(x) > err.value(x0):
         x = x0
     before, after = err.rms_mm(x0), err.rms_mm(x)

@@ -13,6 +13,7 @@ the first crossing: min(end_wall, side_wall) + bend_radius).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -39,7 +40,8 @@ def windows(network: int, k: float, length_mm: float) -> list[Window]:
     """Windows of network 1 or 2 that meet [0, l], in x order."""
     lam = 2 * np.pi / k
     q = lam / 4.0
-    # network 1: centred at m lambda/2, half width lambda/8; network 2: centred at lambda/4 + m lambda/2
+    # network 1: centred at m lambda/2, half width lambda/8;
+    # network 2: centred at lambda/4 + m lambda/2
     c0 = 0.0 if network == 1 else q
     out = []
     m = int(np.floor((0.0 - c0) / (lam / 2))) - 1
@@ -82,7 +84,7 @@ def window_problem(design: Design) -> tuple[list[dict], float]:
                   min(ch.end_wall_mm, ch.side_wall_mm) + design.fabrication.core.bend_radius_mm)
     end_lo, end_hi = end_gap, body.length_mm - end_gap
     seg_edges = [s.x0_mm for s in strain_segments(body.length_mm, design.wave.wavelength_mm)][1:]
-    items = []
+    items: list[dict[str, Any]] = []
     for net in (1, 2):
         for wi, w in enumerate(windows(net, k, body.length_mm)):
             content = phi0 * float(cumulative_abs(net, k, w.b) - cumulative_abs(net, k, w.a))

@@ -51,9 +51,10 @@ def window_layout(design: Design) -> Layout:
     want = design.channels.count_per_network
     if n1 != want:
         # windows carry whole (serpentine: even) channel counts; p0 follows the real density
+        even = " even" if design.channels.topology == "serpentine" else ""
         notes.append(f"network 1 has {n1} channels, not count_per_network = {want}: each "
-                     f"window holds a whole{' even' if design.channels.topology == 'serpentine' else ''}"
-                     f" number; phi0 rescaled from {phi0:.5f} to {phi0 * n1 / want:.5f} /mm")
+                     f"window holds a whole{even} number; phi0 rescaled from {phi0:.5f} to "
+                     f"{phi0 * n1 / want:.5f} /mm")
         phi0 = phi0 * n1 / want
     if design.actuation.mode == "auxiliary":
         # network 3 (phi3 = -(phi1 + phi2)) has the opposite sign of the layer everywhere;

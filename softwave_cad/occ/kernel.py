@@ -18,14 +18,13 @@ from OCP.BRepMesh import BRepMesh_IncrementalMesh
 from OCP.BRepOffsetAPI import BRepOffsetAPI_MakePipeShell
 from OCP.GProp import GProp_GProps
 
-from ..foundation.errors import InputError, ProofError
+from ..foundation.errors import InternalError, ProofError
 from ..foundation.tolerances import TOL
 from ..geometry.path import Arc, Line, Path, PrecurveRun
 from ..geometry.profile import OffsetCurve2D, Polyline2D, Profile2D
-from ..parts.description import (Box, Cylinder, Difference, Intersection, Node, Prism, Sweep,
-                                 Union_)
 from ..geometry.sweep import tip_frames, tip_twist
 from ..kernels.meshdata import MeshData
+from ..parts.description import Box, Cylinder, Difference, Intersection, Node, Prism, Sweep, Union_
 from .volume_rule import volume_rule
 
 SPLINE_STEP_MM = 2.0  # spacing of interpolation points on the pre-curve
@@ -51,9 +50,9 @@ def _edges(path: Path) -> list[Any]:
                 out.append(cq.Edge.makeLine(pts[0], pts[-1]))
                 continue
             tans = [_vec(seg.tangent(0.0)), _vec(seg.tangent(1.0))]
-            out.append(cq.Edge.makeSpline(pts, tangents=tans, scale=True, tol=1e-9))
+            out.append(cq.Edge.makeSpline(pts, tangents=tans, scale=True, tol=TOL.occ_spline_mm))
         else:  # pragma: no cover - Segment is a closed union
-            raise InputError(f"Argument `segment` has an unknown type {type(seg).__name__}.")
+            raise InternalError(f"Argument `segment` has an unknown type {type(seg).__name__}.")
     return out
 
 
@@ -88,12 +87,12 @@ def _sweep(sw: Sweep) -> Any:
     twist-free, and refuses otherwise (its constant-binormal and auxiliary-spine modes tilt
     the section off the normal plane: measured 1 % off Pappus on a pre-curve run)."""
     if sw.path.min_bend_radius() <= sw.radius:
-        raise InputError(f"Argument `Sweep.radius` = {sw.radius} has to be less than the "
+        raise InternalError(f"Argument `Sweep.radius` = {sw.radius} has to be less than the "
                          f"path's minimal bend radius {sw.path.min_bend_radius():.6g} mm.")
     if sw.profile == "teardrop":
         twist = tip_twist(sw)
         if twist > TOL.twist_rad:
-            raise InputError(
+            raise InternalError(
                 f"Argument `Sweep` (teardrop) has a tip frame that twists by "
                 f"{np.degrees(twist):.3g} deg along its path; OCC sweeps it only when the "
                 f"twist is below {TOL.twist_rad:g} rad (use the mesh kernel, or a circle).")
@@ -109,7 +108,7 @@ def _sweep(sw: Sweep) -> Any:
 
 
 def _profile_face(profile: Profile2D) -> Any:
-    edges = []
+    edges: list[Any] = []
     for e in profile.edges:
         if isinstance(e, Polyline2D):
             pts = [cq.Vector(float(x), float(y), 0.0) for x, y in e.points]
@@ -122,9 +121,9 @@ def _profile_face(profile: Profile2D) -> Any:
             if not np.isfinite(e.curve.min_radius_mm()):
                 edges.append(cq.Edge.makeLine(pts[0], pts[-1]))
             else:
-                edges.append(cq.Edge.makeSpline(pts, tol=1e-9))
+                edges.append(cq.Edge.makeSpline(pts, tol=TOL.occ_spline_mm))
         else:  # pragma: no cover
-            raise InputError(f"Argument `edge` has an unknown type {type(e).__name__}.")
+            raise InternalError(f"Argument `edge` has an unknown type {type(e).__name__}.")
     return cq.Face.makeFromWires(cq.Wire.assembleEdges(edges))
 
 
@@ -139,7 +138,8 @@ def build_occ(node: Node) -> Any:
     if isinstance(node, Box):
         lo, hi = np.asarray(node.lo, float), np.asarray(node.hi, float)
         d = hi - lo
-        return _checked(cq.Solid.makeBox(*map(float, d), pnt=_vec(lo)), "box")
+        box = cq.Solid.makeBox(float(d[0]), float(d[1]), float(d[2]), pnt=_vec(lo))
+        return _checked(box, "box")
     if isinstance(node, Cylinder):
         p0, p1 = np.asarray(node.p0, float), np.asarray(node.p1, float)
         h = float(np.linalg.norm(p1 - p0))
@@ -166,11 +166,12 @@ def build_occ(node: Node) -> Any:
         tools = [build_occ(c) for c in node.tools]
         out = base.cut(*tools).clean() if tools else base
         return _checked(out, "difference")
-    raise InputError(f"Argument `node` has to be a parts.description node, not "
+    raise InternalError(f"Argument `node` has to be a parts.description node, not "
                      f"{type(node).__name__}.")
 
 
-def occ_volume(shape: Any, rule: str = "adaptive", eps: float = 1e-9) -> float:
+def occ_volume(shape: Any, rule: str = "adaptive",
+               eps: float = TOL.occ_volume_rel) -> float:
     """Volume of the exact B-rep by OCC's Gauss integration ("adaptive" to ``eps``, or
     "fixed"), mm^3. Choose the rule with :func:`~.volume_rule.volume_rule`."""
     topo = getattr(shape, "wrapped", shape)
@@ -180,7 +181,7 @@ def occ_volume(shape: Any, rule: str = "adaptive", eps: float = 1e-9) -> float:
     elif rule == "adaptive":
         BRepGProp.VolumeProperties_s(topo, props, eps, True)
     else:
-        raise InputError(f"Argument `rule` has to be \"fixed\" or \"adaptive\", not {rule!r}.")
+        raise InternalError(f"Argument `rule` has to be \"fixed\" or \"adaptive\", not {rule!r}.")
     return float(props.Mass())
 
 

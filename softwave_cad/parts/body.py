@@ -13,6 +13,7 @@ import numpy as np
 
 from ..design.schema import Design
 from ..foundation.errors import FieldError
+from ..geometry.path import vec2
 from ..geometry.profile import OffsetCurve2D, Polyline2D, Profile2D
 from ..wave.body_curve import body_curve
 from ..wave.precurve import PreCurve
@@ -42,9 +43,9 @@ def body_profile(curve: PreCurve, length_mm: float, height_mm: float) -> Profile
     t0, t1 = curve.offset_points([0.0, length_mm], +d)
     return Profile2D(edges=(
         OffsetCurve2D(curve, 0.0, length_mm, -d),
-        Polyline2D((tuple(map(float, b1)), tuple(map(float, t1)))),
+        Polyline2D((vec2(b1), vec2(t1))),
         OffsetCurve2D(curve, length_mm, 0.0, +d),
-        Polyline2D((tuple(map(float, t0)), tuple(map(float, b0)))),
+        Polyline2D((vec2(t0), vec2(b0))),
     ))
 
 

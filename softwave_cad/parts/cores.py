@@ -7,12 +7,12 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from ..foundation.results import CheckResult, check
 from ..design.schema import Design
+from ..foundation.errors import InternalError
+from ..foundation.results import CheckResult, check
 from ..geometry.path import Arc, Path, PrecurveRun
 from ..geometry.sweep import TEARDROP_TIP, profile_area, tip_frames
 from ..routing.comb import comb_volume
-from ..foundation.errors import InputError
 from .description import Node, Part, Sweep, Union_
 
 TIP = TEARDROP_TIP
@@ -122,7 +122,7 @@ def sweeps_of(node: Node) -> list[Sweep]:
         return [node]
     if isinstance(node, Union_) and all(isinstance(c, Sweep) for c in node.children):
         return list(node.children)  # type: ignore[arg-type]
-    raise InputError(f"Argument `node` has to be a Sweep or a union of sweeps, not "
+    raise InternalError(f"Argument `node` has to be a Sweep or a union of sweeps, not "
                      f"{type(node).__name__}.")
 
 

@@ -7,11 +7,10 @@ A part is described once here and built by ``softwave_cad.kernels.mesh`` (manifo
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Literal, Union
 
 import numpy as np
 
-from ..geometry.path import Path
+from ..foundation.errors import InternalError
 from ..geometry.profile import Profile2D
 from ..geometry.sweep import Sweep
 
@@ -46,21 +45,21 @@ class Prism:
 
 @dataclass(frozen=True)
 class Union_:
-    children: tuple["Node", ...]
+    children: tuple[Node, ...]
 
 
 @dataclass(frozen=True)
 class Difference:
-    base: "Node"
-    tools: tuple["Node", ...]
+    base: Node
+    tools: tuple[Node, ...]
 
 
 @dataclass(frozen=True)
 class Intersection:
-    children: tuple["Node", ...]
+    children: tuple[Node, ...]
 
 
-Node = Union[Box, Cylinder, Sweep, Prism, Union_, Difference, Intersection]
+Node = Box | Cylinder | Sweep | Prism | Union_ | Difference | Intersection
 
 
 @dataclass(frozen=True)
@@ -79,3 +78,9 @@ class Part:
     print_transform: tuple[tuple[float, ...], ...] = field(
         default=tuple(tuple(r) for r in np.eye(4).tolist()))
     exact_volume_mm3: float | None = None
+
+    def exact_volume(self) -> float:
+        """The closed-form volume (mm^3); InternalError for a part that has none."""
+        if self.exact_volume_mm3 is None:
+            raise InternalError(f"Argument `part` {self.name!r} has to carry exact_volume_mm3.")
+        return self.exact_volume_mm3

@@ -23,16 +23,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..foundation.results import CheckResult, check
 from ..design.schema import Design
 from ..foundation.errors import DesignCheckError, FieldError
-from ..geometry.path import Line, Path
+from ..foundation.results import CheckResult, check
+from ..geometry.path import Line, Path, vec3
 from ..geometry.profile import OffsetCurve2D, Polyline2D, Profile2D
-from ..wave.precurve import PreCurve
 from ..wave.body_curve import body_curve
+from ..wave.precurve import PreCurve
 from .body import body_part, check_no_cusp
-from .description import (Box, Cylinder, Difference, Intersection, Node, Part, Prism, Sweep,
-                          Union_)
+from .description import Box, Cylinder, Difference, Intersection, Node, Part, Prism, Sweep, Union_
 
 GROUP = "mold"
 OVERLAP_MM = 0.5      # tools reach this far past a face they open, never end on it
@@ -204,7 +203,7 @@ def _seats(design: Design, core_paths: dict[int, Path], plan_x: tuple[float, flo
             seat_len, through = to_face + (r_seat * abs(u[1]) + 1.0) / abs(u[0]), True
         p0 = p_body - OVERLAP_MM * u
         p1 = p_body + seat_len * u
-        seats.append(Seat(tuple(map(float, p0)), tuple(map(float, p1)), r_seat, bool(through),
+        seats.append(Seat(vec3(p0), vec3(p1), r_seat, bool(through),
                           design.fabrication.core.profile))
     return tuple(seats)
 
@@ -247,7 +246,7 @@ def _sections(x_lo: float, x_hi: float, bed_len: float, t_len: float, min_len: f
         if foot - t_len < min_len:
             break
         cuts, prev, okay = [], x_lo, True
-        for i in range(1, n):
+        for _i in range(1, n):
             ideal = prev + (foot - t_len)
             lo = prev + min_len
             hi = prev + bed_len - t_len

@@ -9,8 +9,9 @@ import os
 import shutil
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 from .. import __version__
 from ..checks.run import run_checks
@@ -49,8 +50,8 @@ def build(design: Design, out_root: Path, formats: tuple[str, ...] | None = None
         names = list(dict.fromkeys(r.name for r in rep.failed))
         first = rep.failed[0]
         raise DesignCheckError(
-            f"design check failed: {', '.join(names)} ({first.name}: {first.detail or first.figure})",
-            names)
+            f"design check failed: {', '.join(names)} "
+            f"({first.name}: {first.detail or first.figure})", names)
     assert rep.layout is not None
     fmts = tuple(dict.fromkeys(("stl",) + tuple(formats or design.fabrication.formats)))
     out_root = Path(out_root)

@@ -8,31 +8,31 @@ import time
 
 import numpy as np
 
+from ..export.mesh_files import write_3mf, write_stl
 from ..foundation.errors import DesignCheckError, ProofError
 from ..foundation.results import ProofResult
-from ..export.mesh_files import write_3mf, write_stl
+from ..foundation.tolerances import TOL
 from ..kernels.mesh import build_mesh
-from ..parts.cores import core_fit_checks, core_length, core_parts, exact_bbox
 from ..occ import build_occ, diagnose_step, occ_volume, transformed, volume_rule, write_step
+from ..parts.cores import core_fit_checks, core_length, core_parts, exact_bbox
 from ..parts.description import Part
 from ..proof.mesh_proof import diagnose_file, proof_checks, require, volume_bound
-from ..proof.step_proof import step_proof_checks
+from ..proof.step_proof import step_bbox_tolerance, step_proof_checks
 from ..routing import route_networks, routing_checks
 from ..routing.comb import comb_fingers
 from ..routing.step_refusals import refuse_step
 from .context import BuildContext
 
-STEP_VOLUME_REL_TOL = 1e-6
-
 
 def bbox_tolerance(tol: float) -> float:
     """Allowed bbox deviation of a mesh from the exact solid: profile sag + path sag (together
-    <= tol, split in kernels.tube) + float32 STL rounding and the exact bbox's sampling (1e-3 mm)."""
-    return tol + 1e-3
+    <= tol, split in geometry.sweep) + float32 STL rounding and the exact bbox's sampling
+    (``TOL.stl_bbox_mm``)."""
+    return tol + TOL.stl_bbox_mm
 
 
 def _prove_mesh_file(path, part: Part, bound: float, bbox, tol: float) -> ProofResult:
-    proof = proof_checks(diagnose_file(path), part.exact_volume_mm3, bound, bbox,
+    proof = proof_checks(diagnose_file(path), part.exact_volume(), bound, bbox,
                          bbox_tolerance(tol))
     require(proof, path.name)
     return proof
@@ -48,8 +48,8 @@ def _step(ctx: BuildContext, part: Part, matrix: np.ndarray, bbox, tol: float
     path = ctx.out_dir / f"{part.name}.step"
     write_step(path, transformed(shape, matrix), part.name)
     diag = diagnose_step(path, rule)
-    proof = step_proof_checks(diag, part.exact_volume_mm3, STEP_VOLUME_REL_TOL, bbox,
-                              bbox_tolerance(tol))
+    proof = step_proof_checks(diag, part.exact_volume(), TOL.step_volume_rel, bbox,
+                              step_bbox_tolerance(tol))
     if not proof.passed:
         raise ProofError(f"{path.name}: read-back proof failed: "
                          f"{', '.join(c.name for c in proof.failed)} "

@@ -14,20 +14,19 @@ import time
 
 import numpy as np
 
-from ..foundation.errors import DesignCheckError, ProofError
 from ..export.mesh_files import write_3mf, write_stl
+from ..foundation.errors import DesignCheckError, ProofError
+from ..foundation.results import ProofResult
 from ..kernels.mesh import build_mesh
 from ..kernels.meshdata import MeshData
 from ..occ import build_occ, diagnose_step, transformed, write_step
-from ..foundation.results import ProofResult
-from ..foundation.tolerances import TOL
-from ..proof.assembly_file import prove_assembly_file
-from ..proof.assembly_proof import assembly_proof
 from ..parts.description import Part
 from ..parts.molds import MoldPlan, mold_checks, mold_plan, parts_of_plan
+from ..proof.assembly_file import prove_assembly_file
+from ..proof.assembly_proof import assembly_proof
 from ..proof.mesh_proof import abs_volume_error_bound, prove_file_of_mesh
 from ..proof.placement import placement_proof
-from ..proof.step_proof import step_proof_checks
+from ..proof.step_proof import step_bbox_tolerance, step_proof_checks
 from .context import BuildContext, required
 
 ASSEMBLY = "assembly.3mf"
@@ -51,7 +50,7 @@ def _step(ctx: BuildContext, part: Part, matrix, bbox, mesh_volume: float, tol: 
     write_step(path, transformed(shape, matrix), part.name)
     diag = diagnose_step(path)
     rel = abs_volume_error_bound(part.solid, tol) / mesh_volume
-    proof = step_proof_checks(diag, mesh_volume, rel, bbox, 2 * tol + TOL.stl_bbox_mm)
+    proof = step_proof_checks(diag, mesh_volume, rel, bbox, step_bbox_tolerance(tol))
     if not proof.passed:
         raise ProofError(f"{path.name}: read-back proof failed: "
                          f"{', '.join(c.name for c in proof.failed)}.")

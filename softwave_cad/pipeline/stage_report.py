@@ -17,7 +17,7 @@ from .context import BuildContext, required
 
 
 def _check_png(path: Path) -> None:
-    from matplotlib.image import imread
+    from matplotlib.image import imread  # noqa: PLC0415  (matplotlib: heavy, on demand)
 
     try:
         img = imread(path)

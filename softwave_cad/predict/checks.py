@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-from ..foundation.results import CheckResult, check
 from ..design.schema import Design
 from ..foundation.errors import InputError
+from ..foundation.results import CheckResult, check
 from ..layout.types import Layout
 from .discrete import Prediction, predict
 

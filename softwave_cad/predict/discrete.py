@@ -131,7 +131,7 @@ def schedule_for(design: Design, layout: Layout, p1_hat_mbar: float | None = Non
                  theta_rad: float | None = None) -> InletSchedule:
     """The design's schedule with optional overrides of p1_hat, p2_hat and theta."""
     s = schedule_of(design, layout)
-    upd: dict[str, float] = {}
+    upd: dict[str, Any] = {}
     if p1_hat_mbar is not None:
         upd["p1_hat_mbar"] = p1_hat_mbar
     if p2_hat_mbar is not None:

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass
 from pathlib import Path as FsPath
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 import trimesh
@@ -30,7 +30,7 @@ class AssemblyFileProof:
 def prove_assembly_file(path: FsPath, objects: dict[str, MeshData]) -> AssemblyFileProof:
     """Read assembly.3mf back with trimesh: the same named objects, each watertight with the
     volume and bounding box of its mesh (to float32 rounding). Raises ProofError."""
-    scene = trimesh.load(str(path), force="scene")
+    scene = cast(trimesh.Scene, trimesh.load(str(path), force="scene"))
     got = set(scene.geometry)
     if got != set(objects):
         raise ProofError(f"{path.name}: objects {sorted(got)} read back, expected "

@@ -20,20 +20,23 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..foundation.results import CheckResult, check
 from ..design.schema import Design
+from ..foundation.results import CheckResult, check
+from ..foundation.tolerances import TOL
+from ..geometry.path import vec2, vec3
+from ..geometry.profile import OffsetCurve2D, Polyline2D, Profile2D
 from ..kernels.mesh import build_mesh, mesh_boolean
 from ..kernels.meshdata import MeshData
-from ..geometry.profile import OffsetCurve2D, Polyline2D, Profile2D
-from ..wave.precurve import PreCurve
-from ..wave.body_curve import body_curve
 from ..parts.body import body_part
 from ..parts.description import Box, Cylinder, Prism
 from ..parts.molds import MoldPlan
 from ..routing.checks import lane_end_wall
+from ..wave.body_curve import body_curve
+from ..wave.precurve import PreCurve
 from .mesh_proof import abs_volume_error_bound
 
 GROUP = "assembly"
+G_PER_KG_M3_MM3 = 1e-6  # density kg/m^3 times volume mm^3 -> mass g
 
 
 @dataclass
@@ -73,7 +76,7 @@ def normal_coordinates(curve: PreCurve, pts: NDArray[np.float64], iters: int = 3
         fp = -np.einsum("ij,ij->i", t, t) + np.einsum("ij,ij->i", r, dt)
         step = f / np.where(np.abs(fp) > 1e-300, fp, -1.0)
         x = x - step
-        if np.max(np.abs(step)) < 1e-12:
+        if np.max(np.abs(step)) < TOL.round_off_mm:
             break
     nrm = curve.normal(x)
     d = np.einsum("ij,ij->i", pts - np.stack([x, curve.y(x)], axis=1), nrm)
@@ -97,9 +100,9 @@ def _inner_body(design: Design, curve: PreCurve) -> Prism:
     bb0, bb1 = curve.offset_points([x0, x1], -d)
     tt0, tt1 = curve.offset_points([x0, x1], d)
     prof = Profile2D((OffsetCurve2D(curve, x0, x1, -d),
-                      Polyline2D((tuple(map(float, bb1)), tuple(map(float, tt1)))),
+                      Polyline2D((vec2(bb1), vec2(tt1))),
                       OffsetCurve2D(curve, x1, x0, d),
-                      Polyline2D((tuple(map(float, tt0)), tuple(map(float, bb0))))))
+                      Polyline2D((vec2(tt0), vec2(bb0)))))
     zs = b.width_mm / 2.0 - ch.side_wall_mm
     return Prism(prof, -zs, zs)
 
@@ -133,7 +136,7 @@ def _corridors(plan: MoldPlan, design: Design, grow: float) -> list[Cylinder]:
         p0, p1 = np.array(s.p0), np.array(s.p1)
         u = (p1 - p0) / np.linalg.norm(p1 - p0)
         a = p0 - (length - 0.5) * u   # p0 lies 0.5 mm inside the body end face
-        out.append(Cylinder(tuple(map(float, a)), tuple(map(float, p1 + u)), rc))
+        out.append(Cylinder(vec3(a), vec3(p1 + u), rc))
     return out
 
 
@@ -154,7 +157,7 @@ def _wall_figures(design: Design, curve: PreCurve, core: MeshData, plan: MoldPla
         u = (p1 - p0) / np.linalg.norm(p1 - p0)
         w = v - p0
         radial = np.linalg.norm(w - np.outer(w @ u, u), axis=1)
-        off &= radial > corridor_radius(plan, design, 1e-6)
+        off &= radial > corridor_radius(plan, design, TOL.fit_mm)
     sel = inside & off
     out["end_wall_mm"] = float(np.min(np.minimum(xf[sel], b.length_mm - xf[sel]))) \
         if sel.any() else float("nan")
@@ -179,7 +182,7 @@ def assembly_proof(design: Design, plan: MoldPlan, mold: dict[str, MeshData],
     body = body_part(design)
     body_mesh = build_mesh(body.solid, tol)
     seat_meshes = [build_mesh(s.node(), tol) for s in plan.seats]
-    lim = tol + 1e-9
+    lim = tol + TOL.length_mm
 
     def record(name: str, label: str, vol: float, thick: float, where: str) -> None:
         res.figures[f"{label}_mm3"] = vol
@@ -239,7 +242,7 @@ def assembly_proof(design: Design, plan: MoldPlan, mold: dict[str, MeshData],
     extra = mesh_boolean([mesh_boolean(openings, "union"), body_mesh], "difference")
     tools = [mold[nm] for nm in names] + ([extra] if extra.triangles else [])
     cavity = mesh_boolean([box, *tools], "difference")
-    exact = float(body.exact_volume_mm3)
+    exact = body.exact_volume()
     bound = abs_volume_error_bound(body.solid, tol)
     res.figures.update({
         "cavity_volume_mm3": cavity.volume, "body_exact_volume_mm3": exact,
@@ -249,15 +252,15 @@ def assembly_proof(design: Design, plan: MoldPlan, mold: dict[str, MeshData],
     })
     res.checks.append(check("cavity_equals_body", abs(cavity.volume - exact), "<=", bound,
                             "mm3", f"cavity {cavity.volume:.1f} mm3 vs exact {exact:.1f} mm3",
-                            GROUP, eps=1e-6))
+                            GROUP, eps=TOL.volume_mm3))
     gap = abs(cavity.volume - body_mesh.volume)
     res.figures["cavity_vs_body_mesh_mm3"] = gap
-    res.checks.append(check("cavity_closed_by_halves", gap, "<=", 1e-6 * exact, "mm3",
+    res.checks.append(check("cavity_closed_by_halves", gap, "<=", TOL.volume_rel * exact, "mm3",
                             f"the closed mold leaves {gap:.4g} mm3 more or less than the body "
                             f"mesh empty (a gap or overlap between parts)", GROUP))
     rho = design.body.density_kg_m3
     sil = exact - core_in_body
     res.figures["core_volume_in_body_mm3"] = core_in_body
     res.figures["silicone_volume_mm3"] = sil
-    res.figures["silicone_mass_g"] = sil * rho * 1e-6
+    res.figures["silicone_mass_g"] = sil * rho * G_PER_KG_M3_MM3
     return res

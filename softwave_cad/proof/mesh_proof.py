@@ -10,14 +10,29 @@ from typing import Any
 
 import numpy as np
 
-from ..foundation.errors import InputError, ProofError
+from ..foundation.errors import InternalError, ProofError
 from ..foundation.results import ProofCheck, ProofResult
 from ..foundation.tolerances import TOL
 from ..geometry.profile import OffsetCurve2D
-from ..geometry.sweep import chord_twists, circle_segments, polygon_area, profile_area, profile_polygon, sweep_path_samples
-from ..parts.description import (Box, Cylinder, Difference, Intersection, Node, Part, Prism,
-                                 Sweep, Union_)
-
+from ..geometry.sweep import (
+    chord_twists,
+    circle_segments,
+    polygon_area,
+    profile_area,
+    profile_polygon,
+    sweep_path_samples,
+)
+from ..parts.description import (
+    Box,
+    Cylinder,
+    Difference,
+    Intersection,
+    Node,
+    Part,
+    Prism,
+    Sweep,
+    Union_,
+)
 
 TWIST_SAFETY = 2.0  # factor on the first-order twist term of sweep_volume_deficit
 
@@ -87,8 +102,8 @@ def proof_checks(diag: MeshDiagnosis, expected_volume: float, volume_bound: floa
         ProofCheck("winding_consistent", diag.winding_consistent, diag.winding_consistent),
         ProofCheck("one_shell", diag.shells == 1, diag.shells, 1),
         ProofCheck("genus_0", diag.genus == 0, diag.genus, 0),
-        ProofCheck("volume", bool(rel <= volume_bound * (1 + 1e-6) + 1e-12), rel, volume_bound,
-                   "relative", {"volume_mm3": diag.volume_mm3,
+        ProofCheck("volume", bool(rel <= volume_bound * (1 + TOL.volume_rel) + TOL.zero), rel,
+                   volume_bound, "relative", {"volume_mm3": diag.volume_mm3,
                                 "exact_volume_mm3": expected_volume}),
         ProofCheck("bbox", bool(dev <= bbox_tol), dev, bbox_tol, "mm",
                    {"bbox_mm": [list(diag.bbox[0]), list(diag.bbox[1])],
@@ -135,7 +150,7 @@ def sweep_volume_deficit(node: Sweep, tol: float) -> float:
     pts, _, info = sweep_path_samples(node, tol)
     total = node.path.length
     d_path = 0.0
-    for seg, (n, d) in zip(node.path.segments, info):
+    for seg, (_n, d) in zip(node.path.segments, info):
         if d > 0:
             d_path += seg.length * (1.0 - np.sin(d) / d)
     twist = chord_twists(node, tol)
@@ -166,7 +181,7 @@ def _leaf_bound(node: Node, tol: float) -> tuple[float, float]:
         curved = sum(float(np.linalg.norm(np.diff(e.sample(tol), axis=0), axis=1).sum())
                      for e in node.profile.edges if isinstance(e, OffsetCurve2D))
         return abs(polygon_area(pts)) * h, curved * tol * h
-    raise InputError(f"Argument `node` has to be a primitive, not {type(node).__name__}.")
+    raise InternalError(f"Argument `node` has to be a primitive, not {type(node).__name__}.")
 
 
 def abs_volume_error_bound(node: Node, tol: float) -> float:
@@ -184,6 +199,6 @@ def volume_bound(part: Part, tol: float) -> float:
     if isinstance(part.solid, Sweep):
         return sweep_volume_deficit(part.solid, tol)
     if part.exact_volume_mm3 is None:
-        raise InputError(f"Argument `part` {part.name!r} has to carry exact_volume_mm3 for a "
+        raise InternalError(f"Argument `part` {part.name!r} has to carry exact_volume_mm3 for a "
                          "relative volume bound.")
     return abs_volume_error_bound(part.solid, tol) / part.exact_volume_mm3

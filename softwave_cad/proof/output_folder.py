@@ -8,6 +8,7 @@ import csv
 import hashlib
 import json
 from pathlib import Path
+from typing import cast
 
 import ezdxf
 import trimesh
@@ -28,7 +29,7 @@ def reread_output(folder: Path) -> list[str]:
         fmt = rec["format"]
         try:
             if fmt == "stl":
-                m = trimesh.load(str(p), force="mesh")
+                m = cast(trimesh.Trimesh, trimesh.load(str(p), force="mesh"))
                 m.merge_vertices()
                 if not (m.is_watertight and m.is_winding_consistent and m.volume > 0):
                     problems.append(f"{rec['path']}: watertight={m.is_watertight} winding="

@@ -9,6 +9,7 @@ import numpy as np
 
 from ..design.schema import Printer
 from ..foundation.errors import ProofError
+from ..foundation.tolerances import TOL
 from ..kernels.meshdata import MeshData
 
 
@@ -26,7 +27,7 @@ class PlacementProof:
 
 
 def overhang_area(mesh: MeshData, max_angle_deg: float = 45.0, bed_z: float = 0.0,
-                  z_tol: float = 1e-6) -> float:
+                  z_tol: float = TOL.fit_mm) -> float:
     """Area (mm^2) of downward faces steeper than ``max_angle_deg`` from vertical that do not
     lie on the bed (a mesh in print placement): what would need support."""
     a, b, c = (mesh.vertices[mesh.faces[:, i]] for i in range(3))
@@ -50,14 +51,15 @@ def placement_proof(name: str, printed: MeshData, printer: Printer) -> Placement
     over = overhang_area(printed)
     figs = PlacementProof(z0, [x1 - x0, y1 - y0], z1 - z0, over)
     bad = []
-    if abs(z0) > 1e-6:
+    if abs(z0) > TOL.fit_mm:
         bad.append(f"lowest point at Z = {z0:.6g} mm, not on the bed")
-    if x0 < -1e-6 or y0 < -1e-6 or x1 > pr.bed_x_mm + 1e-6 or y1 > pr.bed_y_mm + 1e-6:
+    if x0 < -TOL.fit_mm or y0 < -TOL.fit_mm or x1 > pr.bed_x_mm + TOL.fit_mm \
+            or y1 > pr.bed_y_mm + TOL.fit_mm:
         bad.append(f"footprint [{x0:.2f}, {x1:.2f}] x [{y0:.2f}, {y1:.2f}] mm leaves the "
                    f"{pr.bed_x_mm:g} x {pr.bed_y_mm:g} mm bed")
-    if z1 > pr.max_height_mm + 1e-6:
+    if z1 > pr.max_height_mm + TOL.fit_mm:
         bad.append(f"{z1:.2f} mm taller than max_height_mm = {pr.max_height_mm:g}")
-    if over > 1e-6:
+    if over > TOL.area_mm2:
         bad.append(f"{over:.3g} mm2 of overhang would need support")
     if bad:
         raise ProofError(f"{name}: print placement proof failed: {'; '.join(bad)}.")

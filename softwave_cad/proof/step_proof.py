@@ -6,7 +6,16 @@ from __future__ import annotations
 import numpy as np
 
 from ..foundation.results import ProofCheck, ProofResult
+from ..foundation.tolerances import TOL
 from ..occ.diagnosis import StepDiagnosis
+
+
+def step_bbox_tolerance(tol: float) -> float:
+    """Allowed deviation of a STEP file's bounding box (the exact B-rep's, read back) from the
+    part's reference box, for cores and molds alike (mm): the reference is the exact box or a
+    mesh's box within the chordal tolerance ``tol`` of it, plus float32 rounding of
+    coordinates and the exact box's sampling (``TOL.stl_bbox_mm``)."""
+    return tol + TOL.stl_bbox_mm
 
 
 def step_proof_checks(diag: StepDiagnosis, expected_volume: float, rel_tol: float,

@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import html
 import re
+from collections.abc import Iterable, Sequence
 from pathlib import Path
-from typing import Any, Iterable, Sequence
+from typing import Any
 
-from ..foundation.results import CheckResult
 from ..design.schema import Design
+from ..foundation.results import CheckResult
 from ..layout.types import Layout
 
 _CSS = """

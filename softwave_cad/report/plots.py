@@ -9,14 +9,15 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from ..design.schema import Design
 from ..layout.types import Layout
-from ..wave.body_curve import body_curve
 from ..predict.discrete import Prediction
 from ..predict.maps import PhaseSweep, PressureMap
+from ..wave.body_curve import body_curve
 from ..wave.density import shape, wavenumber
 from ..wave.locomotion import analytic_twr
 from ..wave.pressure import InletSchedule, schedule_table
@@ -26,7 +27,7 @@ WIDTH_PX, HEIGHT_PX = 900, 450
 NET_COLOR = {1: "tab:blue", 2: "tab:red", 3: "tab:green"}
 
 
-def _figure() -> tuple[Figure, object]:
+def _figure() -> tuple[Figure, Axes]:
     fig = Figure(figsize=(WIDTH_PX / DPI, HEIGHT_PX / DPI), dpi=DPI)
     FigureCanvasAgg(fig)
     return fig, fig.add_subplot(1, 1, 1)

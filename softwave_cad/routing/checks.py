@@ -11,8 +11,10 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
-from ..foundation.results import CheckResult, check
 from ..design.schema import Design
+from ..foundation.errors import InternalError
+from ..foundation.results import CheckResult, check
+from ..foundation.tolerances import TOL
 from ..geometry.path import Arc, Line, Path
 from ..layout.types import Layout
 from .comb import comb_fingers
@@ -37,7 +39,7 @@ def fillet_end_clearance(paths: dict[int, Path], length_mm: float) -> tuple[floa
     best, where = float("inf"), float("nan")
     for p in paths.values():
         for seg in p.segments:
-            if isinstance(seg, Arc) and abs(seg.angle - np.pi / 2) < 1e-9:
+            if isinstance(seg, Arc) and abs(seg.angle - np.pi / 2) < TOL.angle_rad:
                 for x in (float(seg.point(0.0)[0]), float(seg.point(1.0)[0])):
                     d = min(x, length_mm - x)
                     if d < best:
@@ -59,15 +61,17 @@ class PathSamples:
 def _is_channel_piece(seg, fr: Frame) -> bool:
     if isinstance(seg, Line):
         d = np.asarray(seg.p1) - np.asarray(seg.p0)
-        return abs(d[0]) < 1e-12 and abs(d[1]) < 1e-12  # along z: a crossing
+        return abs(d[0]) < TOL.zero and abs(d[1]) < TOL.zero  # along z: a crossing
     if isinstance(seg, Arc):
-        return abs(seg.angle - np.pi) < 1e-12          # semicircle: a U-turn
+        return abs(seg.angle - np.pi) < TOL.angle_rad       # semicircle: a U-turn
     return False
 
 
 def sample_path(path: Path, tol: float, spacing: float, fr: Frame) -> PathSamples:
     """Samples at the chordal tolerance, subdivided so consecutive points are <= spacing."""
-    pts, seg_id, chan = [], [], []
+    pts: list[NDArray[np.float64]] = []
+    seg_id: list[int] = []
+    chan: list[bool] = []
     for i, seg in enumerate(path.segments):
         ss = seg.sample(tol)
         dense = [ss[:1]]
@@ -114,7 +118,7 @@ def seg_seg_distance(p1, q1, p2, q2) -> NDArray[np.float64]:
 def _apart(s_a, s_b, d):
     """Pairs on one core that are not neighbours: separation along the core > pi/2 x their
     distance (neighbours are joined by at most a half turn)."""
-    return np.abs(s_a - s_b) > 0.5 * np.pi * d * (1 + 1e-9) + 1e-9
+    return np.abs(s_a - s_b) > 0.5 * np.pi * d * (1 + TOL.length_rel) + TOL.length_mm
 
 
 @dataclass(frozen=True)
@@ -275,10 +279,16 @@ def routing_checks(design: Design, layout: Layout, paths: dict[int, Path]) -> li
                          "than the face walls allow"))
 
     for end, idx in (("x = 0", 0), (f"x = {fr.length:g}", -1)):
-        stubs = {n: p.segments[idx] for n, p in paths.items()}
-        ks = sorted(stubs)
-        if len(ks) == 2:
-            a, b = stubs[ks[0]], stubs[ks[1]]
+        stubs: dict[int, Line] = {}
+        for n, p in paths.items():
+            stub = p.segments[idx]
+            if not isinstance(stub, Line):
+                raise InternalError(f"Argument `paths` network {n} has to end in straight "
+                                    f"stubs, not a {type(stub).__name__}.")
+            stubs[n] = stub
+        nets = sorted(stubs)
+        if len(nets) == 2:
+            a, b = stubs[nets[0]], stubs[nets[1]]
             dd = float(seg_seg_distance(np.array([a.p0]), np.array([a.p1]),
                                         np.array([b.p0]), np.array([b.p1]))[0]) - 2 * r
             out.append(check(f"stub_clearance_{'start' if idx == 0 else 'end'}", dd, ">=",
@@ -286,7 +296,7 @@ def routing_checks(design: Design, layout: Layout, paths: dict[int, Path]) -> li
                              detail=f"stubs at {end} are {dd:.4g} mm apart"))
         # the whole end cap must lie outside the end face (no face flush with the body)
         prot = []
-        for n, st in stubs.items():
+        for st in stubs.values():
             t = (np.asarray(st.p1) - np.asarray(st.p0)) / st.length
             tip = np.asarray(st.p0 if idx == 0 else st.p1)
             outward = -1.0 if idx == 0 else 1.0
@@ -302,13 +312,13 @@ def routing_checks(design: Design, layout: Layout, paths: dict[int, Path]) -> li
 
     gap, ang = 0.0, 0.0
     for p in paths.values():
-        for a, b in zip(p.segments[:-1], p.segments[1:]):
-            gap = max(gap, float(np.linalg.norm(a.point(1.0) - b.point(0.0))))
-            ta, tb = a.tangent(1.0), b.tangent(0.0)
+        for sa, sb in zip(p.segments[:-1], p.segments[1:]):
+            gap = max(gap, float(np.linalg.norm(sa.point(1.0) - sb.point(0.0))))
+            ta, tb = sa.tangent(1.0), sb.tangent(0.0)
             ang = max(ang, float(np.arctan2(np.linalg.norm(np.cross(ta, tb)), ta @ tb)))
-    out.append(check("g1_joint_gap", gap, "<=", 1e-9, "mm", group=GROUP,
+    out.append(check("g1_joint_gap", gap, "<=", TOL.length_mm, "mm", group=GROUP,
                      detail="consecutive path segments do not meet"))
-    out.append(check("g1_joint_angle", ang, "<=", 1e-9, "rad", group=GROUP,
+    out.append(check("g1_joint_angle", ang, "<=", TOL.angle_rad, "rad", group=GROUP,
                      detail="path tangent jumps at a joint"))
     for n, p in sorted(paths.items()):
         lo = fr.length + 2 * fr.stub_length * min(

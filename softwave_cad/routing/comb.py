@@ -9,9 +9,9 @@ from __future__ import annotations
 import numpy as np
 
 from ..design.schema import Design
+from ..foundation.errors import DesignCheckError
 from ..geometry.path import Line, Path
 from ..layout.types import Layout
-from ..foundation.errors import DesignCheckError
 from .lanes import Frame, route_lane, routing_frame
 
 

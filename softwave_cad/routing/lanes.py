@@ -16,6 +16,7 @@ import numpy as np
 
 from ..design.schema import Design
 from ..foundation.errors import DesignCheckError
+from ..foundation.tolerances import TOL
 from ..geometry.path import Line, Path, PrecurveRun, Segment
 from ..wave.body_curve import body_curve
 from ..wave.precurve import PreCurve
@@ -84,7 +85,7 @@ def route_lane(fr: Frame, network: int, detours: Iterable[Detour] = ()) -> Path:
     x_prev = 0.0
     for detour in detours:
         x_f, x_g, gsegs = detour.leave_x, detour.return_x, detour.segments
-        if x_f < x_prev - 1e-12:
+        if x_f < x_prev - TOL.round_off_mm:
             where = "the end face x = 0" if x_prev == 0.0 else f"the lane at x = {x_prev:.3f}"
             raise DesignCheckError.check_failed(
                 "lane_room", f"network {network} fillet into x = "

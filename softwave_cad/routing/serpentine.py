@@ -16,7 +16,7 @@ from ..foundation.errors import DesignCheckError
 from ..geometry.path import Arc, Line, Path, Segment
 from ..layout.types import Channel, Layout
 from ..wave.precurve import PreCurve
-from .lanes import Z, Detour, Frame, lane_point, lane_tangent, route_lane, routing_frame
+from .lanes import Detour, Frame, Z, lane_point, lane_tangent, route_lane, routing_frame
 
 
 def _solve_fillet_x(curve: PreCurve, x_c: float, rb: float, sign: float) -> float:
@@ -70,8 +70,8 @@ def _group_segments(fr: Frame, network: int, group: list[Channel]
     for i in range(m):
         near_in = zl + sg * (rb if i == 0 else rho[i - 1])
         near_out = zl + sg * (rb if i == m - 1 else rho[i])
-        far_in = z_apex_far - sg * rho[i - 1] if i > 0 else None
-        far_out = z_apex_far - sg * rho[i] if i < m - 1 else None
+        far_in = z_apex_far - sg * rho[i - 1] if i > 0 else np.nan        # used for i odd
+        far_out = z_apex_far - sg * rho[i] if i < m - 1 else np.nan   # used for i even
         if i % 2 == 0:     # away from the lane
             z0, z1, heading = near_in, far_out, sg * Z
         else:              # back towards the lane

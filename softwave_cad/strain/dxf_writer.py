@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import ezdxf
 import numpy as np
@@ -162,7 +163,8 @@ def read_strain_dxf(path: str | Path) -> DxfContents:
         raise ProofError(f"{path}: cannot be read back as DXF ({exc})") from None
     aud = doc.audit()
     out = DxfContents(int(doc.header.get("$INSUNITS", 0)), len(aud.errors), len(aud.fixes))
-    for e in doc.modelspace():
+    entities: Any = doc.modelspace()  # entity types are told apart by dxftype()
+    for e in entities:
         layer = e.dxf.layer
         t = e.dxftype()
         if t == "LWPOLYLINE":

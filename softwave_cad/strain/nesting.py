@@ -10,8 +10,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ..foundation.errors import FieldError
+from ..foundation.tolerances import TOL
 
-EPS = 1e-9
+EPS = TOL.length_mm
 
 
 @dataclass(frozen=True)

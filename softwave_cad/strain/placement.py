@@ -14,6 +14,7 @@ import numpy as np
 
 from ..design.schema import Design
 from ..foundation.errors import FieldError
+from ..foundation.tolerances import TOL
 from ..wave.body_curve import body_curve
 from .strips import Strip, face_length_mm, face_offset_mm
 
@@ -81,11 +82,11 @@ def placement_guides(design: Design, strips: list[Strip], max_piece_mm: float,
                 old = marks.get(key)
                 text = f"{tag}S{s.segment} x{x:.1f}"
                 marks[key] = GuideMark(sv, x, text if old is None else old.text + " " + text)
-        n = int(np.ceil(total / max_piece_mm - 1e-12))
+        n = int(np.ceil(total / max_piece_mm - TOL.zero))
         cuts = np.linspace(0.0, total, n + 1)
         for i in range(n):
             a, b = float(cuts[i]), float(cuts[i + 1])
             inside = tuple(m for m in sorted(marks.values(), key=lambda m: m.s_mm)
-                           if a + 1e-9 < m.s_mm < b - 1e-9)
+                           if a + TOL.length_mm < m.s_mm < b - TOL.length_mm)
             out.append(GuidePiece(side, i + 1, n, a, b, width_mm, inside))
     return out

@@ -55,7 +55,8 @@ def cumulative_abs(network: Network, k: float, x: ArrayLike) -> NDArray[np.float
     """int_0^x |phi_i(s)/phi0| ds in mm (closed form), for x >= 0."""
     x = np.asarray(x, dtype=float)
     s = phase(network)
-    return amplitude(network) * (_abs_sin_integral(k * x + s) - _abs_sin_integral(np.asarray(s))) / k
+    return (amplitude(network)
+            * (_abs_sin_integral(k * x + s) - _abs_sin_integral(np.asarray(s))) / k)
 
 
 def cumulative_abs_inverse(network: Network, k: float, c: ArrayLike) -> NDArray[np.float64]:
