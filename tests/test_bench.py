@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from support import examples
 
 from softwave_cad.bench import geometry, pipeline, scaling, stability
 from softwave_cad.bench import math as bmath
@@ -57,7 +58,7 @@ def test_measure_calls_runs_and_reports_median_and_peak():
 
 
 @given(b=st.floats(0.3, 3.0), a=st.floats(1e-6, 1e3))
-@settings(max_examples=20, deadline=None)
+@settings(max_examples=examples(20), deadline=None)
 def test_loglog_exponent_recovers_power_law(b, a):
     n = np.array([10, 30, 100, 300, 1000.0])
     got_b, got_a = loglog_exponent(n, a * n**b)
@@ -93,7 +94,7 @@ def _box_distance(p: np.ndarray, h: float) -> np.ndarray:
 
 
 @given(seed=st.integers(0, 10_000))
-@settings(max_examples=10, deadline=None)
+@settings(max_examples=examples(10), deadline=None)
 def test_point_mesh_distance_is_exact_on_a_cube(seed):
     pts = np.random.default_rng(seed).uniform(-3, 3, size=(200, 3))
     got = geometry.point_mesh_distance(pts, cube(1.0))

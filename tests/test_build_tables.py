@@ -8,7 +8,7 @@ import json
 
 import numpy as np
 import pytest
-from conftest import design_from, run_cli
+from support import design_from, run_cli
 
 from softwave_cad.foundation.errors import SoftwaveError
 from softwave_cad.layout.rules import make_layout

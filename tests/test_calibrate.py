@@ -3,13 +3,12 @@
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 import tomllib
 
 import numpy as np
 import pytest
 from click.testing import CliRunner
+from support import run_cli
 
 from softwave_cad.analysis.calibrate import calibrate, fit_through_origin, read_calibration_csv
 from softwave_cad.cli import cli
@@ -116,10 +115,8 @@ def test_cli_calibrate_bad_input_exit_2(tmp_path):
     (tmp_path / "hdr.csv").write_text("p,a\n1,2\n")
     bad.append((tmp_path / "hdr.csv", "header"))
     for path, words in bad:
-        proc = subprocess.run([sys.executable, "-c", "from softwave_cad.cli import main; main()",
-                               "calibrate", str(path), "--channels", "12",
-                               "--youngs-modulus-mpa", "0.97"], capture_output=True, text=True,
-                              check=False)
+        proc = run_cli("calibrate", str(path), "--channels", "12",
+                       "--youngs-modulus-mpa", "0.97")
         assert proc.returncode == 2, proc.stderr
         lines = proc.stderr.strip().splitlines()
         assert len(lines) == 1 and words in lines[0]

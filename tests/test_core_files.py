@@ -7,8 +7,7 @@ import zipfile
 
 import numpy as np
 import pytest
-from conftest import design_from
-from test_routing import TWO, hand_layout
+from support import TWO, design_from, hand_layout
 
 from softwave_cad.export.mesh_files import write_stl
 from softwave_cad.foundation.errors import DesignCheckError, ProofError

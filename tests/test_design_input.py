@@ -5,7 +5,7 @@ from __future__ import annotations
 import re
 
 import pytest
-from conftest import TEMPLATES, run_cli
+from support import TEMPLATES, run_cli, run_cli_subprocess
 
 BASE = (TEMPLATES / "precurved.toml").read_text()
 
@@ -53,14 +53,15 @@ def test_bad_field_exit_2_one_line(tmp_path, old, new, field, bound, cmd):
 
 
 def test_missing_file(tmp_path):
-    r = run_cli("check", str(tmp_path / "nope.toml"))
+    """End to end: the console entry point in a subprocess."""
+    r = run_cli_subprocess("check", str(tmp_path / "nope.toml"))
     assert r.returncode == 2 and "not found" in r.stderr and len(r.stderr.splitlines()) == 1
 
 
 def test_toml_syntax_error(tmp_path):
     p = tmp_path / "bad.toml"
     p.write_text(BASE.replace("height_mm = 9.0", "height_mm = = 9.0"))
-    r = run_cli("build", str(p), "-o", str(tmp_path / "o"))
+    r = run_cli_subprocess("build", str(p), "-o", str(tmp_path / "o"))
     assert r.returncode == 2 and "TOML syntax error" in r.stderr
     assert len(r.stderr.strip().splitlines()) == 1 and not (tmp_path / "o").exists()
 
@@ -99,7 +100,8 @@ def test_design_that_does_not_fit_exits_1_with_check_named(tmp_path, old, new, c
 
 
 def test_check_template_passes_and_prints_layout():
-    r = run_cli("check", str(TEMPLATES / "precurved.toml"))
+    """End to end: the console entry point in a subprocess."""
+    r = run_cli_subprocess("check", str(TEMPLATES / "precurved.toml"))
     assert r.returncode == 0, r.stdout + r.stderr
     assert "all checks pass" in r.stdout
     assert re.search(r"min centre spacing 4\.000 mm", r.stdout)

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import pytest
-from conftest import design_from, hand_layout
+from support import design_from, hand_layout
 
 from softwave_cad.checks.run import run_checks
 from softwave_cad.layout.rules import make_layout

@@ -9,6 +9,7 @@ import pytest
 from click.testing import CliRunner
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from support import examples, run_cli
 
 from softwave_cad.analysis.data_io import read_csv, read_npz, read_wave_data, write_csv
 from softwave_cad.analysis.identify import coefficient_transformation, identify, synthetic_wave
@@ -47,7 +48,7 @@ def test_coefficient_transformation_closed_form():
     assert um == pytest.approx(complex(-1.5, -2.5))
 
 
-@settings(max_examples=20, deadline=None)
+@settings(max_examples=examples(20), deadline=None)
 @given(st.floats(0.05, 3.0), st.floats(-np.pi, np.pi), st.floats(0.0, 3.0),
        st.floats(-np.pi, np.pi))
 def test_exact_recovery_known_k_and_f(ap, php, am, phm):
@@ -216,8 +217,6 @@ def test_cli_analyze_design_wavenumber(tmp_path):
 
 
 def test_cli_bad_data_exit_2(tmp_path):
-    import subprocess
-    import sys
     good = synthetic_wave(T, X, 1.0, 0.0, K, W)
     y = good.copy()
     y[:, 0] = np.nan
@@ -231,9 +230,7 @@ def test_cli_bad_data_exit_2(tmp_path):
         (tmp_path / "missing.csv", [], "not found"),
     ]
     for path, extra, words in cases:
-        proc = subprocess.run([sys.executable, "-c", "from softwave_cad.cli import main; main()",
-                               "analyze", str(path), *extra], capture_output=True, text=True,
-                              check=False)
+        proc = run_cli("analyze", str(path), *extra)
         assert proc.returncode == 2, (words, proc.stderr)
         lines = proc.stderr.strip().splitlines()
         assert len(lines) == 1 and words in lines[0] and "Traceback" not in proc.stderr

@@ -5,9 +5,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import design_from
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from support import design_from, examples
 
 from softwave_cad.foundation.errors import InternalError, ProofError
 from softwave_cad.geometry.path import Arc, Line, Path, PrecurveRun
@@ -22,7 +22,6 @@ from softwave_cad.geometry.sweep import (
     ring_segments,
     rotation_minimising_frames,
     sweep_path_samples,
-    teardrop_area,
     tip_frames,
     tip_twist,
 )
@@ -129,8 +128,36 @@ def test_mesh_prism_of_offset_faces(amp):
         assert err > 0.0
 
 
+def teardrop_truth(r: float) -> float:
+    """Area of the teardrop profile from its construction, not from the package: a circle of
+    radius r whose boundary between the tangent points at +-45 deg is replaced by two straight
+    edges meeting at the tip (sqrt(2) r, 0). The major sector (270 deg) has area
+    (1/2) r^2 (3 pi / 2); the rest is the kite centre - tangent point - tip - tangent point,
+    two triangles whose area the cross product of their corner coordinates gives."""
+    centre = np.zeros(2)
+    tip = np.array([np.sqrt(2.0) * r, 0.0])
+    upper = r * np.array([np.cos(np.pi / 4), np.sin(np.pi / 4)])
+    lower = r * np.array([np.cos(-np.pi / 4), np.sin(-np.pi / 4)])
+
+    def triangle(a, b, c) -> float:
+        u, v = b - a, c - a
+        return 0.5 * abs(u[0] * v[1] - u[1] * v[0])
+
+    sector = 0.5 * r * r * (1.5 * np.pi)
+    return sector + triangle(centre, lower, tip) + triangle(centre, tip, upper)
+
+
+def test_teardrop_truth_against_a_dense_boundary_polygon():
+    """The construction above against the shoelace area of its boundary sampled densely."""
+    ang = np.linspace(np.pi / 4, 7 * np.pi / 4, 400001)
+    pts = np.vstack([[np.sqrt(2.0), 0.0], np.stack([np.cos(ang), np.sin(ang)], axis=1)])
+    x, y = pts[:, 0], pts[:, 1]
+    shoelace = 0.5 * abs(x @ np.roll(y, -1) - y @ np.roll(x, -1))
+    assert shoelace == pytest.approx(teardrop_truth(1.0), rel=1e-9)
+
+
 def test_sweep_mesh_pappus_within_bound_and_below():
-    for profile, area in (("circle", np.pi), ("teardrop", teardrop_area(1.0))):
+    for profile, area in (("circle", np.pi), ("teardrop", teardrop_truth(1.0))):
         sw = Sweep(hairpin(), 1.0, profile, (0.0, 0.0, 1.0))
         exact = area * sw.path.length
         assert sweep_exact_volume(sw) == pytest.approx(exact, rel=1e-12)  # planar, tip on axis
@@ -142,7 +169,7 @@ def test_sweep_mesh_pappus_within_bound_and_below():
         assert to_manifold(m).genus() == 0
 
 
-@settings(max_examples=15, deadline=None)
+@settings(max_examples=examples(15), deadline=None)
 @given(big_r=st.floats(1.2, 40.0), angle=st.floats(0.3, 2 * np.pi - 0.3),
        r=st.floats(0.3, 1.0), tol=st.sampled_from([0.005, 0.02, 0.1]))
 def test_torus_segment_volume_bound(big_r, angle, r, tol):
@@ -235,7 +262,7 @@ def test_occ_primitives_and_teardrop():
     run = PrecurveRun(curve, 0.0, 100.0, 0.0)   # 100 mm: the tangent turns, Pappus term != 0
     sw = Sweep(Path((run,)), 1.0, "teardrop", (0.0, 1.0, 0.0))
     exact = sweep_exact_volume(sw)
-    assert exact != pytest.approx(teardrop_area(1.0) * run.length, rel=1e-9)
+    assert exact != pytest.approx(teardrop_truth(1.0) * run.length, rel=1e-9)
     assert occ_volume(build_occ(sw)) == pytest.approx(exact, rel=1e-6)
     # ... then a fillet in a tilted plane: the tip frame (tip up) twists; OCC refuses
     t1, p1 = run.tangent(1.0), run.point(1.0)

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import design_from
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 from scipy.optimize import minimize
+from support import design_from, examples
 
 from softwave_cad.checks.run import run_checks
 from softwave_cad.foundation.errors import DesignCheckError, SoftwaveError
@@ -62,7 +62,7 @@ def test_numeric_inverse_any_density():
     assert np.max(np.abs(xs - np.sqrt(2 * (j - 0.5) / a))) < 1e-6
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=examples(60), deadline=None)
 @given(st.integers(2, 12), st.floats(0.3, 3.0), st.integers(0, 10**6))
 def test_chain_qp_is_optimal(n, s, seed):
     rng = np.random.default_rng(seed)
@@ -167,7 +167,7 @@ def test_infeasible_window_is_a_named_check():
     assert not rep.passed and rep.failed[0].name == "layout_feasible"
 
 
-@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=examples(40), deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(A=st.floats(0.2, 6.0), lam=st.floats(60.0, 300.0), count=st.integers(2, 40),
        r=st.floats(0.3, 2.0), gap=st.floats(0.0, 4.0),
        topology=st.sampled_from(["serpentine", "comb"]),

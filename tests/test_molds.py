@@ -9,11 +9,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 import trimesh
-from conftest import design_from as design
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.integrate import quad
-from support import with_core_outputs
+from support import design_from as design
+from support import examples, with_core_outputs
 
 from softwave_cad.foundation.errors import DesignCheckError, FieldError, ProofError
 from softwave_cad.kernels.mesh import build_mesh, mesh_boolean
@@ -117,7 +117,7 @@ def test_plan_dimensions_closed_form():
     assert all(c.passed for c in mold_checks(d, plan=plan))
 
 
-@settings(max_examples=25, deadline=None)
+@settings(max_examples=examples(25), deadline=None)
 @given(st.floats(110.0, 400.0), st.floats(100.0, 400.0))
 def test_split_sections_fit_the_bed(bed_x, bed_y):
     d = design("precurved", fabrication__printer__bed_x_mm=bed_x,
@@ -419,7 +419,7 @@ def test_step_molds_read_back(tmp_path):
         assert np.allclose(diag.bbox, tm.bounds, atol=2 * TOL + 1e-3)
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=examples(40), deadline=None)
 @given(length=st.floats(60.0, 600.0), lam_frac=st.floats(0.25, 1.0), amp=st.floats(0.0, 1.0),
        wall=st.floats(0.5, 10.0), pin=st.floats(2.0, 10.0), pour=st.floats(2.0, 20.0),
        bed=st.floats(60.0, 400.0))

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import design_from
+from support import design_from
 
 from softwave_cad.layout.paper import paper_layout
 from softwave_cad.layout.rules import make_layout

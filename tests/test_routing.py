@@ -5,9 +5,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import design_from, hand_layout  # noqa: F401  (re-exported)
 from hypothesis import assume, event, given, settings
 from hypothesis import strategies as st
+from support import TWO, design_from, examples, hand_layout
 
 from softwave_cad.foundation.errors import DesignCheckError
 from softwave_cad.geometry.path import Arc, Line, PrecurveRun
@@ -21,7 +21,6 @@ def by_name(checks):
     return {c.name: c for c in checks}
 
 
-TWO = [(60.0, 1), (66.0, 1), (120.0, 2), (126.0, 2)]
 
 
 def test_two_channel_straight_length_by_hand(straight):
@@ -208,7 +207,7 @@ def test_comb_lanes_fingers_and_checks():
     assert ei.value.checks == ["comb_profile"]
 
 
-@settings(max_examples=25, deadline=None)
+@settings(max_examples=examples(25), deadline=None)
 @given(mode=st.sampled_from(["straight", "precurved"]), width=st.floats(30.0, 90.0),
        radius=st.floats(0.5, 1.5), gap=st.floats(0.5, 3.0), bend=st.floats(0.8, 6.0),
        stub=st.floats(0.05, 20.0), amp=st.floats(0.5, 4.0),

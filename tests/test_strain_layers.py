@@ -7,10 +7,11 @@ from pathlib import Path
 import ezdxf
 import numpy as np
 import pytest
-from conftest import design_from as design
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.integrate import quad
+from support import design_from as design
+from support import examples
 
 from softwave_cad.foundation.errors import FieldError, ProofError
 from softwave_cad.layout.strain_pattern import strain_segments
@@ -171,7 +172,7 @@ def test_sheet_smaller_than_strip_names_size_needed():
         nest([Item("TOP S2", 71.42, 70.0)], 60.0, 60.0, 2.0, 5.0)
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=examples(40), deadline=None)
 @given(st.lists(st.tuples(st.floats(5, 120), st.floats(5, 80)), min_size=1, max_size=25),
        st.floats(0, 5), st.floats(0, 10))
 def test_nesting_keeps_kerf_and_margin(sizes, kerf, margin):

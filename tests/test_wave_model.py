@@ -7,6 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.integrate import quad
+from support import examples
 
 from softwave_cad.wave.density import cumulative_abs, cumulative_abs_inverse, shape, wavenumber
 from softwave_cad.wave.locomotion import (
@@ -120,7 +121,7 @@ def test_precurve_is_the_negated_constant_deflection():
     assert np.allclose(pc.d2y(x), 2.0 * k**2 * (np.cos(k * x) + np.sin(k * x)), atol=1e-14)
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=examples(40), deadline=None)
 @given(A=st.floats(0.0, 8.0), lam=st.floats(30.0, 400.0), x0=st.floats(0.0, 300.0),
        span=st.floats(0.0, 300.0))
 def test_elliptic_arc_length_matches_adaptive_quadrature(A, lam, x0, span):
