@@ -13,6 +13,7 @@ from conftest import design_from, run_cli
 from softwave_cad.pipeline.pipeline import build
 from softwave_cad.foundation.errors import SoftwaveError
 from softwave_cad.layout.windows import make_layout
+from softwave_cad.predict.discrete import discrete_working_point
 from softwave_cad.wave.schedule_of import nominal_pressure_of
 
 TABLES_ONLY = [("tables", "stage_tables")]
@@ -33,11 +34,12 @@ def test_tables_read_back(tmp_path, straight):
     sched = np.genfromtxt(out / "pressure_schedule.csv", delimiter=",", names=True)
     assert sched.dtype.names == ("t_s", "p1_mbar", "p2_mbar")
     p0 = nominal_pressure_of(straight, lay)
+    p_hat = discrete_working_point(straight, lay).p_hat_mbar
     f = straight.wave.frequency_hz
     t = sched["t_s"]
-    assert len(t) == 101 and t[-1] == pytest.approx(1 / f)
+    assert len(t) == 100 and t[-1] == pytest.approx(0.99 / f)   # end point not repeated
     s1 = np.sin(2 * np.pi * f * t + np.pi / 2)
-    expect = p0 * np.where(s1 < 0, 1.27 * s1, s1)
+    expect = p_hat * np.where(s1 < 0, 1.27 * s1, s1)
     assert np.allclose(sched["p1_mbar"], expect, atol=1e-3)
     man = json.loads((out / "manifest.json").read_text())
     for rec in man["files"]:

@@ -162,8 +162,10 @@ def test_optimal_layout_lowers_shape_error_under_window_constraints():
     h = 1e-5
     num = [(err.value(xw + h * e) - err.value(xw - h * e)) / (2 * h) for e in np.eye(xw.size)]
     assert np.allclose(err.gradient(xw), num, atol=1e-2 * np.max(np.abs(num)))
-    # the gain shows in the predicted wave: amplitude and deviation closer to the target
-    po, pw = predict(d, opt), predict(d, win)
+    # the gain shows in the predicted wave at the continuous p0 (the discrete working point
+    # would tune each layout's p_hat to its own least D): amplitude and deviation closer
+    p0 = _design("precurved", actuation__working_point="continuous")
+    po, pw = predict(p0, opt), predict(p0, win)
     a = d.wave.amplitude_mm
     assert abs(po.amplitude_mm - a) < abs(pw.amplitude_mm - a)
     assert po.deviation_mm < pw.deviation_mm

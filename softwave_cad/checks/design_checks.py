@@ -14,7 +14,7 @@ from ..layout.types import Layout
 from ..wave.body_curve import body_curve
 from ..wave.density import wavenumber
 from ..foundation.results import CheckResult, check
-from ..wave.schedule_of import schedule_of
+from ..predict.discrete import design_schedule
 
 
 def _fmt_x(x: float) -> str:
@@ -114,8 +114,8 @@ def precurve_cusp(design: Design) -> CheckResult:
 
 
 def controller_limits(design: Design, layout: Layout) -> list[CheckResult]:
-    """Schedule extremes within the controller range."""
-    sched = schedule_of(design, layout)
+    """Extremes of the written schedule (:func:`design_schedule`) within the controller range."""
+    sched = design_schedule(design, layout)
     lo, hi = sched.extremes()
     a = design.actuation
     return [

@@ -47,7 +47,8 @@ def command(design: str, out: str, formats: str | None, quiet: bool) -> None:
         for m in man.get("messages", []):
             click.echo(f"  {m}")
         fig = man["figures"]
-        for key in ("p0_mbar", "p_hat_min_deviation_mbar", "silicone_mass_g", "predicted_twr",
+        for key in ("p0_mbar", "p_hat_discrete_mbar", "p1_hat_mbar", "p2_hat_mbar",
+                    "p_hat_min_deviation_mbar", "silicone_mass_g", "predicted_twr",
                     "amplitude_mm", "deviation_mm", "speed_mm_per_cycle"):
             if key in fig and fig[key] is not None:
                 click.echo(f"  {key} = {fig[key]:.4g}")

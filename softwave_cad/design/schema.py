@@ -77,6 +77,12 @@ class Actuation(_Strict):
                                        description="highest pressure the controller gives, mbar")
     samples_per_cycle: int = Field(100, ge=4, le=100000, description="schedule rows per cycle")
     cycles: int = Field(1, ge=1, le=10000, description="cycles written to the schedule")
+    ramp_in_cycles: int = Field(
+        1, ge=0, le=1000, description="cycles of pressure_ramp_in.csv, played once before "
+        "the looped schedule: every inlet ramps smoothly from 0 mbar; 0 writes no ramp")
+    working_point: Literal["discrete", "continuous"] = Field(
+        "discrete", description="default p_hat: discrete = where the built layout makes the "
+        "designed wave (amplitude A straight, least D pre-curved); continuous = p0")
     max_predicted_twr: float = Field(1.0, ge=0, le=1,
                                      description="check fails if predicted TWR exceeds this")
 

@@ -22,10 +22,12 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.optimize import brentq
 
 from ..analysis.identify import WaveFit, identify
 from ..design.schema import Design
 from ..foundation.errors import InputError
+from ..foundation.tolerances import TOL
 from ..layout.types import Layout
 from ..wave.body_curve import body_curve
 from ..wave.density import wavenumber
@@ -129,8 +131,10 @@ def deflection(design: Design, layout: Layout, schedule: InletSchedule,
 def schedule_for(design: Design, layout: Layout, p1_hat_mbar: float | None = None,
                  p2_hat_mbar: float | None = None,
                  theta_rad: float | None = None) -> InletSchedule:
-    """The design's schedule with optional overrides of p1_hat, p2_hat and theta."""
-    s = schedule_of(design, layout)
+    """The design's schedule (:func:`design_schedule`) with optional overrides of p1_hat,
+    p2_hat and theta; with both p_hat given, the continuous schedule is the base (p3 = p0)."""
+    both = p1_hat_mbar is not None and p2_hat_mbar is not None
+    s = schedule_of(design, layout) if both else design_schedule(design, layout)
     upd: dict[str, float] = {}
     if p1_hat_mbar is not None:
         upd["p1_hat_mbar"] = p1_hat_mbar
@@ -139,6 +143,83 @@ def schedule_for(design: Design, layout: Layout, p1_hat_mbar: float | None = Non
     if theta_rad is not None:
         upd["theta_rad"] = theta_rad
     return dataclasses.replace(s, **upd) if upd else s
+
+
+@dataclass(frozen=True)
+class WorkingPoint:
+    """Common p1_hat = p2_hat (mbar) at which the discrete layout makes the designed wave.
+
+    ``criterion`` is "amplitude" (straight body: first-harmonic amplitude |U+| + |U-| = A)
+    or "least_deviation" (pre-curved body: least D); amplitude and D (mm) at that point.
+    """
+
+    p_hat_mbar: float
+    criterion: str
+    amplitude_mm: float
+    deviation_mm: float
+
+
+def first_harmonic(pr: "Prediction") -> NDArray[np.float64]:
+    """[Re U+, Im U+, Re U-, Im U-, d1^c, d1^s] of a prediction's identification, mm."""
+    f = pr.fit
+    return np.array([f.u_plus.real, f.u_plus.imag, f.u_minus.real, f.u_minus.imag,
+                     f.q_cos[0, -1], f.q_sin[0, -1]])
+
+
+def _amplitude(c: NDArray[np.float64]) -> float:
+    return float(np.hypot(c[0], c[1]) + np.hypot(c[2], c[3]))
+
+
+def discrete_working_point(design: Design, layout: Layout,
+                           theta_rad: float | None = None) -> WorkingPoint | None:
+    """Working point of the discrete layout at theta (default the design's), or None when
+    there is none (amplitude A unreachable, or D independent of p_hat).
+
+    y is affine in a common p_hat (effective pressures are p_hat times a fixed waveform) and
+    the identification is linear in y, so c(r) = c0 + r c1 with r = p_hat / p0 from two
+    identifications. Pre-curved: D = |d1(r)| is least at the closed-form 1-D least squares r.
+    Straight: |U+(r)| + |U-(r)| is convex in r and below A at r = 0, so it crosses A once on
+    r > 0 (brentq on a doubling bracket).
+    """
+    th = design.actuation.theta_rad if theta_rad is None else theta_rad
+    p0 = nominal_pressure_of(design, layout)
+
+    def coeffs(p: float) -> NDArray[np.float64]:
+        return first_harmonic(predict(design, layout, p1_hat_mbar=p, p2_hat_mbar=p,
+                                      theta_rad=th, trajectory_cycles=1))
+
+    c0 = coeffs(0.0)
+    c1 = coeffs(p0) - c0
+    if design.actuation.mode == "precurved":
+        d0, sl = c0[4:], c1[4:]
+        if not float(np.dot(sl, sl)) > 0:
+            return None
+        r = -float(np.dot(d0, sl) / np.dot(sl, sl))
+        crit = "least_deviation"
+    else:
+        target = design.wave.amplitude_mm
+        if _amplitude(c0) >= target or not _amplitude(c1) > 0:
+            return None
+        hi = 1.0
+        while _amplitude(c0 + hi * c1) < target:
+            hi *= 2.0
+        r = brentq(lambda q: _amplitude(c0 + q * c1) - target, 0.0, hi,
+                   xtol=TOL.solver_xtol_mm, rtol=4 * np.finfo(float).eps)
+        crit = "amplitude"
+    c = c0 + r * c1
+    return WorkingPoint(r * p0, crit, _amplitude(c), float(np.hypot(c[4], c[5])))
+
+
+def design_schedule(design: Design, layout: Layout) -> InletSchedule:
+    """The schedule ``build`` writes: explicit p1_hat/p2_hat win; else actuation.working_point
+    "discrete" (default) takes the :func:`discrete_working_point` (p0 when there is none),
+    "continuous" takes p0."""
+    a = design.actuation
+    if a.working_point == "continuous" or (a.p1_hat_mbar is not None
+                                           and a.p2_hat_mbar is not None):
+        return schedule_of(design, layout)
+    wp = discrete_working_point(design, layout)
+    return schedule_of(design, layout, wp.p_hat_mbar if wp is not None else None)
 
 
 def sample_grid(design: Design, frames_per_cycle: int = FRAMES_PER_CYCLE,

@@ -16,7 +16,7 @@ from ..layout.types import Layout
 from ..wave.locomotion import analytic_twr
 from ..wave.locomotion import twr as twr_of
 from ..wave.schedule_of import nominal_pressure_of
-from .discrete import predict
+from .discrete import design_schedule, discrete_working_point, first_harmonic, predict
 
 
 @dataclass(frozen=True)
@@ -53,13 +53,6 @@ class PhaseSweep:
     speed_mm_per_cycle: NDArray[np.float64]
 
 
-def _first_harmonic(pr) -> NDArray[np.float64]:
-    """[Re U+, Im U+, Re U-, Im U-, d1^c, d1^s] of a prediction's identification."""
-    f = pr.fit
-    return np.array([f.u_plus.real, f.u_plus.imag, f.u_minus.real, f.u_minus.imag,
-                     f.q_cos[0, -1], f.q_sin[0, -1]])
-
-
 def pressure_map(design: Design, layout: Layout, lo: float = 0.6, hi: float = 1.2,
                  n: int = 11, theta_rad: float = np.pi / 2) -> PressureMap:
     """Predicted TWR, D and amplitude over p_hat in [lo, hi] p0 (n x n grid) at theta.
@@ -72,7 +65,7 @@ def pressure_map(design: Design, layout: Layout, lo: float = 0.6, hi: float = 1.
     p = np.linspace(lo, hi, n) * p0
 
     def coeffs(p1: float, p2: float) -> NDArray[np.float64]:
-        return _first_harmonic(predict(design, layout, p1_hat_mbar=p1, p2_hat_mbar=p2,
+        return first_harmonic(predict(design, layout, p1_hat_mbar=p1, p2_hat_mbar=p2,
                                        theta_rad=theta_rad, trajectory_cycles=1))
 
     c0 = coeffs(0.0, 0.0)
@@ -89,32 +82,24 @@ def pressure_map(design: Design, layout: Layout, lo: float = 0.6, hi: float = 1.
 
 
 def phase_sweep(design: Design, layout: Layout, n: int = 19) -> PhaseSweep:
-    """Predicted TWR and speed over theta in [0, pi] (n points) with the analytic TWR."""
+    """Predicted TWR and speed over theta in [0, pi] (n points) at the written p_hat, with
+    the analytic TWR."""
     th = np.linspace(0.0, np.pi, n)
     twr = np.empty(n)
     spd = np.empty(n)
+    s = design_schedule(design, layout)
     for i, t in enumerate(th):
-        pr = predict(design, layout, theta_rad=float(t), trajectory_cycles=1)
+        pr = predict(design, layout, p1_hat_mbar=s.p1_hat_mbar, p2_hat_mbar=s.p2_hat_mbar,
+                     theta_rad=float(t), trajectory_cycles=1)
         twr[i], spd[i] = pr.twr, pr.speed_mm_per_cycle
     return PhaseSweep(th, twr, analytic_twr(th), spd)
 
 
 def working_point(design: Design, layout: Layout,
                   theta_rad: float = np.pi / 2) -> tuple[float, float] | None:
-    """Common p1_hat = p2_hat (mbar) with the least deviation D, and that D (mm), from the
-    affine dependence of d1 on p_hat (closed-form 1-D least squares); None when the body is
-    straight (D does not depend on p_hat)."""
+    """Common p1_hat = p2_hat (mbar) with the least deviation D, and that D (mm); None when
+    the body is straight (D does not depend on p_hat). See :func:`discrete_working_point`."""
     if design.actuation.mode != "precurved":
         return None
-    p0 = nominal_pressure_of(design, layout)
-
-    def dvec(p: float) -> NDArray[np.float64]:
-        return _first_harmonic(predict(design, layout, p1_hat_mbar=p, p2_hat_mbar=p,
-                                       theta_rad=theta_rad, trajectory_cycles=1))[4:]
-
-    d0 = dvec(0.0)
-    slope = dvec(p0) - d0
-    if not np.dot(slope, slope) > 0:
-        return None
-    r = -float(np.dot(d0, slope) / np.dot(slope, slope))
-    return r * p0, float(np.hypot(*(d0 + r * slope)))
+    wp = discrete_working_point(design, layout, theta_rad)
+    return None if wp is None else (wp.p_hat_mbar, wp.deviation_mm)

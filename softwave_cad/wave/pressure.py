@@ -10,6 +10,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ..foundation.errors import InputError
+
 MBAR_PER_MPA = 1.0e4
 
 
@@ -85,8 +87,29 @@ class InletSchedule:
 
 def schedule_table(schedule: InletSchedule, samples_per_cycle: int,
                    cycles: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Times (s) over whole cycles (end point included) and the pressures at them."""
+    """Times (s) and pressures over whole cycles, end point excluded: t_i = i T / n for
+    i < n cycles, so a controller looping the table never plays one phase twice."""
     period = 1.0 / schedule.frequency_hz
     n = samples_per_cycle * cycles
-    t = np.linspace(0.0, cycles * period, n + 1)
+    t = np.arange(n) * (period / samples_per_cycle)
     return t, schedule.pressures(t)
+
+
+def ramp_weight(t: ArrayLike, ramp_s: float) -> NDArray[np.float64]:
+    """Smooth start w(t) = sin^2(pi t / (2 T_r)) on [0, T_r], 1 after: w(0) = 0, w(T_r) = 1,
+    w' = 0 at both ends (no pressure step, no slope step)."""
+    t = np.asarray(t, dtype=float)
+    return np.where(t >= ramp_s, 1.0, np.sin(0.5 * np.pi * np.clip(t, 0.0, ramp_s)
+                                             / ramp_s) ** 2)
+
+
+def ramp_in_table(schedule: InletSchedule, samples_per_cycle: int,
+                  ramp_cycles: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The ramp-in played once before the looped schedule: w(t) times the schedule's
+    pressures (every inlet from 0 mbar, the body at rest, to full), over ramp_cycles whole
+    periods, end point excluded: its next sample is the schedule's first row."""
+    if ramp_cycles < 1:
+        raise InputError(f"Argument `ramp_cycles` has to be >= 1, not {ramp_cycles}.")
+    period = 1.0 / schedule.frequency_hz
+    t = np.arange(samples_per_cycle * ramp_cycles) * (period / samples_per_cycle)
+    return t, ramp_weight(t, ramp_cycles * period)[:, None] * schedule.pressures(t)

@@ -1,4 +1,5 @@
-"""The inlet schedule a design asks for (defaults p1_hat = p2_hat = p0)."""
+"""The inlet schedule a design asks for: explicit p1_hat/p2_hat win, else a given common
+p_hat (the discrete working point, see :mod:`softwave_cad.predict.discrete`), else p0."""
 
 from __future__ import annotations
 
@@ -15,17 +16,22 @@ def nominal_pressure_of(design: Design, layout: Layout) -> float:
                                  design.actuation.gamma, design.body.youngs_modulus_mpa)
 
 
-def schedule_of(design: Design, layout: Layout) -> InletSchedule:
-    """InletSchedule of the design: mode, p_hat (default p0), theta, direction, ratio."""
+def schedule_of(design: Design, layout: Layout,
+                p_hat_mbar: float | None = None) -> InletSchedule:
+    """InletSchedule of the design: mode, p_hat, theta, direction, ratio.
+
+    p1_hat/p2_hat: the design's explicit fields, else ``p_hat_mbar`` (mbar), else p0. The
+    auxiliary p3 equals that common p_hat (it cancels the static part of p1 + p2).
+    """
     a = design.actuation
-    p0 = nominal_pressure_of(design, layout)
+    common = p_hat_mbar if p_hat_mbar is not None else nominal_pressure_of(design, layout)
     return InletSchedule(
         mode=a.mode,
-        p1_hat_mbar=a.p1_hat_mbar if a.p1_hat_mbar is not None else p0,
-        p2_hat_mbar=a.p2_hat_mbar if a.p2_hat_mbar is not None else p0,
+        p1_hat_mbar=a.p1_hat_mbar if a.p1_hat_mbar is not None else common,
+        p2_hat_mbar=a.p2_hat_mbar if a.p2_hat_mbar is not None else common,
         theta_rad=a.theta_rad,
         frequency_hz=design.wave.frequency_hz,
         direction=design.wave.direction,
         gamma_ratio=a.gamma_ratio if a.mode == "straight" else 1.0,
-        p3_mbar=auxiliary_pressure_mbar(p0) if a.mode == "auxiliary" else None,
+        p3_mbar=auxiliary_pressure_mbar(common) if a.mode == "auxiliary" else None,
     )
