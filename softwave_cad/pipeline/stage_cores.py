@@ -127,7 +127,8 @@ def run(ctx: BuildContext) -> None:
         proofs["stl"] = _prove_mesh_file(stl, part, bound, bbox_print, tol)
         ctx.add_file(stl, "core", "PVA", solid=part.name, proof=proofs["stl"], kernel="mesh")
         if "3mf" in ctx.formats:
-            f3 = write_3mf(ctx.out_dir / f"{part.name}.3mf", [(part.name, mesh, m)])
+            f3 = write_3mf(ctx.out_dir / f"{part.name}.3mf",
+                           [(part.name, mesh, m, part.material, part.role)])
             proofs["3mf"] = _prove_mesh_file(f3, part, bound, bbox_print, tol)
             ctx.add_file(f3, "core", "PVA", solid=part.name, proof=proofs["3mf"],
                          kernel="mesh")

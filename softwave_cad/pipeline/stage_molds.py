@@ -1,7 +1,8 @@
 """Build stage: PLA mold halves (or bed-sized sections) around body and cores.
 
 Writes ``mold_*.stl`` placed for printing (``.3mf`` / ``.step`` when asked) and
-``assembly.3mf`` (every core and mold part in design coordinates, one named object each),
+``assembly.3mf`` (every core and mold part in design coordinates turned z-up, one named object
+each with its material),
 reads every file back (trimesh, a fresh OCC import for STEP) and proves it, runs the assembly
 proof, and records cavity volume vs exact, silicone mass, part sizes on the bed and each
 part's design -> print transform. A failed mold check raises DesignCheckError, a failed proof
@@ -16,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from ..foundation.errors import DesignCheckError, ProofError
-from ..export.mesh_files import write_3mf, write_stl
+from ..export.mesh_files import Y_UP_TO_Z_UP, write_3mf, write_stl
 from ..kernels.mesh import build_mesh
 from ..kernels.meshdata import MeshData
 from ..parts.assembly_proof import assembly_proof, overhang_area
@@ -98,9 +99,10 @@ def _step(ctx: BuildContext, part: Part, matrix, bbox, mesh_volume: float, tol: 
     return proof
 
 
-def prove_assembly_file(path, objects: dict[str, MeshData]) -> dict[str, Any]:
+def prove_assembly_file(path, objects: dict[str, MeshData],
+                        orientation: np.ndarray | None = None) -> dict[str, Any]:
     """Read assembly.3mf back with trimesh: the same named objects, each watertight with the
-    volume and bounding box of its mesh."""
+    volume and bounding box of its mesh turned by ``orientation`` (design -> file, 4x4)."""
     import trimesh  # noqa: PLC0415
 
     scene = trimesh.load(str(path), force="scene")
@@ -108,11 +110,14 @@ def prove_assembly_file(path, objects: dict[str, MeshData]) -> dict[str, Any]:
     if got != set(objects):
         raise ProofError(f"{path.name}: objects {sorted(got)} read back, expected "
                          f"{sorted(objects)}.")
+    placed = {scene.graph[n][1]: scene.graph[n][0] for n in scene.graph.nodes_geometry}
+    orient = np.eye(4) if orientation is None else np.asarray(orientation, float)
     worst_v, worst_b = 0.0, 0.0
     for name, mesh in objects.items():
         tm = scene.geometry[name].copy()
-        tm.apply_transform(scene.graph.get(name)[0] if name in scene.graph.nodes else np.eye(4))
+        tm.apply_transform(placed.get(name, np.eye(4)))
         tm.merge_vertices()
+        mesh = mesh.transformed(orient)
         if not tm.is_watertight:
             raise ProofError(f"{path.name}: object {name} is not watertight.")
         dv = abs(float(tm.volume) - mesh.volume) / mesh.volume
@@ -161,7 +166,8 @@ def run(ctx: BuildContext) -> None:
         proofs["stl"] = _mesh_proof(stl, printed.volume, printed.bbox, genus)
         ctx.add_file(stl, "mold", "PLA", solid=part.name, proof=proofs["stl"], kernel="mesh")
         if "3mf" in ctx.formats:
-            f3 = write_3mf(ctx.out_dir / f"{part.name}.3mf", [(part.name, mesh, m)])
+            f3 = write_3mf(ctx.out_dir / f"{part.name}.3mf",
+                           [(part.name, mesh, m, part.material, part.role)])
             proofs["3mf"] = _mesh_proof(f3, printed.volume, printed.bbox, genus)
             ctx.add_file(f3, "mold", "PLA", solid=part.name, proof=proofs["3mf"],
                          kernel="mesh")
@@ -193,9 +199,15 @@ def run(ctx: BuildContext) -> None:
             for c in proof.failed()))
 
     objects = {**{k: core_meshes[k] for k in sorted(core_meshes)}, **meshes}
-    asm = write_3mf(ctx.out_dir / ASSEMBLY, [(k, v, None) for k, v in objects.items()])
-    asm_proof = prove_assembly_file(asm, objects)
-    ctx.add_file(asm, "assembly (design coordinates)", None, proof=asm_proof,
+    cores = ctx.artifacts.get("core_parts") or core_parts(d, paths)
+    roles = {p.name: (p.material, p.role) for p in [*cores, *parts]}
+    asm = write_3mf(ctx.out_dir / ASSEMBLY,
+                    [(k, v, None, *roles.get(k, (None, None))) for k, v in objects.items()],
+                    orientation=Y_UP_TO_Z_UP)
+    asm_proof = prove_assembly_file(asm, objects, Y_UP_TO_Z_UP)
+    ctx.add_file(asm, "assembly (design coordinates turned z-up)", None, proof=asm_proof,
+                 transform_design_to_file=Y_UP_TO_Z_UP.tolist(),
+                 materials={k: roles.get(k, (None, None))[0] for k in objects},
                  transforms_design_to_print={p.name: [list(r) for r in p.print_transform]
                                              for p in parts})
     f = proof.figures
