@@ -25,6 +25,7 @@ from scipy.optimize import minimize_scalar
 
 from ..foundation.errors import FieldError, InputError
 from ..wave.locomotion import twr as twr_of
+from .spectrum import harmonic_power, spatial_power
 
 COND_LIMIT = 1.0e6     # largest accepted condition number of a column-normalised model matrix
 _GRID_PER_PEAK = 8     # search grid points per resolution width (2 pi / extent)
@@ -32,6 +33,7 @@ SEARCH_CYCLES_MIN = 0.8  # lowest frequency searched, in cycles per record
 FULL_CYCLE_MIN = 0.95    # fewest cycles a record must hold (searched frequency)
 SEARCH_FRAMES = 128    # frames used by the coarse wavenumber grid pass
 SEARCH_POSITIONS = 512 # positions used by the coarse wavenumber grid pass
+SPECTRUM_MAX = 1 << 22  # most frequencies a search spectrum may hold (memory ~ 100 B each)
 
 
 @dataclass(frozen=True)
@@ -165,14 +167,40 @@ def _gram(a: NDArray[np.float64], w: NDArray[np.float64]) -> NDArray[np.float64]
     return (w @ outer).reshape(w.shape[0], p, p)
 
 
+_FEW_PATTERNS = 64  # up to this many distinct masks, frames are solved per mask
+
+
+def _apply_per_pattern(ginv_u: NDArray[np.float64], inverse: NDArray[np.intp],
+                       h: NDArray[np.float64]) -> NDArray[np.float64]:
+    """c[j] = ginv_u[inverse[j]] @ h[j]: per distinct mask when they are few, else batched."""
+    if ginv_u.shape[0] == 1:
+        return h @ ginv_u[0].T
+    if ginv_u.shape[0] > _FEW_PATTERNS:
+        return np.einsum("tpq,tq->tp", ginv_u[inverse], h)
+    c = np.empty_like(h)
+    for u in range(ginv_u.shape[0]):
+        sel = inverse == u
+        c[sel] = h[sel] @ ginv_u[u].T
+    return c
+
+
+def _mask_patterns(w: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.intp]]:
+    """Distinct rows of a weight matrix and, for every row, the index of its pattern."""
+    if w.shape[0] > 1 and np.all(w == w[:1]):
+        return w[:1], np.zeros(w.shape[0], dtype=np.intp)
+    pats, inverse = np.unique(w, axis=0, return_inverse=True)
+    return pats, inverse.reshape(-1)
+
+
 def _batched_residual(a: NDArray[np.float64], y0: NDArray[np.float64],
                       w: NDArray[np.float64]) -> float:
     """Sum over rows of the weighted least-squares residual of y0[j] ~ a c_j (normal equations,
-    pseudo-inverse: used only inside the searches)."""
+    pseudo-inverse: used only inside the searches). Rows sharing a mask share one Gram matrix."""
     wy = w * y0
-    g = _gram(a, w)
+    pats, inverse = _mask_patterns(w)
+    ginv = np.linalg.pinv(_gram(a, pats), rcond=1e-12, hermitian=True)
     h = wy @ a
-    c = np.einsum("tpq,tq->tp", np.linalg.pinv(g, rcond=1e-12, hermitian=True), h)
+    c = _apply_per_pattern(ginv, inverse, h)
     return float(np.sum(wy * y0) - np.sum(c * h))
 
 
@@ -198,15 +226,19 @@ def fit_spatial(x: NDArray[np.float64], y: NDArray[np.float64], valid: NDArray[n
         return coef, used, 0.0
     w = valid[rows].astype(float)
     y0 = np.where(valid[rows], y[rows], 0.0)
-    g = _gram(a, w)
+    pats, inverse = _mask_patterns(w)
+    g = _gram(a, pats)
     d = np.sqrt(np.einsum("tii->ti", g))
     with np.errstate(divide="ignore", invalid="ignore"):
         ev = np.linalg.eigvalsh(g / (d[:, :, None] * d[:, None, :]))
-        conds = np.where(ev[:, 0] > 0, np.sqrt(ev[:, -1] / ev[:, 0]), np.inf)
-    conds = np.where(np.all(d > 0, axis=1), conds, np.inf)
-    good = conds <= _NORMAL_EQ_COND
+        conds_u = np.where(ev[:, 0] > 0, np.sqrt(ev[:, -1] / ev[:, 0]), np.inf)
+    conds_u = np.where(np.all(d > 0, axis=1), conds_u, np.inf)
+    good_u = conds_u <= _NORMAL_EQ_COND
+    conds, good = conds_u[inverse], good_u[inverse]
     if good.any():
-        coef[rows[good]] = np.linalg.solve(g[good], (y0[good] @ a)[:, :, None])[:, :, 0]
+        ginv = np.zeros_like(g)
+        ginv[good_u] = np.linalg.inv(g[good_u])
+        coef[rows[good]] = _apply_per_pattern(ginv, inverse[good], y0[good] @ a)
     cond = float(np.max(conds[good])) if good.any() else 0.0
     for r in rows[~good]:
         sub = a[valid[r]]
@@ -236,59 +268,82 @@ def _x_frame(x: NDArray[np.float64]) -> tuple[float, float]:
 
 # ----------------------------------------------------------------------------- searches
 
-def _refine(fun, grid: NDArray[np.float64], lo: float, hi: float) -> float:
-    vals = np.array([fun(g) for g in grid])
+def _grid_range(lo: float, hi: float, step: float, what: str, max_spectrum: int
+                ) -> tuple[int, int]:
+    """Grid indices m_lo..m_hi-1 of the frequencies m * step covering [lo, hi], refused by name
+    when the spectrum (2 m_hi frequencies, for the double-frequency sums) exceeds the limit."""
+    m_lo = max(int(np.floor(lo / step)), 1)
+    m_hi = int(np.ceil(hi / step)) + 2
+    need = 2.0 * hi / step
+    if not np.isfinite(need) or need > max_spectrum:
+        raise InputError(f"{what}: the search spectrum needs {need:.3g} frequencies > limit "
+                         f"{max_spectrum} (--max-spectrum); the samples are crowded (median "
+                         f"spacing far below the mean) or the record is too long")
+    return m_lo, max(m_hi, m_lo + 3)
+
+
+def _bracket_min(fun, grid: NDArray[np.float64], vals: NDArray[np.float64], lo: float,
+                 hi: float) -> float:
+    """Bounded scalar refinement of fun around the grid minimum of vals."""
     i = int(np.argmin(vals))
     a = grid[max(i - 1, 0)]
     b = grid[min(i + 1, grid.size - 1)]
+    g0 = float(np.clip(grid[i], lo, hi))
     res = minimize_scalar(fun, bounds=(max(a, lo), min(b, hi)), method="bounded",
-                          options={"xatol": 1e-9 * max(abs(grid[i]), 1e-12)})
-    best = float(res.x) if res.fun <= vals[i] else float(grid[i])
-    return best
+                          options={"xatol": 1e-9 * max(abs(g0), 1e-12)})
+    return float(res.x) if res.fun <= fun(g0) else g0
 
 
 def search_wavenumber(x: NDArray[np.float64], y: NDArray[np.float64],
                       valid: NDArray[np.bool_],
-                      bounds: tuple[float, float] | None = None) -> float:
+                      bounds: tuple[float, float] | None = None,
+                      max_spectrum: int = SPECTRUM_MAX) -> float:
     """k (rad/mm) minimising the single-harmonic spatial residual over all frames.
 
-    The grid pass runs on at most SEARCH_FRAMES evenly spread frames and SEARCH_POSITIONS
-    evenly spread positions (cost); the bounded refinement uses every sample.
+    The coarse pass evaluates the residual on a grid of k (8 points per resolution width
+    2 pi / extent) from spatial spectra (non-uniform FFT) of at most SEARCH_FRAMES evenly
+    spread frames and SEARCH_POSITIONS evenly spread positions; the bounded refinement
+    evaluates the exact least-squares residual on every sample.
     """
     extent = float(np.ptp(x))
     order = np.argsort(x, kind="stable")
-    xs_sorted = x[order]
-    sub_x = order[np.unique(np.linspace(0, x.size - 1, min(x.size, SEARCH_POSITIONS))
-                            .round().astype(int))]
+    sub_x = np.sort(order[np.unique(np.linspace(0, x.size - 1, min(x.size, SEARCH_POSITIONS))
+                                    .round().astype(int))])
     sub_t = np.unique(np.linspace(0, y.shape[0] - 1, min(y.shape[0], SEARCH_FRAMES))
                       .round().astype(int))
-    ux = np.unique(xs_sorted)
-    dx = float(np.median(np.diff(np.unique(x[sub_x])))) if ux.size > 1 else extent
+    ux = np.unique(x[sub_x])
+    dx = float(np.median(np.diff(ux))) if ux.size > 1 else extent
     lo, hi = bounds if bounds else (np.pi / extent, np.pi / dx)
     if not lo < hi:
         raise FieldError("wavenumber bounds", (lo, hi), "lower bound must be < upper bound")
-    step = 2.0 * np.pi / extent / _GRID_PER_PEAK
-    grid = np.linspace(lo, hi, max(int(np.ceil((hi - lo) / step)) + 1, 3))
+    step = 1.0 / extent / _GRID_PER_PEAK          # cycles per mm (k = 2 pi m step)
+    m_lo, m_hi = _grid_range(lo / (2 * np.pi), hi / (2 * np.pi), step, "wavenumber search",
+                             max_spectrum)
     xc, xs = _x_frame(x)
+    yy, vv = y[np.ix_(sub_t, sub_x)], valid[np.ix_(sub_t, sub_x)]
+    vv = vv & (vv.sum(axis=1, keepdims=True) >= 4)   # frames that can hold the 4 unknowns
+    energy = float(np.sum(np.where(vv, yy, 0.0) ** 2))
+    power = spatial_power(x[sub_x], yy, vv, xc, xs, step, m_lo, m_hi)
+    grid = 2.0 * np.pi * step * np.arange(m_lo, m_hi)
+    vals = np.where((grid >= lo) & (grid <= hi), energy - power, np.inf)
+    w = valid.astype(float)
+    y0 = np.where(valid, y, 0.0)
 
-    def residual_on(xx, yy, vv):
-        w = vv.astype(float)
-        y0 = np.where(vv, yy, 0.0)
-        return lambda k: _batched_residual(spatial_matrix(xx, k, 1, xc, xs), y0, w)
+    def fine(k: float) -> float:
+        return _batched_residual(spatial_matrix(x, k, 1, xc, xs), y0, w)
 
-    coarse = residual_on(x[sub_x], y[np.ix_(sub_t, sub_x)], valid[np.ix_(sub_t, sub_x)])
-    vals = np.array([coarse(g) for g in grid])
-    i = int(np.argmin(vals))
-    a, b = grid[max(i - 1, 0)], grid[min(i + 1, grid.size - 1)]
-    fine = residual_on(x, y, valid)
-    res = minimize_scalar(fine, bounds=(max(a, lo), min(b, hi)), method="bounded",
-                          options={"xatol": 1e-9 * max(abs(grid[i]), 1e-12)})
-    return float(res.x) if res.fun <= fine(grid[i]) else float(grid[i])
+    return _bracket_min(fine, grid, vals, lo, hi)
 
 
 def search_frequency(t: NDArray[np.float64], series: NDArray[np.float64],
-                     bounds: tuple[float, float] | None = None) -> float:
-    """f (Hz) minimising the single-harmonic temporal residual of series (n_t, m)."""
+                     bounds: tuple[float, float] | None = None,
+                     max_spectrum: int = SPECTRUM_MAX) -> float:
+    """f (Hz) minimising the single-harmonic temporal residual of series (n_t, m).
+
+    The coarse pass reads the residual on a grid of 8 points per resolution width 1/duration
+    off a floating-mean Lomb-Scargle periodogram (non-uniform FFT: uneven or missing frames
+    are exact); the bounded refinement evaluates the exact least-squares residual.
+    """
     duration = float(np.ptp(t))
     dt = float(np.median(np.diff(np.unique(t))))
     # search a little below 1/duration, so that a record of exactly one period (end point
@@ -297,13 +352,17 @@ def search_frequency(t: NDArray[np.float64], series: NDArray[np.float64],
     if not lo < hi:
         raise FieldError("frequency bounds", (lo, hi), "lower bound must be < upper bound")
     step = 1.0 / duration / _GRID_PER_PEAK
-    grid = np.linspace(lo, hi, max(int(np.ceil((hi - lo) / step)) + 1, 3))
+    m_lo, m_hi = _grid_range(lo, hi, step, "frequency search", max_spectrum)
+    energy = float(np.sum((series - series.mean(axis=0)) ** 2))
+    grid = step * np.arange(m_lo, m_hi)
+    power = harmonic_power(t, series, step, m_lo, m_hi)
+    vals = np.where((grid >= lo) & (grid <= hi), energy - power, np.inf)
     w = np.ones((series.shape[1], t.size))
 
     def res(f: float) -> float:
         return _batched_residual(temporal_matrix(t, 2.0 * np.pi * f, 1), series.T, w)
 
-    return _refine(res, grid, lo, hi)
+    return _bracket_min(res, grid, vals, lo, hi)
 
 
 # ----------------------------------------------------------------------------- driver
@@ -341,7 +400,8 @@ def _validate(t: NDArray[np.float64], x: NDArray[np.float64], y: NDArray[np.floa
 def identify(t: ArrayLike, x: ArrayLike, y: ArrayLike, *, frequency_hz: float | None = None,
              wavenumber_per_mm: float | None = None, nx: int = 4, nt: int = 3,
              wavenumber_bounds: tuple[float, float] | None = None,
-             frequency_bounds: tuple[float, float] | None = None) -> WaveFit:
+             frequency_bounds: tuple[float, float] | None = None,
+             max_spectrum: int = SPECTRUM_MAX) -> WaveFit:
     """Identify the wave in y(t_j, x_i) (mm; NaN = missing) by the SI's two-stage fit.
 
     Args:
@@ -351,6 +411,7 @@ def identify(t: ArrayLike, x: ArrayLike, y: ArrayLike, *, frequency_hz: float | 
         frequency_hz: known excitation frequency, or None to search it.
         wavenumber_per_mm: known k = 2 pi / lambda, or None to search it.
         nx, nt: numbers of spatial and temporal harmonics (paper: 4 and 3).
+        max_spectrum: most frequencies (or wavenumbers) a search spectrum may hold.
 
     Raises:
         InputError: fewer samples than unknowns, a record shorter than one period, an
@@ -371,7 +432,7 @@ def identify(t: ArrayLike, x: ArrayLike, y: ArrayLike, *, frequency_hz: float | 
         raise FieldError("wavenumber_per_mm", wavenumber_per_mm, "must be > 0")
 
     k = wavenumber_per_mm if wavenumber_per_mm is not None else \
-        search_wavenumber(x, y, valid, wavenumber_bounds)
+        search_wavenumber(x, y, valid, wavenumber_bounds, max_spectrum)
     coef, used, cond_x = fit_spatial(x, y, valid, k, nx)
     n_used = int(used.sum())
     pt = 2 * nt + 1
@@ -393,7 +454,7 @@ def identify(t: ArrayLike, x: ArrayLike, y: ArrayLike, *, frequency_hz: float | 
             raise InputError(f"no oscillation to identify: the first spatial harmonic "
                              f"(k = {k:.6g} rad/mm) is constant in time; give `frequency_hz` "
                              f"or check the data")
-        f = search_frequency(tu, harm[:, :2], frequency_bounds)
+        f = search_frequency(tu, harm[:, :2], frequency_bounds, max_spectrum)
         if f * float(np.ptp(tu)) < FULL_CYCLE_MIN:
             raise InputError(f"record shorter than one period: the best frequency {f:g} Hz is "
                              f"below {FULL_CYCLE_MIN:g}/duration = "
