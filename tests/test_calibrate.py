@@ -110,7 +110,7 @@ def test_cli_calibrate_json_degrees_and_snippet(tmp_path):
 def test_cli_calibrate_bad_input_exit_2(tmp_path):
     bad = [
         (_csv(tmp_path / "one.csv", np.array([300.0]), np.array([0.1])), "positive pressures"),
-        ((tmp_path / "none.csv"), "not found"),
+        ((tmp_path / "none.csv"), "no such file"),
     ]
     (tmp_path / "hdr.csv").write_text("p,a\n1,2\n")
     bad.append((tmp_path / "hdr.csv", "header"))

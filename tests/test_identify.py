@@ -229,7 +229,7 @@ def test_cli_bad_data_exit_2(tmp_path):
         (_write_record(tmp_path / "few.csv", T, X[:5], good[:, :5]), [], "fewer samples"),
         (_write_record(tmp_path / "ill.csv", T, X / 100.0, good),
          ["--frequency", "0.25", "--design", "templates/straight.toml"], "ill-conditioned"),
-        (tmp_path / "missing.csv", [], "not found"),
+        (tmp_path / "missing.csv", [], "no such file"),
     ]
     for path, extra, words in cases:
         proc = subprocess.run([sys.executable, "-c", "from softwave_cad.cli import main; main()",

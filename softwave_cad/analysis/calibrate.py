@@ -21,8 +21,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..foundation.errors import FieldError, InputError
-from .csv_text import read_csv_rows
 from ..wave.pressure import MBAR_PER_MPA
+from .csv_text import read_csv_rows
 
 MIN_POINTS = 2
 

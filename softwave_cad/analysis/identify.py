@@ -25,6 +25,8 @@ from scipy.optimize import minimize_scalar
 
 from ..foundation.errors import FieldError, InputError
 from ..wave.locomotion import twr as twr_of
+from .limits import (LIMITS, MAX_ABS_DEFLECTION_MM, MAX_ABS_POSITION_MM, MAX_ABS_TIME_S,
+                     MIN_POSITION_STEP_MM, MIN_TIME_STEP_S, REL_RESOLUTION)
 from .spectrum import harmonic_power, spatial_power
 
 COND_LIMIT = 1.0e6     # largest accepted condition number of a column-normalised model matrix
@@ -33,7 +35,7 @@ SEARCH_CYCLES_MIN = 0.8  # lowest frequency searched, in cycles per record
 FULL_CYCLE_MIN = 0.95    # fewest cycles a record must hold (searched frequency)
 SEARCH_FRAMES = 128    # frames used by the coarse wavenumber grid pass
 SEARCH_POSITIONS = 512 # positions used by the coarse wavenumber grid pass
-SPECTRUM_MAX = 1 << 22  # most frequencies a search spectrum may hold (memory ~ 100 B each)
+SPECTRUM_MAX = LIMITS.max_spectrum  # most frequencies a search spectrum may hold
 
 
 @dataclass(frozen=True)
@@ -394,7 +396,34 @@ def _validate(t: NDArray[np.float64], x: NDArray[np.float64], y: NDArray[np.floa
     if x.size < p:
         raise InputError(f"fewer samples than unknowns: {x.size} x positions < {p} unknowns per "
                          f"frame (a + b x + 2 nx harmonics, nx = {nx}); lower `nx`")
+    _check_scale(t, "times `t`", "s", MAX_ABS_TIME_S, MIN_TIME_STEP_S,
+                 "subtract the start time or give the times in s")
+    _check_scale(x, "positions `x`", "mm", MAX_ABS_POSITION_MM, MIN_POSITION_STEP_MM,
+                 "give the positions in mm")
+    if np.any(np.isinf(y)):
+        raise InputError("deflections `y` contain inf (missing samples are NaN)")
+    big = float(np.max(np.abs(y[valid])))
+    if big > MAX_ABS_DEFLECTION_MM:
+        raise InputError(f"deflections `y`: |y| = {big:.3g} mm > {MAX_ABS_DEFLECTION_MM:g} mm; "
+                         f"give the deflections in mm")
     return valid
+
+
+def _check_scale(v: NDArray[np.float64], what: str, unit: str, max_abs: float,
+                 min_step: float, hint: str) -> None:
+    """|v| <= max_abs and distinct values at least max(min_step, REL_RESOLUTION max|v|)
+    apart (closer values carry no phase in float64, or are not a measurement)."""
+    big = float(np.max(np.abs(v)))
+    if big > max_abs:
+        raise InputError(f"{what}: |value| = {big:.3g} {unit} > {max_abs:g} {unit}; {hint}")
+    u = np.unique(v)
+    if u.size > 1:
+        step = float(np.min(np.diff(u)))
+        bound = max(min_step, REL_RESOLUTION * big)
+        if step < bound:
+            raise InputError(f"{what}: two distinct values {step:.3g} {unit} apart < "
+                             f"{bound:.3g} {unit} (resolution at |value| {big:.3g} {unit}); "
+                             f"{hint}")
 
 
 def identify(t: ArrayLike, x: ArrayLike, y: ArrayLike, *, frequency_hz: float | None = None,
@@ -423,13 +452,18 @@ def identify(t: ArrayLike, x: ArrayLike, y: ArrayLike, *, frequency_hz: float | 
     valid = _validate(t, x, y, nx, nt)
     duration = float(np.ptp(t))
     if frequency_hz is not None:
-        if not frequency_hz > 0:
-            raise FieldError("frequency_hz", frequency_hz, "must be > 0")
+        if not (np.isfinite(frequency_hz) and frequency_hz > 0):
+            raise FieldError("frequency_hz", frequency_hz, "must be a finite number > 0")
         if duration * frequency_hz < 1.0 - 1e-9:
             raise InputError(f"record shorter than one period: {duration:g} s < 1/f = "
                              f"{1.0 / frequency_hz:g} s")
-    if wavenumber_per_mm is not None and not wavenumber_per_mm > 0:
-        raise FieldError("wavenumber_per_mm", wavenumber_per_mm, "must be > 0")
+    if wavenumber_per_mm is not None and not (np.isfinite(wavenumber_per_mm)
+                                              and wavenumber_per_mm > 0):
+        raise FieldError("wavenumber_per_mm", wavenumber_per_mm, "must be a finite number > 0")
+    if frequency_hz is None and t.size > 1:   # refuse a crowded record before any work
+        dt = float(np.median(np.diff(np.unique(t))))
+        lo, hi = frequency_bounds or (SEARCH_CYCLES_MIN / duration, 0.5 / dt)
+        _grid_range(lo, hi, 1.0 / duration / _GRID_PER_PEAK, "frequency search", max_spectrum)
 
     k = wavenumber_per_mm if wavenumber_per_mm is not None else \
         search_wavenumber(x, y, valid, wavenumber_bounds, max_spectrum)
