@@ -87,6 +87,17 @@ class WaveFit:
         """rms over frames of the rigid-body offset a(t) (about its mean), mm."""
         return float(np.std(self.rigid_offset_mm))
 
+    def model_mm(self, x: ArrayLike) -> NDArray[np.float64]:
+        """The full two-stage model y(t_used, x) (mm), shape (frames used, n_x): the rigid body
+        a(t) + b(t) x of each frame plus every fitted harmonic."""
+        xx = np.asarray(x, dtype=float)
+        q = np.empty((2 * self.nx, self.q_cos.shape[1]))
+        q[0::2], q[1::2] = self.q_cos, self.q_sin
+        harm = temporal_matrix(self.t_used, 2.0 * np.pi * self.frequency_hz, self.nt) @ q.T
+        amat = spatial_matrix(xx, self.wavenumber_per_mm, self.nx)[:, 2:]
+        return (self.rigid_offset_mm[:, None] + self.rigid_slope[:, None] * xx[None, :]
+                + harm @ amat.T)
+
     def as_dict(self) -> dict[str, Any]:
         """JSON-ready summary."""
         return {

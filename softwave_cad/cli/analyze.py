@@ -31,37 +31,114 @@ def _summary(d: dict) -> str:
     ])
 
 
+def limit_options(fn):
+    """The size limits of :class:`DataLimits` as options (shared with `calibrate`)."""
+    from ..analysis.limits import LIMITS
+
+    opts = [
+        click.option("--max-file-mb", type=click.FloatRange(min=0.001),
+                     default=LIMITS.max_file_bytes / 2**20, show_default=True,
+                     help="largest data file, MiB"),
+        click.option("--max-frames", type=click.IntRange(min=1), default=LIMITS.max_frames,
+                     show_default=True, help="most frames (data rows)"),
+        click.option("--max-positions", type=click.IntRange(min=1),
+                     default=LIMITS.max_positions, show_default=True,
+                     help="most positions along the body (columns)"),
+        click.option("--max-samples", type=click.IntRange(min=1), default=LIMITS.max_samples,
+                     show_default=True, help="most samples, frames x positions"),
+        click.option("--max-cell-chars", type=click.IntRange(min=16),
+                     default=LIMITS.max_cell_chars, show_default=True,
+                     help="longest CSV cell, characters"),
+        click.option("--max-spectrum", type=click.IntRange(min=64),
+                     default=LIMITS.max_spectrum, show_default=True,
+                     help="most frequencies in a search spectrum"),
+    ]
+    for opt in reversed(opts):
+        fn = opt(fn)
+    return fn
+
+
+def limits_from(kw: dict):
+    """DataLimits from the options of :func:`limit_options` (popped from kw)."""
+    from ..analysis.limits import DataLimits
+
+    return DataLimits(max_file_bytes=int(kw.pop("max_file_mb") * 2**20),
+                      max_frames=kw.pop("max_frames"), max_positions=kw.pop("max_positions"),
+                      max_samples=kw.pop("max_samples"), max_cell_chars=kw.pop("max_cell_chars"),
+                      max_spectrum=kw.pop("max_spectrum"))
+
+
+def output_folder(out: Path, names: list[str], force: bool) -> Path:
+    """``out`` as a folder (created if missing) in which none of ``names`` exists unless
+    ``force``: refused before anything is written."""
+    from ..foundation.files import exists_or_link, os_reason, short
+
+    if exists_or_link(out) and not out.is_dir():
+        raise InputError(f"`-o` = {short(str(out))}: is a file; -o names a folder")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"`-o` = {short(str(out))}: cannot create the folder "
+                         f"({os_reason(exc)})") from None
+    if not force:
+        taken = [n for n in names if exists_or_link(out / n)]
+        if taken:
+            raise InputError(f"`-o` = {short(str(out))}: {taken[0]} exists"
+                             f"{f' (and {len(taken) - 1} more)' if len(taken) > 1 else ''}; "
+                             f"pass --force to replace")
+    return out
+
+
+ANALYSIS_FILES = ["analysis.json"] + [f"analysis_{s}.{e}" for s in ("measured", "components",
+                                                                    "residual")
+                                      for e in ("png", "svg")]
+
+
 @click.command("analyze")
 @click.argument("data", type=click.Path(dir_okay=False, path_type=Path))
 @click.option("--design", "design_path", type=click.Path(dir_okay=False, path_type=Path),
               help="design TOML: take the wavenumber 2 pi / lambda from it (else searched)")
 @click.option("--frequency", "frequency_hz", type=float, default=None,
               help="known excitation frequency, Hz (else searched)")
-@click.option("--nx", type=int, default=4, show_default=True, help="spatial harmonics N_x")
-@click.option("--nt", type=int, default=3, show_default=True, help="temporal harmonics N_t")
+@click.option("--nx", type=click.IntRange(min=1, max=64), default=4, show_default=True,
+              help="spatial harmonics N_x")
+@click.option("--nt", type=click.IntRange(min=1, max=64), default=3, show_default=True,
+              help="temporal harmonics N_t")
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object")
-@click.option("-o", "--output", type=click.Path(dir_okay=False, path_type=Path),
-              help="also write the JSON result to this file")
+@click.option("-o", "--output", type=click.Path(file_okay=True, path_type=Path),
+              help="folder for analysis.json and the plots (PNG 150 dpi + SVG)")
+@click.option("--force", is_flag=True, help="replace files of an earlier analysis in -o")
+@limit_options
 def command(data: Path, design_path: Path | None, frequency_hz: float | None, nx: int, nt: int,
-            as_json: bool, output: Path | None) -> None:
+            as_json: bool, output: Path | None, force: bool, **kw) -> None:
     """Identify the traveling wave in a measured y(x,t) (CSV or NPZ)."""
+    import numpy as np
+
     from ..analysis.data_io import read_wave_data
     from ..analysis.identify import identify
+    from ..foundation.files import require_regular_file, write_new
 
+    limits = limits_from(kw)
     k = None
     if design_path is not None:
         from ..design.load import load_design
         from ..wave.density import wavenumber
+        require_regular_file(design_path, "--design")
         k = wavenumber(load_design(design_path).wave.wavelength_mm)
-    rec = read_wave_data(data)
-    fit = identify(rec.t, rec.x, rec.y, frequency_hz=frequency_hz, wavenumber_per_mm=k,
-                   nx=nx, nt=nt)
+    rec = read_wave_data(data, limits)
+    try:
+        fit = identify(rec.t, rec.x, rec.y, frequency_hz=frequency_hz, wavenumber_per_mm=k,
+                       nx=nx, nt=nt, max_spectrum=limits.max_spectrum)
+    except np.linalg.LinAlgError as exc:
+        raise InputError(f"{rec.source}: the least-squares fit failed ({exc}); the numbers "
+                         f"are ill-scaled") from None
     d = fit.as_dict()
     d["source"] = str(data)
     text = json.dumps(d, indent=2)
     if output is not None:
-        try:
-            output.write_text(text + "\n", encoding="utf-8")
-        except OSError as exc:
-            raise InputError(f"{output}: cannot write result ({exc.strerror})") from None
+        from ..report.analysis_plots import plot_wave_fit
+
+        out = output_folder(output, ANALYSIS_FILES, force)
+        write_new(out / "analysis.json", text + "\n", force=force)
+        plot_wave_fit(fit, rec.t, rec.x, rec.y, out, force=force)
     click.echo(text if as_json else _summary(d))
