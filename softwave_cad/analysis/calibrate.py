@@ -21,10 +21,15 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..foundation.errors import FieldError, InputError
+from ..foundation.files import short
 from ..wave.pressure import MBAR_PER_MPA
-from .csv_text import read_csv_rows
+from .csv_text import parse_number, read_csv_rows
+from .limits import LIMITS, DataLimits
 
 MIN_POINTS = 2
+E_MIN_MPA, E_MAX_MPA = 1e-4, 1e4   # Young's moduli accepted (elastomers are 0.01-10 MPa)
+P_MAX_MBAR = 1e5                   # |p| accepted (100 bar)
+ANGLE_MAX_RAD = 1e3                # |total angle| accepted
 
 
 @dataclass(frozen=True)
@@ -63,14 +68,17 @@ class Calibration:
         return out
 
     def toml_snippet(self) -> str:
-        """Lines a design file takes under ``[actuation]``."""
-        lines = ["# from softwave-cad calibrate: psi per channel vs p/E, lines through the "
-                 "origin",
-                 f"# gamma+ R^2 = {self.positive.r2:.4f} ({self.positive.points} points)"]
+        """Key lines for the design's ``[actuation]`` table (no table header, so that pasting
+        them into an existing table cannot declare it twice)."""
+        lines = ["# from softwave-cad calibrate: psi per channel vs p/E, lines through the origin",
+                 (f"# gamma+ R^2 = {self.positive.r2:.4f} ({self.positive.points} points), "
+                 f"E = {self.youngs_modulus_mpa:g} MPa, {self.channels} channels")]
         if self.negative is not None:
             lines.append(f"# gamma- = {self.negative.gamma:.6g}, R^2 = {self.negative.r2:.4f} "
                          f"({self.negative.points} points)")
-        lines += ["[actuation]", f"gamma = {self.gamma:.6g}"]
+        lines += ["# paste these keys into the design's [actuation] table in place of its own,",
+                  "# or run `softwave-cad calibrate DATA --design D --apply` (keeps a backup)",
+                  f"gamma = {self.gamma:.6g}"]
         if self.gamma_ratio is not None:
             lines.append(f"gamma_ratio = {self.gamma_ratio:.6g}")
         return "\n".join(lines) + "\n"
@@ -94,10 +102,21 @@ def calibrate(p_mbar: NDArray[np.float64], angle_rad: NDArray[np.float64], chann
     """
     if channels < 1:
         raise FieldError("channels", channels, "must be >= 1")
-    if not youngs_modulus_mpa > 0:
-        raise FieldError("youngs_modulus_mpa", youngs_modulus_mpa, "must be > 0")
+    if not (math.isfinite(youngs_modulus_mpa) and E_MIN_MPA <= youngs_modulus_mpa <= E_MAX_MPA):
+        raise FieldError("youngs_modulus_mpa", youngs_modulus_mpa,
+                         f"must be a finite number in [{E_MIN_MPA:g}, {E_MAX_MPA:g}] MPa "
+                         "(an elastomer)")
     p = np.asarray(p_mbar, dtype=float)
     a = np.asarray(angle_rad, dtype=float)
+    if p.shape != a.shape or p.ndim != 1:
+        raise InputError(f"p_mbar {p.shape} and angle_rad {a.shape} must be 1-D of one length")
+    if not (np.all(np.isfinite(p)) and np.all(np.isfinite(a))):
+        raise InputError("p_mbar and angle_rad must be finite numbers")
+    if np.max(np.abs(p), initial=0.0) > P_MAX_MBAR:
+        raise FieldError("p_mbar", float(np.max(np.abs(p))), f"|p| must be <= {P_MAX_MBAR:g} mbar")
+    if np.max(np.abs(a), initial=0.0) > ANGLE_MAX_RAD:
+        raise FieldError("angle_rad", float(np.max(np.abs(a))),
+                         f"|angle| must be <= {ANGLE_MAX_RAD:g} rad")
     u = p / (MBAR_PER_MPA * youngs_modulus_mpa)
     psi = a / channels
     pos, neg = p > 0, p < 0
@@ -122,28 +141,27 @@ def calibrate(p_mbar: NDArray[np.float64], angle_rad: NDArray[np.float64], chann
     return Calibration(fp, fn, channels, youngs_modulus_mpa)
 
 
-def read_calibration_csv(path: str | Path) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def read_calibration_csv(path: str | Path, limits: DataLimits = LIMITS
+                         ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """(p_mbar, angle_rad) from a CSV with header p_mbar,angle_rad or p_mbar,angle_deg."""
     pth = Path(path)
-    rows = read_csv_rows(pth, "calibration")
+    src = short(str(pth))
+    rows = read_csv_rows(pth, "calibration", limits)
     head = [c.strip() for c in rows[0]]
     if "p_mbar" not in head or not ({"angle_rad", "angle_deg"} & set(head)):
-        raise InputError(f"{pth}: header must hold `p_mbar` and `angle_rad` or `angle_deg`, "
-                         f"not {','.join(head)!r}")
+        raise InputError(f"{src}: header must hold `p_mbar` and `angle_rad` or `angle_deg`, "
+                         f"not {short(','.join(head), 60)}")
     ip = head.index("p_mbar")
     deg = "angle_rad" not in head
     ia = head.index("angle_deg" if deg else "angle_rad")
     p, a = [], []
     for j, row in enumerate(rows[1:], start=2):
-        try:
-            pv, av = float(row[ip]), float(row[ia])
-        except (ValueError, IndexError):
-            raise InputError(f"{pth}: row {j} needs numbers in columns p_mbar and "
-                             f"{head[ia]}") from None
-        if not (math.isfinite(pv) and math.isfinite(av)):
-            raise InputError(f"{pth}: row {j} holds NaN or inf")
+        if len(row) <= max(ip, ia):
+            raise InputError(f"{src}: row {j} needs numbers in columns p_mbar and {head[ia]}")
+        pv = parse_number(row[ip], f"{src}: row {j} column p_mbar")
+        av = parse_number(row[ia], f"{src}: row {j} column {head[ia]}")
         p.append(pv)
         a.append(math.radians(av) if deg else av)
     if not p:
-        raise InputError(f"{pth}: no data rows below the header")
+        raise InputError(f"{src}: no data rows below the header")
     return np.array(p), np.array(a)

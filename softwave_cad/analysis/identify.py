@@ -25,8 +25,15 @@ from scipy.optimize import minimize_scalar
 
 from ..foundation.errors import FieldError, InputError
 from ..wave.locomotion import twr as twr_of
-from .limits import (LIMITS, MAX_ABS_DEFLECTION_MM, MAX_ABS_POSITION_MM, MAX_ABS_TIME_S,
-                     MIN_POSITION_STEP_MM, MIN_TIME_STEP_S, REL_RESOLUTION)
+from .limits import (
+    LIMITS,
+    MAX_ABS_DEFLECTION_MM,
+    MAX_ABS_POSITION_MM,
+    MAX_ABS_TIME_S,
+    MIN_POSITION_STEP_MM,
+    MIN_TIME_STEP_S,
+    REL_RESOLUTION,
+)
 from .spectrum import harmonic_power, spatial_power
 
 COND_LIMIT = 1.0e6     # largest accepted condition number of a column-normalised model matrix

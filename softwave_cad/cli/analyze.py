@@ -13,21 +13,21 @@ from ..foundation.errors import InputError
 def _summary(d: dict) -> str:
     return "\n".join([
         f"TWR                {d['twr']:.4f}  ({d['direction']})",
-        f"U+                 {d['u_plus_re_mm']:+.4f} {d['u_plus_im_mm']:+.4f}i mm  "
-        f"|U+| = {d['u_plus_abs']:.4f} mm",
-        f"U-                 {d['u_minus_re_mm']:+.4f} {d['u_minus_im_mm']:+.4f}i mm  "
-        f"|U-| = {d['u_minus_abs']:.4f} mm",
+        (f"U+                 {d['u_plus_re_mm']:+.4f} {d['u_plus_im_mm']:+.4f}i mm  "
+        f"|U+| = {d['u_plus_abs']:.4f} mm"),
+        (f"U-                 {d['u_minus_re_mm']:+.4f} {d['u_minus_im_mm']:+.4f}i mm  "
+        f"|U-| = {d['u_minus_abs']:.4f} mm"),
         f"deviation D        {d['deviation_mm']:.4f} mm",
         f"residual rms       {d['residual_rms_mm']:.4f} mm",
-        f"wavenumber k       {d['wavenumber_per_mm']:.6f} rad/mm (lambda "
-        f"{d['wavelength_mm']:.3f} mm{', searched' if d['wavenumber_searched'] else ''})",
-        f"frequency f        {d['frequency_hz']:.6f} Hz"
-        f"{' (searched)' if d['frequency_searched'] else ''}",
-        f"frames used        {d['frames_used']} (skipped {d['frames_skipped']}), "
-        f"samples {d['samples_used']}, condition number {d['condition_number']:.3g}",
-        f"rigid body         offset {d['rigid_offset_mean_mm']:+.4f} +/- "
+        (f"wavenumber k       {d['wavenumber_per_mm']:.6f} rad/mm (lambda "
+        f"{d['wavelength_mm']:.3f} mm{', searched' if d['wavenumber_searched'] else ''})"),
+        (f"frequency f        {d['frequency_hz']:.6f} Hz"
+        f"{' (searched)' if d['frequency_searched'] else ''}"),
+        (f"frames used        {d['frames_used']} (skipped {d['frames_skipped']}), "
+        f"samples {d['samples_used']}, condition number {d['condition_number']:.3g}"),
+        (f"rigid body         offset {d['rigid_offset_mean_mm']:+.4f} +/- "
         f"{d['rigid_offset_std_mm']:.4f} mm, slope {d['rigid_slope_mean']:+.5f} +/- "
-        f"{d['rigid_slope_std']:.5f}",
+        f"{d['rigid_slope_std']:.5f}"),
     ])
 
 

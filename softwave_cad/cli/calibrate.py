@@ -1,5 +1,6 @@
-"""`softwave-cad calibrate DATA --channels N --youngs-modulus-mpa E`: gamma+, gamma- and ratio
-from the SI clamped-beam test; writes a TOML snippet for the design's [actuation] table."""
+"""`softwave-cad calibrate DATA --channels N (--design D | --youngs-modulus-mpa E)`: gamma+,
+gamma- and ratio from the SI clamped-beam test; `--apply` writes them into D (after a backup),
+`-o DIR` writes the snippet (or the calibrated design) and the regression plot."""
 
 from __future__ import annotations
 
@@ -9,32 +10,87 @@ from pathlib import Path
 import click
 
 from ..foundation.errors import InputError
+from .analyze import limit_options, limits_from, output_folder
+
+SNIPPET = "calibration.toml"
+PLOTS = ["calibration_regression.png", "calibration_regression.svg"]
 
 
 @click.command("calibrate")
 @click.argument("data", type=click.Path(dir_okay=False, path_type=Path))
-@click.option("--channels", type=int, required=True,
+@click.option("--channels", type=click.IntRange(min=1, max=100_000), required=True,
               help="number of channels in the measured section")
-@click.option("--youngs-modulus-mpa", "e_mpa", type=float, required=True,
-              help="Young's modulus E of the silicone, MPa")
-@click.option("-o", "--output", type=click.Path(dir_okay=False, path_type=Path),
-              help="write the TOML snippet ([actuation] gamma, gamma_ratio) here")
+@click.option("--design", "design_path", type=click.Path(dir_okay=False, path_type=Path),
+              help="design TOML: E from its body.youngs_modulus_mpa")
+@click.option("--youngs-modulus-mpa", "e_mpa", type=float, default=None,
+              help="Young's modulus E of the silicone, MPa (when no --design)")
+@click.option("--apply", "apply_", is_flag=True,
+              help="write gamma and gamma_ratio into the --design file in place (backup first)")
+@click.option("-o", "--output", type=click.Path(path_type=Path),
+              help="folder for calibration.toml (or the calibrated design) and the plot")
+@click.option("--force", is_flag=True, help="replace files of an earlier run in -o")
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object")
-def command(data: Path, channels: int, e_mpa: float, output: Path | None,
-            as_json: bool) -> None:
+@limit_options
+def command(data: Path, channels: int, design_path: Path | None, e_mpa: float | None,
+            apply_: bool, output: Path | None, force: bool, as_json: bool, **kw) -> None:
     """Fit gamma = d psi / d(p/E) per channel (lines through the origin) with R^2."""
     from ..analysis.calibrate import calibrate, read_calibration_csv
+    from ..foundation.errors import FieldError
+    from ..foundation.files import backup_of, os_reason, require_regular_file, short, write_new
 
-    p, a = read_calibration_csv(data)
-    cal = calibrate(p, a, channels, e_mpa)
-    snippet = cal.toml_snippet()
-    if output is not None:
+    limits = limits_from(kw)
+    text = None
+    if design_path is not None:
+        from ..design.load import load_design
+
+        require_regular_file(design_path, "--design")
+        design = load_design(design_path)
+        if e_mpa is not None:
+            raise FieldError("--youngs-modulus-mpa", e_mpa,
+                             f"not with --design (E = {design.body.youngs_modulus_mpa:g} MPa "
+                             "is taken from body.youngs_modulus_mpa)")
+        e_mpa = design.body.youngs_modulus_mpa
         try:
-            output.write_text(snippet, encoding="utf-8")
-        except OSError as exc:
-            raise InputError(f"{output}: cannot write snippet ({exc.strerror})") from None
+            text = design_path.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as exc:
+            why = os_reason(exc) if isinstance(exc, OSError) else "not UTF-8"
+            raise InputError(f"`--design` = {short(str(design_path))}: cannot read "
+                             f"({why})") from None
+    elif e_mpa is None:
+        raise InputError("`--youngs-modulus-mpa` is missing: give it, or --design D to take E "
+                         "from the design")
+    if apply_ and design_path is None:
+        raise InputError("`--apply` needs --design D (the file to write gamma into)")
+
+    p, a = read_calibration_csv(data, limits)
+    cal = calibrate(p, a, channels, e_mpa)
+    patched = None
+    if text is not None:
+        from ..analysis.design_patch import patched_design_text
+
+        patched, _ = patched_design_text(text, cal.gamma, cal.gamma_ratio,
+                                         short(str(design_path)))
+    snippet_name = design_path.name if design_path is not None else SNIPPET
+    if output is not None:
+        from ..report.analysis_plots import plot_calibration
+
+        out = output_folder(output, [snippet_name, *PLOTS], force)
+        if design_path is not None and (out / snippet_name).resolve() == \
+                design_path.resolve():
+            raise InputError(f"`-o` = {short(str(output))}: holds the design itself; write "
+                             "into another folder or use --apply")
+        write_new(out / snippet_name, patched if patched is not None else cal.toml_snippet(),
+                  force=force)
+        plot_calibration(cal, p, a, out, force=force)
+    backup = None
+    if apply_:
+        backup = backup_of(design_path)
+        write_new(design_path, patched, force=True, field="--design")
     if as_json:
-        click.echo(json.dumps(cal.as_dict(), indent=2))
+        d = cal.as_dict()
+        if backup is not None:
+            d.update(applied_to=str(design_path), backup=str(backup))
+        click.echo(json.dumps(d, indent=2))
         return
     d = cal.as_dict()
     click.echo(f"gamma+  {d['gamma_plus']:.6g}  R^2 {d['r2_plus']:.4f}  "
@@ -45,4 +101,8 @@ def command(data: Path, channels: int, e_mpa: float, output: Path | None,
         click.echo(f"ratio   {d['gamma_ratio']:.4f}")
     else:
         click.echo("gamma-  not measured (no negative pressures)")
-    click.echo(snippet.rstrip())
+    if backup is not None:
+        click.echo(f"wrote gamma{' and gamma_ratio' if cal.negative else ''} into "
+                   f"{design_path} (backup {backup})")
+    else:
+        click.echo(cal.toml_snippet().rstrip())

@@ -25,8 +25,8 @@ MAX_IMAGE_ROWS = 2000   # frames drawn in an image (longer records are drawn eve
 
 
 def _figure(ncols: int = 1) -> tuple[Any, list[Any]]:
-    from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: PLC0415
-    from matplotlib.figure import Figure  # noqa: PLC0415
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
 
     fig = Figure(figsize=SIZE_IN, dpi=DPI)
     FigureCanvasAgg(fig)
@@ -50,7 +50,7 @@ def _image(ax: Any, fig: Any, t: NDArray[np.float64], x: NDArray[np.float64],
     tt, zz = t[::step], z[::step]
     lim = float(np.nanmax(np.abs(zz))) if np.isfinite(zz).any() else 1.0
     lim = lim if lim > 0 else 1.0
-    kw = dict(vmin=-lim, vmax=lim) if symmetric else {}
+    kw = {"vmin": -lim, "vmax": lim} if symmetric else {}
     order = np.argsort(x, kind="stable")
     mesh = ax.pcolormesh(x[order], tt, zz[:, order], shading="nearest", cmap=cmap,
                          rasterized=True, **kw)
@@ -87,7 +87,7 @@ def plot_wave_fit(fit: WaveFit, t: NDArray[np.float64], x: NDArray[np.float64],
     lim = 1.15 * max(fit.u_plus_abs, fit.u_minus_abs, 1e-12)
     for u, color, name in ((fit.u_plus, "tab:blue", "U+"), (fit.u_minus, "tab:red", "U-")):
         a2.annotate("", xy=(u.real, u.imag), xytext=(0.0, 0.0),
-                    arrowprops=dict(arrowstyle="->", color=color, lw=1.6))
+                    arrowprops={"arrowstyle": "->", "color": color, "lw": 1.6})
         a2.plot([u.real], [u.imag], "o", color=color, label=name)
     a2.set_xlim(-lim, lim)
     a2.set_ylim(-lim, lim)
