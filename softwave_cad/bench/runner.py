@@ -131,6 +131,11 @@ def key_figures(summary: dict[str, Any]) -> list[tuple[str, str, str]]:
         for bug in st["bugs"]:
             rows.append(("stability", f"BUG {bug['outcome']} in {bug['stage']}",
                          bug["detail"][:100]))
+    if "analysis" in b:
+        an = b["analysis"]
+        rows.append(("analysis", f"identify time vs frames (n^{an['time_exponent']:.2f})",
+                     ", ".join(f"{r['frames']}: {r['median_s']:.2f} s" for r in an["rows"])))
+        rows.append(("analysis", "largest U+/U- error", f"{an['max_u_error_mm']:.2e} mm"))
     return rows
 
 
