@@ -55,20 +55,20 @@ def test_fit_through_origin_closed_form():
 def test_snippet_is_taken_by_a_design(tmp_path):
     cal = calibrate(P_SI, _angles(0.9, 0.6), N, E)
     snippet = tomllib.loads(cal.toml_snippet())
-    assert snippet["actuation"]["gamma"] == pytest.approx(0.9, rel=1e-5)
-    assert snippet["actuation"]["gamma_ratio"] == pytest.approx(1.5, rel=1e-5)
+    assert snippet["gamma"] == pytest.approx(0.9, rel=1e-5)
+    assert snippet["gamma_ratio"] == pytest.approx(1.5, rel=1e-5)
     with open("templates/straight.toml", "rb") as fh:
         raw = tomllib.load(fh)
-    raw["actuation"].update(snippet["actuation"])
+    raw["actuation"].update(snippet)
     d = parse_design(raw)
-    assert d.actuation.gamma == snippet["actuation"]["gamma"]
+    assert d.actuation.gamma == snippet["gamma"]
 
 
 def test_positive_only_has_no_ratio():
     pos = P_SI > 0
     cal = calibrate(P_SI[pos], _angles(0.8, 0.5)[pos], N, E)
     assert cal.negative is None and cal.gamma_ratio is None
-    assert "gamma_ratio" not in tomllib.loads(cal.toml_snippet())["actuation"]
+    assert "gamma_ratio" not in tomllib.loads(cal.toml_snippet())
 
 
 def test_bad_calibration_inputs(tmp_path):
@@ -95,7 +95,7 @@ def _csv(path, p, angle, deg=False):
 
 def test_cli_calibrate_json_degrees_and_snippet(tmp_path):
     data = _csv(tmp_path / "c.csv", P_SI, _angles(0.85, 0.85 / 1.27), deg=True)
-    out = tmp_path / "gamma.toml"
+    out = tmp_path / "cal"
     res = CliRunner().invoke(cli, ["calibrate", str(data), "--channels", "12",
                                    "--youngs-modulus-mpa", "0.97", "-o", str(out), "--json"])
     assert res.exit_code == 0, res.output
@@ -103,8 +103,8 @@ def test_cli_calibrate_json_degrees_and_snippet(tmp_path):
     assert d["gamma_plus"] == pytest.approx(0.85, rel=1e-9)
     assert d["gamma_ratio"] == pytest.approx(1.27, rel=1e-9)
     assert d["r2_plus"] == pytest.approx(1.0)
-    snip = tomllib.loads(out.read_text())
-    assert snip["actuation"]["gamma_ratio"] == pytest.approx(1.27, rel=1e-5)
+    snip = tomllib.loads((out / "calibration.toml").read_text())
+    assert snip["gamma_ratio"] == pytest.approx(1.27, rel=1e-5)
 
 
 def test_cli_calibrate_bad_input_exit_2(tmp_path):
@@ -121,3 +121,100 @@ def test_cli_calibrate_bad_input_exit_2(tmp_path):
         assert proc.returncode == 2, proc.stderr
         lines = proc.stderr.strip().splitlines()
         assert len(lines) == 1 and words in lines[0]
+
+
+# --- E from the design, --apply in place, the snippet in use (issue 10) ----------------------
+
+def _design_with_e(tmp_path, e_mpa: float):
+    text = open("templates/straight.toml", encoding="utf-8").read()
+    import re
+    new, n = re.subn(r"(?m)^(youngs_modulus_mpa\s*=\s*)[0-9.eE+-]+", rf"\g<1>{e_mpa}", text)
+    assert n == 1
+    path = tmp_path / "body.toml"
+    path.write_text(new, encoding="utf-8")
+    return path
+
+
+def _main(*args):
+    from softwave_cad.cli import main
+    try:
+        main(list(args))
+    except SystemExit as exc:
+        return int(exc.code or 0)
+    return 0
+
+
+def test_design_supplies_e_and_apply_keeps_every_other_line(tmp_path, capfd):
+    from softwave_cad.design.load import load_design
+    e = 1.5
+    design = _design_with_e(tmp_path, e)
+    before = design.read_text(encoding="utf-8")
+    u = P_SI / (1e4 * e)
+    angles = N * np.where(u > 0, 0.9 * u, 0.6 * u)   # gamma+ 0.9, gamma- 0.6 at E = 1.5
+    data = _csv(tmp_path / "c.csv", P_SI, angles)
+    assert _main("calibrate", str(data), "--channels", str(N), "--design", str(design),
+                 "--apply", "--json") == 0
+    d = json.loads(capfd.readouterr().out)
+    assert d["youngs_modulus_mpa"] == e
+    assert d["gamma_plus"] == pytest.approx(0.9, rel=1e-12)
+    assert d["gamma_ratio"] == pytest.approx(1.5, rel=1e-12)
+    backup = tmp_path / "body.toml.bak"
+    assert d["backup"] == str(backup) and backup.read_text(encoding="utf-8") == before
+    after = design.read_text(encoding="utf-8")
+    old_lines, new_lines = before.splitlines(), after.splitlines()
+    assert len(old_lines) == len(new_lines)
+    changed = [(a, b) for a, b in zip(old_lines, new_lines) if a != b]
+    assert [b.split("=")[0].strip() for _, b in changed] == ["gamma", "gamma_ratio"]
+    for a, b in changed:   # the comment stays, in its column
+        assert a[a.index("#"):] == b[b.index("#"):] and a.index("#") == b.index("#")
+    got = load_design(design)
+    assert got.actuation.gamma == pytest.approx(0.9, rel=1e-6)
+    assert got.actuation.gamma_ratio == pytest.approx(1.5, rel=1e-6)
+    assert got.body.youngs_modulus_mpa == e
+    # a second apply keeps the first backup and numbers the next one
+    assert _main("calibrate", str(data), "--channels", str(N), "--design", str(design),
+                 "--apply") == 0
+    assert backup.read_text(encoding="utf-8") == before
+    assert (tmp_path / "body.toml.bak1").read_text(encoding="utf-8") == after
+
+
+def test_design_and_modulus_together_or_apply_alone_are_refused(tmp_path, capfd):
+    design = _design_with_e(tmp_path, 0.97)
+    data = _csv(tmp_path / "c.csv", P_SI, _angles(0.85, 0.67))
+    assert _main("calibrate", str(data), "--channels", "12", "--design", str(design),
+                 "--youngs-modulus-mpa", "0.97") == 2
+    assert _main("calibrate", str(data), "--channels", "12", "--apply",
+                 "--youngs-modulus-mpa", "0.97") == 2
+    err = capfd.readouterr().err.strip().splitlines()
+    assert len(err) == 2 and "not with --design" in err[0] and "--apply" in err[1]
+    assert not (tmp_path / "body.toml.bak").exists()
+
+
+def test_calibrated_copy_in_the_output_folder_is_a_design(tmp_path, capfd):
+    from softwave_cad.design.load import load_design
+    design = _design_with_e(tmp_path, E)
+    before = design.read_bytes()
+    data = _csv(tmp_path / "c.csv", P_SI, _angles(0.8, 0.5))
+    out = tmp_path / "out"
+    assert _main("calibrate", str(data), "--channels", str(N), "--design", str(design),
+                 "-o", str(out)) == 0
+    assert design.read_bytes() == before        # no --apply: the design is untouched
+    copy = load_design(out / "body.toml")
+    assert copy.actuation.gamma == pytest.approx(0.8, rel=1e-6)
+    assert copy.actuation.gamma_ratio == pytest.approx(1.6, rel=1e-6)
+
+
+def test_snippet_pasted_into_the_actuation_table_is_taken(tmp_path):
+    cal = calibrate(P_SI, _angles(0.9, 0.6), N, E)
+    snippet = cal.toml_snippet()
+    assert "[actuation]" not in snippet.replace("[actuation] table", "")
+    lines = open("templates/precurved.toml", encoding="utf-8").read().splitlines()
+    keys = {ln.split("=")[0].strip() for ln in snippet.splitlines()
+            if ln and not ln.startswith("#")}
+    i = lines.index("[actuation]")
+    j = next(n for n in range(i + 1, len(lines)) if lines[n].startswith("["))
+    body = [ln for ln in lines[i + 1:j] if ln.split("=")[0].strip() not in keys]
+    text = "\n".join(lines[:i + 1] + snippet.splitlines() + body + lines[j:]) + "\n"
+    d = parse_design(tomllib.loads(text))
+    assert d.actuation.gamma == pytest.approx(0.9, rel=1e-5)
+    assert d.actuation.gamma_ratio == pytest.approx(1.5, rel=1e-5)

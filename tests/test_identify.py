@@ -188,12 +188,12 @@ def test_reader_errors(tmp_path):
 def test_cli_analyze_json_and_output(tmp_path):
     up, um = 1.2 * np.exp(0.5j), 0.3
     data = _write_record(tmp_path / "w.csv", T, X, synthetic_wave(T, X, up, um, K, W))
-    out = tmp_path / "fit.json"
+    out = tmp_path / "fit"
     res = CliRunner().invoke(cli, ["analyze", str(data), "--frequency", "0.25", "--json",
                                    "-o", str(out)])
     assert res.exit_code == 0, res.output
     d = json.loads(res.output)
-    assert json.loads(out.read_text()) == d
+    assert json.loads((out / "analysis.json").read_text()) == d
     for key in ("twr", "direction", "u_plus_abs", "u_minus_abs", "wavenumber_per_mm",
                 "frequency_hz", "deviation_mm", "residual_rms_mm"):
         assert key in d
