@@ -36,6 +36,15 @@ class _LazyGroup(click.Group):
             return None
         return importlib.import_module(f"{__name__}.{mod}").command
 
+    def invoke(self, ctx: click.Context) -> object:
+        """Run the subcommand; an error of the tool becomes one line on stderr and its exit code
+        (also under click's CliRunner, which tests use in-process)."""
+        try:
+            return super().invoke(ctx)
+        except SoftwaveError as exc:
+            click.echo(f"error: {exc}", err=True)
+            raise click.exceptions.Exit(exc.exit_code) from None
+
 
 @click.group(cls=_LazyGroup)
 @click.version_option(package_name="softwave-cad")

@@ -1,0 +1,158 @@
+"""Plain-language meaning of every check name the tool can report.
+
+``meaning("undefined_side")`` gives one or two sentences a user can act on. Names built from
+a pattern (``path_length_net2``, ``core_net1_fits_bed``, ``mold_section_3_pins``) are matched by
+:data:`PATTERNS`. A name the tool does not know raises ``KeyError`` naming the closest known one.
+"""
+
+from __future__ import annotations
+
+import difflib
+import re
+
+# exact check name -> meaning
+MEANINGS: dict[str, str] = {
+    # layout (issue 2)
+    "network_counts": "Each of the two channel networks holds at least one channel.",
+    "channel_spacing": "Neighbouring channels are at least two radii plus the minimum gap apart, "
+                       "centre to centre, so their tubes do not touch.",
+    "undefined_side": "No channel sits on a zero of its network's curvature density, where the "
+                      "strain layer would not know which face to stiffen; the figure is the "
+                      "closest distance to such a zero.",
+    "sign_conflict": "Every channel lies under a strain-layer strip of its own sign (none "
+                     "straddles a strip edge).",
+    "end_clearance": "The first and last channels leave at least the end wall of silicone to "
+                     "the end faces of the body.",
+    "parity": "Every serpentine group holds an even number of crossings, so it is entered and "
+              "left from the same side lane (else use channels.topology = \"comb\").",
+    "layout_feasible": "The channels fit their placement windows at the required spacing "
+                       "(fewer channels, a smaller radius or a smaller gap make room).",
+    # body
+    "body_thickness": "Silicone above and below a channel on the mid-plane, (h - 2r)/2, is at "
+                      "least the face wall.",
+    "body_width": "The body is wide enough for two side lanes, their turns and the gaps "
+                  "between them.",
+    "precurve_cusp": "The pre-curve is never bent tighter than half the body height, so the "
+                     "inner face does not fold into a cusp.",
+    # actuation
+    "pressure_max": "The highest inlet pressure of the schedule is within the controller's "
+                    "maximum.",
+    "pressure_min": "The lowest inlet pressure of the schedule is within the controller's "
+                    "minimum.",
+    # routing
+    "networks": "Only networks 1 and 2 can be routed in one layer with two side lanes.",
+    "comb_profile": "The comb topology is built with circular cores only.",
+    "crossing_length": "Each crossing has room between the fillets or U-turns at its ends "
+                       "(a smaller bend radius or spacing, or a wider body, makes room).",
+    "lane_room": "Each fillet from a side lane into a channel starts after the previous one "
+                 "ends and inside the body.",
+    "bend_radius": "The tightest bend of a core centreline is wider than the tube radius, so "
+                   "the swept tube does not fold onto itself.",
+    "tube_clearance": "Any two core tubes, anywhere along their paths, are at least the "
+                      "minimum gap apart.",
+    "face_wall": "Every core keeps at least the face wall of silicone to the top and bottom "
+                 "faces of the body.",
+    "side_wall": "Every core keeps at least the side wall of silicone to the side faces.",
+    "end_wall": "Every channel tube keeps at least the end wall of silicone to the end faces.",
+    "fillet_end_wall": "A side lane turns off its axis far enough from the end face to keep "
+                       "the end wall.",
+    "midsurface_deviation": "The channel pieces stay close enough to the curved mid-surface "
+                            "that the face walls hold.",
+    "comb_step": "STEP output of comb cores on a pre-curved body is not offered (the OCC fuse "
+                 "of their T-junctions fails); write STL/3MF instead.",
+    "teardrop_step": "STEP output of a teardrop core needs a tip frame that does not twist "
+                     "along the path; write STL/3MF or use a circular profile.",
+    "g1_joint_gap": "Consecutive segments of each core path meet exactly (no gap).",
+    "g1_joint_angle": "Consecutive segments of each core path meet with the same direction "
+                      "(no kink).",
+    "stub_seat": "Each core ends in a straight stub along the mid-surface, so it can rest in a "
+                 "half-round seat of the mold.",
+    # strain layers
+    "strain_strips": "The strain-layer strips can be cut from the given sheet settings.",
+    "strain_strips_fit_sheet": "The longest strain-layer strip fits the laser cutter's sheet.",
+    # molds
+    "mold_sections_fit": "The mold can be split into sections that each fit the printer bed.",
+    "mold_fits_bed": "The longest mold section fits the printer bed.",
+    "mold_print_height": "The tallest mold part fits under the printer's maximum print "
+                         "height.",
+    "mold_min_wall": "The thinnest mold wall is at least the configured mold wall.",
+    "mold_pin_engagement": "The alignment pins reach at least half their diameter into the "
+                           "opposite mold half.",
+    "mold_openings_inside_cavity": "The pour and vent openings are narrower than the cavity "
+                                   "they open into.",
+    "mold_seat_clearance": "The half-round seats are at least as wide as the core stubs they "
+                           "hold.",
+    "mold_parts_disjoint": "No two mold parts overlap when the mold is closed.",
+    "cores_do_not_enter_mold": "No core pierces a mold part when the mold is closed.",
+    "cores_touch_mold_only_in_seats": "Cores leave the body only through their seats.",
+    "cores_keep_silicone_walls": "Inside the body, no core comes closer to a face than the "
+                                 "silicone walls allow.",
+    "cavity_equals_body": "The empty space of the closed mold has the body's exact volume, "
+                          "within the meshing error bound.",
+    "cavity_closed_by_halves": "The closed mold leaves no gap or overlap between its parts "
+                               "(cavity volume equals the body mesh volume).",
+    # prediction
+    "predicted_twr": "The predicted traveling-wave ratio (0 = pure traveling wave, 1 = "
+                     "standing wave) is at most actuation.max_predicted_twr.",
+    "predicted_direction": "The predicted wave travels in the direction the design asks for.",
+    # a refusal without a more specific name is reported by its stage
+    "layout": "A channel layout could be made for this design.",
+    "routing": "The cores of both networks could be routed.",
+    "cores": "The PVA cores could be described and placed on the printer bed.",
+    "mold": "The casting mold could be planned.",
+    "strain_layers": "The strain layers could be laid out.",
+}
+
+_ENDS = {"start": "the x = 0 end", "end": "the far end"}
+_WALLS = {"face_wall_mm": "top and bottom faces", "side_wall_mm": "side faces",
+          "end_wall_mm": "end faces"}
+
+# (regular expression over the whole name, function of its match -> meaning)
+PATTERNS: list[tuple[re.Pattern[str], object]] = [
+    (re.compile(r"stub_clearance_(start|end)"),
+     lambda m: f"The two inlet stubs at {_ENDS[m[1]]} are at least the minimum gap apart."),
+    (re.compile(r"stub_exit_(start|end)"),
+     lambda m: f"Each inlet stub at {_ENDS[m[1]]} reaches fully beyond the end face, so the "
+               "core can be pulled out and tubing attached."),
+    (re.compile(r"path_length_net(\d+)"),
+     lambda m: f"The core path of network {m[1]} is at least as long as the body plus its "
+               "two stubs."),
+    (re.compile(r"core_net(\d+)_fits_bed"),
+     lambda m: f"The PVA core of network {m[1]} fits the printer bed (at its best in-plane "
+               "rotation)."),
+    (re.compile(r"core_net(\d+)_print_height"),
+     lambda m: f"The PVA core of network {m[1]} fits under the printer's maximum print "
+               "height."),
+    (re.compile(r"mold_section_(\d+)_pins"),
+     lambda m: f"Mold section {m[1]} has room for its alignment pins."),
+    (re.compile(r"(mold_\w+?)_on_bed"),
+     lambda m: f"Mold part {m[1]} fits the printer bed in its print pose."),
+    (re.compile(r"core_min_(face_wall_mm|side_wall_mm|end_wall_mm)"),
+     lambda m: f"Measured on the meshes, every core vertex keeps the silicone wall to the "
+               f"{_WALLS[m[1]]} of the body."),
+]
+
+
+def meaning(name: str) -> str:
+    """Plain-language meaning of check ``name``.
+
+    Raises:
+        KeyError: ``name`` is no check the tool reports (the message names the closest).
+    """
+    if name in MEANINGS:
+        return MEANINGS[name]
+    for rx, fn in PATTERNS:
+        m = rx.fullmatch(name)
+        if m:
+            return fn(m)  # type: ignore[operator]
+    near = closest(name)
+    raise KeyError(f"no check named {name!r}" + (f" (closest: {near})" if near else ""))
+
+
+def closest(name: str) -> str | None:
+    """The known check name (or pattern example) nearest to ``name``, or None."""
+    examples = ["stub_clearance_start", "stub_exit_start", "path_length_net1",
+                "core_net1_fits_bed", "core_net1_print_height", "mold_section_1_pins",
+                "mold_bottom_1_on_bed", "core_min_face_wall_mm"]
+    hit = difflib.get_close_matches(name, list(MEANINGS) + examples, n=1, cutoff=0.5)
+    return hit[0] if hit else None
