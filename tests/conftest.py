@@ -24,6 +24,18 @@ elif os.environ.get("CI"):
     settings.load_profile("ci")
 
 ROOT = Path(__file__).resolve().parents[1]
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """Tests marked ``occ`` skip, with the reason, in an install without the [step] extra."""
+    from softwave_cad.kernels.availability import STEP_INSTALL, occ_installed
+
+    if occ_installed():
+        return
+    skip = pytest.mark.skip(reason=f"needs cadquery (OCC), not installed: {STEP_INSTALL}")
+    for item in items:
+        if "occ" in item.keywords:
+            item.add_marker(skip)
 TEMPLATES = ROOT / "templates"
 
 

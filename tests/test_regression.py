@@ -6,14 +6,15 @@ from __future__ import annotations
 import copy
 import json
 import math
+from pathlib import Path
 
 import pytest
 
-from softwave_cad.bench.pin import (REGRESSION_DIR, compare, entry_design, entry_figures,
-                                    load_designs)
+from softwave_cad.bench.pin import compare, entry_design, entry_figures, load_designs
 from softwave_cad.checks.run import run_checks
 
-ENTRIES = load_designs()
+REGRESSION_DIR = Path(__file__).resolve().parent / "regression"
+ENTRIES = load_designs(REGRESSION_DIR)
 PINS = json.loads((REGRESSION_DIR / "pinned.json").read_text())
 
 

@@ -19,7 +19,8 @@ import time
 from pathlib import Path
 from typing import Any
 
-from .designs import TEMPLATES_DIR
+from ..design.templates import template_text
+from ..kernels.availability import occ_installed
 from .timing import write_csv
 
 ENV_FLAG = "SOFTWAVE_BENCH_MODULES"
@@ -51,14 +52,20 @@ def run_cli(args: list[str], cwd: Path | None = None) -> dict[str, Any]:
 
 
 def cases(out: Path, template: str = "straight") -> dict[str, list[str]]:
-    """The command lines compared: help only, build STL only, build STL + STEP."""
-    design = str(TEMPLATES_DIR / f"{template}.toml")
-    return {
+    """The command lines compared: help only, build STL only and, when cadquery is installed,
+    build STL + STEP (the template is written to ``out`` first)."""
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / f"{template}.toml"
+    path.write_text(template_text(template), encoding="utf-8")
+    design = str(path)
+    out_cases = {
         "help": ["--help"],
         "build_stl": ["build", design, "-o", str(out / "stl"), "-q", "--formats", "stl"],
-        "build_stl_step": ["build", design, "-o", str(out / "step"), "-q", "--formats",
-                           "stl,step"],
     }
+    if occ_installed():
+        out_cases["build_stl_step"] = ["build", design, "-o", str(out / "step"), "-q",
+                                       "--formats", "stl,step"]
+    return out_cases
 
 
 def bench_coldstart(repeat: int = 1, template: str = "straight") -> list[dict[str, Any]]:
@@ -83,14 +90,15 @@ def run(out_dir: Path, quick: bool = False) -> dict[str, Any]:
     rows = bench_coldstart(1 if quick else 3)
     write_csv(out_dir / "coldstart.csv", rows, COLUMNS)
     by = {r["case"]: r for r in rows}
+    step = by.get("build_stl_step")  # None: cadquery not installed (base install)
     return {
         "help_s": by["help"]["median_s"],
         "build_stl_s": by["build_stl"]["median_s"],
-        "build_stl_step_s": by["build_stl_step"]["median_s"],
-        "step_over_stl": by["build_stl_step"]["median_s"] / by["build_stl"]["median_s"],
+        "build_stl_step_s": step["median_s"] if step else None,
+        "step_over_stl": step["median_s"] / by["build_stl"]["median_s"] if step else None,
         "stl_only_kernel_free": not by["build_stl"]["cad_kernel_imported"],
         "help_kernel_free": not by["help"]["cad_kernel_imported"],
-        "step_imports_kernel": by["build_stl_step"]["cad_kernel_imported"],
+        "step_imports_kernel": step["cad_kernel_imported"] if step else None,
         "exit_codes": {r["case"]: r["exit_code"] for r in rows},
         "errors": {r["case"]: r["stderr"] for r in rows if r["exit_code"]},
         "files": ["coldstart.csv"],

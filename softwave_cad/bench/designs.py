@@ -3,26 +3,20 @@
 
 from __future__ import annotations
 
-import tomllib
 from functools import lru_cache
-from pathlib import Path
 from typing import Any, Mapping
 
 from ..design.load import parse_design
-from ..design.schema import Design
-from ..foundation.errors import FieldError
 from ..design.overrides import apply_overrides
+from ..design.schema import Design
+from ..design.templates import template_data
 
-TEMPLATES_DIR = Path(__file__).resolve().parents[2] / "templates"
 TEMPLATES = ("precurved", "straight")
 
 
 @lru_cache(maxsize=None)
 def _template_data(name: str) -> dict[str, Any]:
-    path = TEMPLATES_DIR / f"{name}.toml"
-    if not path.is_file():
-        raise FieldError("template", name, f"must be one of {', '.join(TEMPLATES)}")
-    return tomllib.loads(path.read_text())
+    return template_data(name)
 
 
 def design_data(name: str, overrides: Mapping[str, Any] | None = None) -> dict[str, Any]:

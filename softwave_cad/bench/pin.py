@@ -5,6 +5,9 @@ tolerances by ``tests/test_regression.py``. Mesh kernel only (no OCC). Lengths m
 
     python -m softwave_cad.bench.pin            # regenerate tests/regression/pinned.json
     python -m softwave_cad.bench.pin --check    # compare, exit 1 on a difference
+
+Run from the repository root, or name the folder holding designs.json with ``--dir DIR``
+(the regression set belongs to the tests, not to the installed package).
 """
 
 from __future__ import annotations
@@ -21,16 +24,16 @@ from ..design.schema import Design
 from ..foundation.errors import DesignCheckError
 from .designs import design_data
 
-REGRESSION_DIR = Path(__file__).resolve().parents[2] / "tests" / "regression"
+DEFAULT_DIR = Path("tests") / "regression"   # relative to the working directory
 # figure key suffix -> (relative, absolute) tolerance; counts and names compare exactly
 TOLERANCES: dict[str, tuple[float, float]] = {
     "_mm": (1e-7, 1e-6), "_mm3": (1e-6, 1e-4), "twr": (0.0, 1e-4), "phi0_per_mm": (1e-9, 0.0),
 }
 
 
-def load_designs(path: Path | None = None) -> list[dict[str, Any]]:
-    """Entries of designs.json: name, template, overrides, expect."""
-    return json.loads(Path(path or REGRESSION_DIR / "designs.json").read_text())["designs"]
+def load_designs(folder: Path = DEFAULT_DIR) -> list[dict[str, Any]]:
+    """Entries of ``folder/designs.json``: name, template, overrides, expect."""
+    return json.loads((Path(folder) / "designs.json").read_text())["designs"]
 
 
 def entry_design(entry: dict[str, Any]) -> Design:
@@ -124,31 +127,38 @@ def compare(pinned: Any, got: Any, where: str = "", tol: tuple[float, float] | N
     return [] if pinned == got else [f"{where}: pinned {pinned!r}, got {got!r}"]
 
 
-def regenerate(path: Path | None = None) -> dict[str, Any]:
-    """Figures of every 'built' entry, written to pinned.json."""
-    pins = {e["name"]: entry_figures(e) for e in load_designs() if e["expect"] == "built"}
+def regenerate(folder: Path = DEFAULT_DIR) -> dict[str, Any]:
+    """Figures of every 'built' entry of ``folder/designs.json``, written to
+    ``folder/pinned.json``."""
+    pins = {e["name"]: entry_figures(e) for e in load_designs(folder)
+            if e["expect"] == "built"}
     bad = {k: v["refused"] for k, v in pins.items() if "refused" in v}
     if bad:
         raise DesignCheckError(f"regression designs expected to build are refused: {bad}",
                                sorted({c for v in bad.values() for c in v}))
-    p = Path(path or REGRESSION_DIR / "pinned.json")
+    p = Path(folder) / "pinned.json"
     p.write_text(json.dumps(pins, indent=1, sort_keys=True) + "\n")
     return json.loads(p.read_text())
 
 
 def main(argv: list[str] | None = None) -> int:
     args = sys.argv[1:] if argv is None else argv
+    folder = Path(args[args.index("--dir") + 1]) if "--dir" in args[:-1] else DEFAULT_DIR
+    if not (folder / "designs.json").is_file():
+        print(f"error: {folder / 'designs.json'} not found (run from the repository root or "
+              "pass --dir)", file=sys.stderr)
+        return 2
     if "--check" in args:
-        pins = json.loads((REGRESSION_DIR / "pinned.json").read_text())
+        pins = json.loads((folder / "pinned.json").read_text())
         diffs = []
-        for e in load_designs():
+        for e in load_designs(folder):
             if e["expect"] == "built":
                 diffs += [f"{e['name']}: {d}" for d in compare(pins[e["name"]],
                                                                entry_figures(e))]
         print("\n".join(diffs) or "all pins hold")
         return 1 if diffs else 0
-    pins = regenerate()
-    print(f"pinned {len(pins)} designs into {REGRESSION_DIR / 'pinned.json'}")
+    pins = regenerate(folder)
+    print(f"pinned {len(pins)} designs into {folder / 'pinned.json'}")
     return 0
 
 

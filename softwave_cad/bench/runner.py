@@ -116,8 +116,9 @@ def key_figures(summary: dict[str, Any]) -> list[tuple[str, str, str]]:
                      ", ".join(f"{k} {v:.2f}" for k, v in s["time_exponent"].items())))
     if "coldstart" in b:
         c = b["coldstart"]
-        rows += [("coldstart", "build STL / STL+STEP",
-                  f"{c['build_stl_s']:.2f} s / {c['build_stl_step_s']:.2f} s"),
+        step = (f"{c['build_stl_step_s']:.2f} s" if c["build_stl_step_s"] is not None
+                else "not run (cadquery not installed)")
+        rows += [("coldstart", "build STL / STL+STEP", f"{c['build_stl_s']:.2f} s / {step}"),
                  ("coldstart", "STL-only run imports cadquery/OCP",
                   "no" if c["stl_only_kernel_free"] else "YES (bug)")]
     if "stability" in b:

@@ -55,7 +55,8 @@ def cli() -> None:
 def main(argv: list[str] | None = None) -> None:
     """Entry point: one-line errors on stderr, exit code from the error class."""
     try:
-        cli.main(args=argv, prog_name="softwave-cad", standalone_mode=False)
+        # non-standalone click returns the code of a click Exit (our errors become one)
+        code = cli.main(args=argv, prog_name="softwave-cad", standalone_mode=False)
     except SoftwaveError as exc:
         click.echo(f"error: {exc}", err=True)
         sys.exit(exc.exit_code)
@@ -67,4 +68,4 @@ def main(argv: list[str] | None = None) -> None:
     except click.ClickException as exc:
         exc.show()
         sys.exit(2)
-    sys.exit(0)
+    sys.exit(code if isinstance(code, int) else 0)

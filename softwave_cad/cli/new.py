@@ -7,13 +7,8 @@ from pathlib import Path
 
 import click
 
+from ..design.templates import template_names, template_text
 from ..foundation.errors import FieldError, InputError
-
-TEMPLATES_DIR = Path(__file__).resolve().parents[2] / "templates"
-
-
-def template_names() -> list[str]:
-    return sorted(p.stem for p in TEMPLATES_DIR.glob("*.toml"))
 
 
 @click.command("new")
@@ -22,15 +17,15 @@ def template_names() -> list[str]:
 @click.option("--force", is_flag=True, help="overwrite PATH if it exists")
 def command(template: str, path: str, force: bool) -> None:
     """Copy TEMPLATE (straight, precurved, ...) to PATH, named after PATH's file name."""
-    src = TEMPLATES_DIR / f"{template}.toml"
-    if not src.is_file():
+    if template not in template_names():
         raise FieldError("TEMPLATE", template, f"must be one of {', '.join(template_names())}")
+    src = template_text(template)
     dst = Path(path)
     if dst.exists() and not force:
         raise InputError(f"{dst}: exists already (use --force to overwrite)")
     name = re.sub(r"[^A-Za-z0-9_.-]", "_", dst.stem) or "design"
     text = re.sub(r'^name = .*$', f'name = "{name}"  # output folder: <out>/{name}/',
-                  src.read_text(), count=1, flags=re.M)
+                  src, count=1, flags=re.M)
     tmp = dst.with_name(f".{dst.name}.tmp")
     tmp.write_text(text)
     tmp.replace(dst)

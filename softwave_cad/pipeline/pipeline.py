@@ -16,6 +16,7 @@ from .. import __version__
 from ..checks.run import run_checks
 from ..design.schema import Design
 from ..foundation.errors import DesignCheckError, InputError
+from ..kernels.availability import require_occ
 from ..layout.summary import layout_summary
 from .context import BuildContext
 
@@ -40,10 +41,14 @@ def build(design: Design, out_root: Path, formats: tuple[str, ...] | None = None
     """Build ``design`` into ``out_root/<name>/`` atomically and return that folder.
 
     Raises:
+        InputError: STEP asked for without cadquery installed (nothing written).
         DesignCheckError: a design check failed (nothing written).
         ProofError: a file failed its read-back proof (nothing written).
     """
     t0 = time.perf_counter()
+    fmts = tuple(dict.fromkeys(("stl",) + tuple(formats or design.fabrication.formats)))
+    if "step" in fmts:
+        require_occ("STEP output (fabrication.formats or --formats)")
     rep = run_checks(design)
     if not rep.passed:
         names = list(dict.fromkeys(r.name for r in rep.failed))
@@ -52,7 +57,6 @@ def build(design: Design, out_root: Path, formats: tuple[str, ...] | None = None
             f"design check failed: {', '.join(names)} ({first.name}: {first.detail or first.figure})",
             names)
     assert rep.layout is not None
-    fmts = tuple(dict.fromkeys(("stl",) + tuple(formats or design.fabrication.formats)))
     out_root = Path(out_root)
     created_root = not out_root.exists()
     try:
