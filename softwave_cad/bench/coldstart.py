@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from ..design.templates import template_text
+from .designs import current_base_overrides
 from ..kernels.availability import occ_installed
 from .timing import write_csv
 
@@ -58,13 +59,15 @@ def cases(out: Path, template: str = "straight") -> dict[str, list[str]]:
     path = out / f"{template}.toml"
     path.write_text(template_text(template), encoding="utf-8")
     design = str(path)
+    sets = [a for k, v in current_base_overrides().items()
+            for a in ("--set", f"{k}={json.dumps(v)}")]  # JSON scalars/lists are TOML values
     out_cases = {
         "help": ["--help"],
-        "build_stl": ["build", design, "-o", str(out / "stl"), "-q", "--formats", "stl"],
+        "build_stl": ["build", design, "-o", str(out / "stl"), "-q", "--formats", "stl", *sets],
     }
     if occ_installed():
         out_cases["build_stl_step"] = ["build", design, "-o", str(out / "step"), "-q",
-                                       "--formats", "stl,step"]
+                                       "--formats", "stl,step", *sets]
     return out_cases
 
 

@@ -10,10 +10,11 @@ import time
 from datetime import datetime, timezone
 from importlib import metadata
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, Callable, Mapping
 
 from ..foundation.errors import InputError
 from . import BENCHES
+from .designs import base_overrides
 
 
 def machine() -> dict[str, Any]:
@@ -45,8 +46,12 @@ def machine() -> dict[str, Any]:
 
 
 def run_benches(out_dir: Path, names: tuple[str, ...] = BENCHES, quick: bool = False,
-                progress: Callable[[str], None] | None = None) -> dict[str, Any]:
-    """Run each bench module's ``run(out_dir, quick)``; write and return bench.json."""
+                progress: Callable[[str], None] | None = None,
+                overrides: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """Run each bench module's ``run(out_dir, quick)``; write and return bench.json.
+
+    ``overrides`` (dotted keys, from ``--set``) change every design the benches make, under
+    the changes a bench makes itself; recorded in bench.json as ``overrides``."""
     out_dir = Path(out_dir)
     try:
         out_dir.mkdir(parents=True, exist_ok=True)
@@ -54,7 +59,17 @@ def run_benches(out_dir: Path, names: tuple[str, ...] = BENCHES, quick: bool = F
         raise InputError(f"{out_dir}: cannot create output folder ({exc.strerror})") from None
     summary: dict[str, Any] = {"machine": machine(), "quick": quick,
                                "started": datetime.now(timezone.utc).isoformat(
-                                   timespec="seconds"), "benches": {}, "wall_s": {}}
+                                   timespec="seconds"), "benches": {}, "wall_s": {},
+                               "overrides": dict(overrides or {})}
+    with base_overrides(overrides):
+        _run_each(out_dir, names, quick, progress, summary)
+    (out_dir / "bench.json").write_text(json.dumps(summary, indent=2, default=_default))
+    json.loads((out_dir / "bench.json").read_text())
+    return summary
+
+
+def _run_each(out_dir: Path, names: tuple[str, ...], quick: bool,
+              progress: Callable[[str], None] | None, summary: dict[str, Any]) -> None:
     for name in names:
         if progress:
             progress(name)
@@ -62,9 +77,6 @@ def run_benches(out_dir: Path, names: tuple[str, ...] = BENCHES, quick: bool = F
         t0 = time.perf_counter()
         summary["benches"][name] = mod.run(out_dir, quick=quick)
         summary["wall_s"][name] = time.perf_counter() - t0
-    (out_dir / "bench.json").write_text(json.dumps(summary, indent=2, default=_default))
-    json.loads((out_dir / "bench.json").read_text())
-    return summary
 
 
 def _default(o: Any) -> Any:

@@ -8,7 +8,11 @@ a pattern (``path_length_net2``, ``core_net1_fits_bed``, ``mold_section_3_pins``
 from __future__ import annotations
 
 import difflib
+import math
 import re
+
+from ..foundation.results import CheckResult
+from ..foundation.tolerances import TOL
 
 # exact check name -> meaning
 MEANINGS: dict[str, str] = {
@@ -156,3 +160,61 @@ def closest(name: str) -> str | None:
                 "mold_bottom_1_on_bed", "core_min_face_wall_mm"]
     hit = difflib.get_close_matches(name, list(MEANINGS) + examples, n=1, cutoff=0.5)
     return hit[0] if hit else None
+
+
+def _num(v: object) -> float | None:
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        return None
+    return float(v)
+
+
+def margin(result: CheckResult) -> float | None:
+    """How far the figure is from its bound on the passing side (negative: failed by that
+    much), in the check's unit; None when figure or bound is not a number."""
+    f, b = _num(result.figure), _num(result.bound)
+    if f is None or b is None:
+        return None
+    if result.relation in (">=", ">"):
+        return f - b
+    if result.relation in ("<=", "<"):
+        return b - f
+    if result.relation == "==":
+        return -abs(f - b)
+    return None
+
+
+def closeness(result: CheckResult) -> float | None:
+    """Margin relative to the size of the bound or figure (0: on the bound); None for a check
+    without a numeric margin or an exact (``==``) check."""
+    m = margin(result)
+    if m is None or result.relation == "==" or not math.isfinite(m):
+        return None
+    scale = max(abs(_num(result.bound) or 0.0), abs(_num(result.figure) or 0.0))
+    return m / scale if scale > 0 else 0.0
+
+
+def _g(v: float) -> str:
+    if abs(v) >= 1e4:
+        return f"{v:.0f}"
+    return f"{v:.1f}" if v == int(v) else f"{v:.3g}"
+
+
+def margin_text(result: CheckResult) -> str:
+    """The margin in words: ``0.5 mm left of 2 mm``, ``1.2 mm short of 2 mm``, ``3 mm over
+    256 mm``; the figure and bound as they are when not numeric."""
+    u = f" {result.unit}" if result.unit else ""
+    m, b = margin(result), _num(result.bound)
+    if m is None or b is None:
+        if result.figure is None:
+            return "not measured"
+        if result.bound is None or result.relation == "":
+            return str(result.figure)
+        return f"{result.figure} (wanted {result.relation} {result.bound})"
+    if result.relation == "==":
+        return f"{_g(float(result.figure))}{u}" + ("" if result.passed else f", must be {_g(b)}")
+    if not math.isfinite(m):
+        return f"no limit reached (bound {_g(b)}{u})"
+    if result.passed:  # a margin within the check's slack (check_abs) reads as zero
+        return f"{_g(m if m > TOL.check_abs else 0.0)}{u} left of {_g(b)}{u}"
+    word = "short of" if result.relation in (">=", ">") else "over"
+    return f"{_g(-m)}{u} {word} {_g(b)}{u}"

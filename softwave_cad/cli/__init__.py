@@ -22,6 +22,7 @@ COMMANDS = {
     "analyze": "analyze",
     "calibrate": "calibrate",
     "bench": "bench",
+    "schema": "schema",
 }
 
 

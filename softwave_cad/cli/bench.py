@@ -5,7 +5,9 @@ from __future__ import annotations
 
 import click
 
+from ..design.overrides import parse_set
 from ..foundation.errors import FieldError
+from .options import set_option
 
 
 def _parse_only(text: str | None) -> tuple[str, ...]:
@@ -28,14 +30,16 @@ def _parse_only(text: str | None) -> tuple[str, ...]:
 @click.option("--quick", is_flag=True, help="small inputs and single runs (about a minute)")
 @click.option("--only", default=None,
               help="comma list of benches: math,geometry,pipeline,scaling,coldstart,stability")
-def command(out: str, quick: bool, only: str | None) -> None:
+@set_option
+def command(out: str, quick: bool, only: str | None, sets: tuple[str, ...]) -> None:
     """Benchmark the kernels, the pipeline, scaling and cold start; map where designs stop."""
     from pathlib import Path  # noqa: PLC0415
 
     from ..bench.runner import format_table, run_benches  # noqa: PLC0415
 
     names = _parse_only(only)
-    summary = run_benches(Path(out), names, quick,
+    overrides = parse_set(sets)
+    summary = run_benches(Path(out), names, quick, overrides=overrides,
                           progress=lambda s: click.echo(f"  {s} ...", err=True))
     click.echo(format_table(summary))
     click.echo(f"wrote {Path(out) / 'bench.json'}")

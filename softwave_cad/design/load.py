@@ -5,11 +5,12 @@ from __future__ import annotations
 import math
 import tomllib
 from pathlib import Path
-from typing import Any
+from typing import Any, Mapping
 
 from pydantic import ValidationError
 
 from ..foundation.errors import FieldError, InputError
+from .overrides import apply_overrides, check_keys
 from .schema import Design
 
 _BOUND_WORDS = {"gt": ">", "ge": ">=", "lt": "<", "le": "<="}
@@ -82,13 +83,17 @@ def parse_design(data: dict[str, Any], source: str | None = None) -> Design:
         raise FieldError(field, value, _bound_text(err), source) from None
 
 
-def load_design(path: str | Path) -> Design:
-    """Load and validate a TOML design file.
+def load_design(path: str | Path, overrides: Mapping[str, Any] | None = None) -> Design:
+    """Load and validate a TOML design file, with dotted-key ``overrides`` applied first
+    (``{"body.height_mm": 8.0}``, see :mod:`.overrides`).
 
     Raises:
         InputError: the file is missing, unreadable or not TOML.
-        FieldError: a field is missing, unknown, mistyped or out of bounds.
+        FieldError: a field is missing, unknown, mistyped or out of bounds (an override key
+            that is no field names the closest one).
     """
+    if overrides:
+        check_keys(overrides)
     p = Path(path)
     try:
         raw = p.read_bytes()
@@ -102,4 +107,4 @@ def load_design(path: str | Path) -> Design:
         raise InputError(f"{p}: design file is not UTF-8 text") from None
     except tomllib.TOMLDecodeError as exc:
         raise InputError(f"{p}: TOML syntax error: {exc}") from None
-    return parse_design(data, source=str(p))
+    return parse_design(apply_overrides(data, overrides), source=str(p))

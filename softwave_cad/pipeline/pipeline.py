@@ -10,7 +10,7 @@ import shutil
 import tempfile
 import time
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, Callable, Mapping
 
 from .. import __version__
 from ..checks.run import run_checks
@@ -37,8 +37,12 @@ def _stage(mod: str) -> Callable[[BuildContext], None]:
 
 def build(design: Design, out_root: Path, formats: tuple[str, ...] | None = None,
           progress: Callable[[str], None] | None = None,
-          stages: list[tuple[str, str]] | None = None) -> Path:
+          stages: list[tuple[str, str]] | None = None,
+          overrides: Mapping[str, Any] | None = None) -> Path:
     """Build ``design`` into ``out_root/<name>/`` atomically and return that folder.
+
+    ``overrides`` (the dotted keys a caller changed, e.g. from ``--set``) are recorded in the
+    manifest as ``overrides``; ``design`` already holds them.
 
     Raises:
         InputError: STEP asked for without cadquery installed (nothing written).
@@ -76,7 +80,7 @@ def build(design: Design, out_root: Path, formats: tuple[str, ...] | None = None
             _stage(mod)(ctx)
             ctx.timings_s[name] = time.perf_counter() - ts
         ctx.timings_s["total"] = time.perf_counter() - t0
-        _write_manifest(ctx, rep)
+        _write_manifest(ctx, rep, dict(overrides or {}))
         final = out_root / design.name
         old = None
         if final.exists():
@@ -93,12 +97,13 @@ def build(design: Design, out_root: Path, formats: tuple[str, ...] | None = None
         raise
 
 
-def _write_manifest(ctx: BuildContext, rep: Any) -> None:
+def _write_manifest(ctx: BuildContext, rep: Any, overrides: dict[str, Any]) -> None:
     d = ctx.design
     man = {
         "tool": "softwave-cad",
         "version": __version__,
         "design": d.model_dump(mode="json"),
+        "overrides": overrides,
         "units": {"length": "mm", "pressure": "mbar", "time": "s", "angle": "rad",
                   "volume": "mm^3", "mass": "g"},
         "layout": layout_summary(ctx.layout),

@@ -1,0 +1,128 @@
+"""Python API for notebooks and scripts: load, change, check and build a design.
+
+    import softwave_cad as sw
+    d = sw.load("my.toml", overrides={"channels.count_per_network": 12})
+    thin = sw.replace(d, {"body.height_mm": 8.0})
+    rep = sw.check(thin)            # rep.passed, rep.failed, rep.results, rep.layout
+    res = sw.build(thin, "out")     # res.folder, res.files["core"], res.figures, res.checks
+    meshes = res.meshes()           # {"core_net1": trimesh.Trimesh, ...} read from the STLs
+
+Errors are the tool's own (``softwave_cad.FieldError`` etc.), as on the command line.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping
+
+from .checks.explain import meaning
+from .checks.run import CheckReport, run_checks
+from .design.derive import replace
+from .design.load import load_design, parse_design
+from .design.overrides import apply_overrides, check_keys
+from .design.schema import Design
+from .design.templates import template_data, template_names
+from .foundation.errors import FieldError, InputError
+from .foundation.results import CheckResult
+
+__all__ = ["BuildResult", "build", "check", "load", "meaning", "replace", "template",
+           "template_names"]
+
+
+def load(path: str | Path, overrides: Mapping[str, Any] | None = None) -> Design:
+    """Read and validate a TOML design file with dotted-key ``overrides`` applied.
+
+    Raises:
+        InputError: the file is missing or not TOML.
+        FieldError: a field (or override key) is unknown or out of bounds.
+    """
+    return load_design(path, overrides)
+
+
+def template(name: str, overrides: Mapping[str, Any] | None = None) -> Design:
+    """A shipped template (``"precurved"``, ``"straight"``) as a validated design."""
+    overrides = dict(overrides or {})
+    check_keys(overrides)
+    return parse_design(apply_overrides(template_data(name), overrides),
+                        source=f"template {name}")
+
+
+def check(design: Design | str | Path) -> CheckReport:
+    """Every check of ``design`` (a Design or a design file) with the layout; nothing written."""
+    return run_checks(_design(design))
+
+
+@dataclass
+class BuildResult:
+    """What ``build`` wrote: the folder, the files by role, figures, checks, solids.
+
+    ``files`` maps a role (``"core"``, ``"mold"``, ``"report"``, ...) to the absolute paths of
+    its files; ``solids`` holds each solid's manifest record (volumes mm^3, bounding boxes mm,
+    proofs). :meth:`meshes` loads the solids as trimesh meshes from the written STL files.
+    """
+
+    folder: Path
+    files: dict[str, list[Path]]
+    figures: dict[str, Any]
+    checks: list[CheckResult]
+    solids: dict[str, dict[str, Any]]
+    manifest: dict[str, Any] = field(repr=False)
+
+    @property
+    def passed(self) -> bool:
+        return all(c.passed for c in self.checks)
+
+    def meshes(self, role: str | None = None) -> dict[str, Any]:
+        """Solid name -> ``trimesh.Trimesh`` read from its STL (design units mm, print pose
+        as written); only solids of ``role`` (``"core"``, ``"mold"``) when given."""
+        import trimesh  # noqa: PLC0415  (heavy; only on request)
+
+        out = {}
+        for name, rec in self.solids.items():
+            if role is not None and rec.get("role") != role:
+                continue
+            path = self.folder / f"{name}.stl"
+            if not path.is_file():
+                raise InputError(f"{path}: solid {name} has no STL file in the build folder")
+            out[name] = trimesh.load_mesh(path, file_type="stl")
+        return out
+
+
+def build(design: Design | str | Path, out: str | Path = "output",
+          formats: tuple[str, ...] | None = None) -> BuildResult:
+    """Build ``design`` into ``out/<name>/`` (atomically; nothing is left on failure).
+
+    Raises:
+        DesignCheckError: a design check failed (the message names it).
+        ProofError: a written file failed its read-back proof.
+        InputError: e.g. STEP asked for without cadquery installed.
+    """
+    from .pipeline.pipeline import build as run_build  # noqa: PLC0415  (matplotlib, kernels)
+
+    folder = run_build(_design(design), Path(out), formats)
+    return read_build(folder)
+
+
+def read_build(folder: str | Path) -> BuildResult:
+    """The :class:`BuildResult` of a build folder, from its manifest.json."""
+    folder = Path(folder).resolve()
+    try:
+        man = json.loads((folder / "manifest.json").read_text())
+    except FileNotFoundError:
+        raise InputError(f"{folder}: no manifest.json (not a build folder)") from None
+    files: dict[str, list[Path]] = {}
+    for f in man["files"]:
+        files.setdefault(f["role"], []).append(folder / f["path"])
+    return BuildResult(folder=folder, files=files, figures=man["figures"],
+                       checks=[CheckResult(**c) for c in man["checks"]],
+                       solids={s["name"]: s for s in man["solids"]}, manifest=man)
+
+
+def _design(design: Design | str | Path) -> Design:
+    if isinstance(design, Design):
+        return design
+    if isinstance(design, (str, Path)):
+        return load_design(design)
+    raise FieldError("design", type(design).__name__, "must be a Design or a design file path")

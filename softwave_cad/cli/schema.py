@@ -1,0 +1,43 @@
+"""`softwave-cad schema [-o FILE]`: the design file's JSON Schema, for editors (e.g. Taplo or
+the "Even Better TOML" extension) to complete and check design files."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import click
+
+from ..design.schema import Design
+from ..foundation.errors import InputError
+
+
+def design_schema() -> dict[str, Any]:
+    """JSON Schema (draft 2020-12) of a design file, from the pydantic model."""
+    out = Design.model_json_schema(mode="validation")
+    out = {"$schema": "https://json-schema.org/draft/2020-12/schema",
+           **out}
+    out["title"] = "softwave-cad design"
+    return out
+
+
+@click.command("schema")
+@click.option("-o", "--out", "out", type=click.Path(dir_okay=False), default=None,
+              help="write the schema to FILE (default: print it)")
+def command(out: str | None) -> None:
+    """Print or write the JSON Schema of design files."""
+    text = json.dumps(design_schema(), indent=2) + "\n"
+    if out is None:
+        click.echo(text, nl=False)
+        return
+    p = Path(out)
+    tmp = p.with_name(f".{p.name}.tmp")
+    try:
+        tmp.write_text(text, encoding="utf-8")
+        tmp.replace(p)
+    except OSError as exc:
+        tmp.unlink(missing_ok=True)
+        raise InputError(f"{p}: cannot write the schema ({exc.strerror})") from None
+    click.echo(f"wrote {p}; point your editor's TOML schema setting at it "
+               "(e.g. a '#:schema ./design.schema.json' first line for Taplo)")
