@@ -22,6 +22,7 @@ COMMANDS = {
     "analyze": "analyze",
     "calibrate": "calibrate",
     "bench": "bench",
+    "schema": "schema",
 }
 
 
@@ -36,6 +37,15 @@ class _LazyGroup(click.Group):
             return None
         return importlib.import_module(f"{__name__}.{mod}").command
 
+    def invoke(self, ctx: click.Context) -> object:
+        """Run the subcommand; an error of the tool becomes one line on stderr and its exit code
+        (also under click's CliRunner, which tests use in-process)."""
+        try:
+            return super().invoke(ctx)
+        except SoftwaveError as exc:
+            click.echo(f"error: {exc}", err=True)
+            raise click.exceptions.Exit(exc.exit_code) from None
+
 
 @click.group(cls=_LazyGroup)
 @click.version_option(package_name="softwave-cad")
@@ -46,7 +56,8 @@ def cli() -> None:
 def main(argv: list[str] | None = None) -> None:
     """Entry point: one-line errors on stderr, exit code from the error class."""
     try:
-        cli.main(args=argv, prog_name="softwave-cad", standalone_mode=False)
+        # non-standalone click returns the code of a click Exit (our errors become one)
+        code = cli.main(args=argv, prog_name="softwave-cad", standalone_mode=False)
     except SoftwaveError as exc:
         click.echo(f"error: {exc}", err=True)
         sys.exit(exc.exit_code)
@@ -58,4 +69,4 @@ def main(argv: list[str] | None = None) -> None:
     except click.ClickException as exc:
         exc.show()
         sys.exit(2)
-    sys.exit(0)
+    sys.exit(code if isinstance(code, int) else 0)
