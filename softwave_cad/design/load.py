@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import math
+import os
+import stat
 import tomllib
 from pathlib import Path
 from typing import Any
@@ -11,6 +13,9 @@ from pydantic import ValidationError
 
 from ..foundation.errors import FieldError, InputError
 from .schema import Design
+
+MAX_DESIGN_BYTES = 1_000_000  # a design is a page of TOML; anything larger is not one
+MAX_DESIGN_DEPTH = 8          # tables/arrays nested deeper than this are not a design
 
 _BOUND_WORDS = {"gt": ">", "ge": ">=", "lt": "<", "le": "<="}
 
@@ -51,12 +56,28 @@ def _first_nan(data: Any, path: str = "") -> tuple[str, float] | None:
     return None
 
 
+def _depth_over(data: Any, limit: int) -> bool:
+    """Whether tables/arrays nest deeper than ``limit`` (iterative: no recursion limit)."""
+    stack = [(data, 0)]
+    while stack:
+        node, depth = stack.pop()
+        if isinstance(node, (dict, list)):
+            if depth >= limit:
+                return True
+            kids = node.values() if isinstance(node, dict) else node
+            stack.extend((k, depth + 1) for k in kids if isinstance(k, (dict, list)))
+    return False
+
+
 def parse_design(data: dict[str, Any], source: str | None = None) -> Design:
     """Validate a mapping (as read from TOML) into a :class:`Design`.
 
     Raises:
         FieldError: the first offending field, its value and its bound.
     """
+    if _depth_over(data, MAX_DESIGN_DEPTH):
+        raise InputError(f"{source or 'design'}: tables or arrays nested deeper than "
+                         f"{MAX_DESIGN_DEPTH} levels (not a design)")
     nan = _first_nan(data)
     if nan:
         raise FieldError(nan[0], nan[1], "must be a finite number", source)
@@ -71,6 +92,8 @@ def parse_design(data: dict[str, Any], source: str | None = None) -> Design:
         for part in err["loc"]:
             field += f"[{part}]" if isinstance(part, int) else (f".{part}" if field else str(part))
         field = field or "<design>"
+        if len(field) > 120:  # a huge unknown key
+            field = field[:120] + "..."
         value = err.get("input")
         if err["type"] == "missing":
             value = None
@@ -90,16 +113,49 @@ def load_design(path: str | Path) -> Design:
         FieldError: a field is missing, unknown, mistyped or out of bounds.
     """
     p = Path(path)
+    raw = read_regular_file(p, MAX_DESIGN_BYTES, "design file")
     try:
-        raw = p.read_bytes()
-    except FileNotFoundError:
-        raise InputError(f"{p}: design file not found") from None
-    except OSError as exc:
-        raise InputError(f"{p}: cannot read design file ({exc.strerror})") from None
-    try:
-        data = tomllib.loads(raw.decode("utf-8"))
+        data = tomllib.loads(raw.decode("utf-8-sig"))  # a UTF-8 BOM is accepted
     except UnicodeDecodeError:
         raise InputError(f"{p}: design file is not UTF-8 text") from None
     except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"{p}: TOML syntax error: {exc}") from None
+        raise InputError(f"{p}: TOML syntax error: {str(exc)[:200]}") from None
+    except RecursionError:
+        raise InputError(f"{p}: TOML nested too deeply (not a design)") from None
     return parse_design(data, source=str(p))
+
+
+def read_regular_file(p: Path, max_bytes: int, what: str) -> bytes:
+    """The bytes of ``p`` if it is a regular file of at most ``max_bytes``.
+
+    A FIFO, device, socket or folder is refused before it is opened for reading (opening a
+    FIFO would block); the open is non-blocking and the descriptor is checked again, so a
+    file swapped for a FIFO in between cannot hang the tool either.
+
+    Raises:
+        InputError: missing, not a regular file, unreadable or too large.
+    """
+    try:
+        st = os.stat(p)
+    except FileNotFoundError:
+        raise InputError(f"{p}: {what} not found") from None
+    except OSError as exc:
+        raise InputError(f"{p}: cannot read {what} ({exc.strerror})") from None
+    if not stat.S_ISREG(st.st_mode):
+        raise InputError(f"{p}: {what} is not a regular file")
+    try:
+        fd = os.open(p, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+    except OSError as exc:
+        raise InputError(f"{p}: cannot read {what} ({exc.strerror})") from None
+    try:
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            raise InputError(f"{p}: {what} is not a regular file")
+        with os.fdopen(fd, "rb", closefd=False) as fh:
+            raw = fh.read(max_bytes + 1)
+    except OSError as exc:
+        raise InputError(f"{p}: cannot read {what} ({exc.strerror})") from None
+    finally:
+        os.close(fd)
+    if len(raw) > max_bytes:
+        raise InputError(f"{p}: {what} is larger than {max_bytes} bytes")
+    return raw

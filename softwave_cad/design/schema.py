@@ -10,10 +10,14 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from ..foundation.errors import FieldError
+
 
 class _Strict(BaseModel):
+    """Strict types: a string or a bool is not a number, a number is not a bool (issue 13)."""
+
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False, frozen=True,
-                              validate_default=True)
+                              validate_default=True, strict=True)
 
 
 class Body(_Strict):
@@ -22,7 +26,9 @@ class Body(_Strict):
     length_mm: float = Field(gt=0, le=5000, description="body length l along x, mm")
     height_mm: float = Field(gt=0, le=200, description="body height h (thickness), mm")
     width_mm: float = Field(gt=0, le=1000, description="body width w across z, mm")
-    youngs_modulus_mpa: float = Field(gt=0, le=100, description="Young's modulus E, MPa")
+    youngs_modulus_mpa: float = Field(ge=0.01, le=100,
+                                      description="Young's modulus E, MPa (real elastomers: "
+                                      "0.01 MPa gels to 100 MPa stiff rubbers)")
     density_kg_m3: float = Field(gt=100, le=5000, description="silicone density, kg/m^3")
 
 
@@ -83,7 +89,6 @@ class Actuation(_Strict):
     @model_validator(mode="after")
     def _limits_ordered(self) -> "Actuation":
         if self.controller_min_mbar >= self.controller_max_mbar:
-            from ..foundation.errors import FieldError
             raise FieldError("actuation.controller_min_mbar", self.controller_min_mbar,
                              f"must be < actuation.controller_max_mbar = "
                              f"{self.controller_max_mbar}")
@@ -99,7 +104,7 @@ class Core(_Strict):
                                   description="centreline radius of lane-to-crossing turns, mm")
     stub_length_mm: float = Field(gt=0, le=500,
                                   description="length of each port stub outside the body, mm")
-    chordal_tolerance_mm: float = Field(0.02, gt=0, le=1,
+    chordal_tolerance_mm: float = Field(0.02, ge=0.001, le=1,
                                         description="max chord error of mesh tessellation, mm")
 
 
@@ -121,6 +126,10 @@ class Printer(_Strict):
     bed_x_mm: float = Field(gt=0, le=2000, description="bed size along its x, mm")
     bed_y_mm: float = Field(gt=0, le=2000, description="bed size along its y, mm")
     max_height_mm: float = Field(gt=0, le=2000, description="max print height, mm")
+    nozzle_mm: float = Field(0.4, ge=0.1, le=2, description="nozzle diameter; a printable "
+                             "wall is at least two extrusion lines, mm")
+    resolution_mm: float = Field(0.01, ge=0.001, le=1,
+                                 description="smallest feature step the printer resolves, mm")
 
 
 class StrainLayer(_Strict):
@@ -134,20 +143,37 @@ class StrainLayer(_Strict):
     margin_mm: float = Field(5.0, ge=0, le=100, description="sheet margin, mm")
 
 
+class Limits(_Strict):
+    """What one build may cost; `check` refuses by name a design whose estimate exceeds them
+    (checks/budget.py). The bounds keep a limit from being switched off."""
+
+    max_triangles: int = Field(5_000_000, ge=1000, le=50_000_000,
+                               description="triangles of all solids written by a build")
+    max_memory_mb: float = Field(1024.0, ge=64, le=16384,
+                                 description="estimated peak memory of a build, MB")
+    max_schedule_samples: int = Field(1_000_000, ge=100, le=10_000_000,
+                                      description="rows of pressure_schedule.csv")
+    max_channels_per_network: int = Field(256, ge=1, le=1000,
+                                          description="channels per network `check` accepts")
+
+
 class Fabrication(_Strict):
     core: Core
     mold: Mold
     printer: Printer
     strain_layer: StrainLayer
     formats: tuple[Literal["stl", "step", "3mf"], ...] = Field(
-        ("stl",), description="solid file formats written by build (STL always)")
+        ("stl",), max_length=3, strict=False,
+        description="solid file formats written by build (STL always)")
+    limits: Limits = Field(default_factory=Limits, description="bounded work of one build")
 
 
 class Design(_Strict):
     """A whole design file."""
 
-    name: str = Field(min_length=1, max_length=80, pattern=r"^[A-Za-z0-9_.-]+$",
-                      description="output folder name")
+    name: str = Field(min_length=1, max_length=80, pattern=r"^[A-Za-z0-9_][A-Za-z0-9_.-]*$",
+                      description="output folder name (letters, digits, _ . -; not starting "
+                      "with a dot: no hidden folder, no `.` or `..`)")
     body: Body
     wave: Wave
     channels: Channels

@@ -20,6 +20,17 @@ class InputError(SoftwaveError):
     exit_code = 2
 
 
+MESSAGE_VALUE_CHARS = 80  # a value is echoed in a message up to this many characters
+
+
+def short_repr(value: object, limit: int = MESSAGE_VALUE_CHARS) -> str:
+    """``repr(value)`` cut to ``limit`` characters, saying how long it was (huge inputs)."""
+    text = repr(value)
+    if len(text) <= limit:
+        return text
+    return f"{text[:limit]}... ({len(text)} characters)"
+
+
 class FieldError(InputError):
     """A named field holds a value outside its bound.
 
@@ -32,7 +43,7 @@ class FieldError(InputError):
     def __init__(self, field: str, value: object, bound: str, source: str | None = None):
         self.field, self.value, self.bound = field, value, bound
         prefix = f"{source}: " if source else ""
-        super().__init__(f"{prefix}`{field}` = {value!r}: {bound}")
+        super().__init__(f"{prefix}`{field}` = {short_repr(value)}: {bound}")
 
 
 class DesignCheckError(SoftwaveError):
