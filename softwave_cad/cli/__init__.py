@@ -6,13 +6,18 @@ Exit codes: 0 success, 1 design check or proof failed, 2 unusable input.
 
 from __future__ import annotations
 
+import contextlib
 import importlib
 import importlib.util
+import signal
 import sys
+import warnings
+from typing import Any, Iterator
 
 import click
 
 from ..foundation.errors import SoftwaveError
+from ..foundation.files import os_reason, short
 
 # subcommand name -> module under softwave_cad.cli exposing a click command named `command`
 COMMANDS = {
@@ -43,19 +48,71 @@ def cli() -> None:
     """Design, fabricate and drive fluid-driven traveling-wave soft robots."""
 
 
-def main(argv: list[str] | None = None) -> None:
-    """Entry point: one-line errors on stderr, exit code from the error class."""
+class Interrupted(BaseException):
+    """SIGINT or SIGTERM arrived: unwinds like KeyboardInterrupt (every ``finally`` and
+    ``except BaseException`` cleanup runs), then exits 128 + signal number."""
+
+    def __init__(self, signum: int):
+        self.signum = signum
+        super().__init__(signal.Signals(signum).name)
+
+
+def _raise_interrupted(signum: int, frame: Any) -> None:
+    raise Interrupted(signum)
+
+
+@contextlib.contextmanager
+def _signals_raise() -> Iterator[None]:
+    """SIGINT and SIGTERM raise :class:`Interrupted` (main thread only), restored after."""
+    old: dict[int, Any] = {}
     try:
-        cli.main(args=argv, prog_name="softwave-cad", standalone_mode=False)
-    except SoftwaveError as exc:
-        click.echo(f"error: {exc}", err=True)
-        sys.exit(exc.exit_code)
-    except click.exceptions.Abort:
-        click.echo("aborted", err=True)
-        sys.exit(130)
-    except click.exceptions.Exit as exc:
-        sys.exit(exc.exit_code)
-    except click.ClickException as exc:
-        exc.show()
-        sys.exit(2)
-    sys.exit(0)
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            old[sig] = signal.signal(sig, _raise_interrupted)
+    except ValueError:  # not the main thread: leave the handlers alone
+        pass
+    try:
+        yield
+    finally:
+        for sig, handler in old.items():
+            signal.signal(sig, handler)
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Entry point: one-line errors on stderr, exit code from the error class; SIGINT and
+    SIGTERM clean up and exit 130 / 143; warnings are not printed (a refusal is one line)."""
+    code = 0
+    with _signals_raise(), warnings.catch_warnings():
+        if not sys.warnoptions:
+            warnings.simplefilter("ignore")
+        try:
+            cli.main(args=argv, prog_name="softwave-cad", standalone_mode=False)
+        except SoftwaveError as exc:
+            click.echo(f"error: {exc}", err=True)
+            code = exc.exit_code
+        except Interrupted as exc:
+            click.echo(f"error: interrupted by {exc}; temporary files removed", err=True)
+            code = 128 + exc.signum
+        except click.exceptions.Abort:
+            click.echo("error: aborted", err=True)
+            code = 130
+        except click.exceptions.Exit as exc:
+            code = exc.exit_code
+        except click.ClickException as exc:
+            hint = ""
+            ctx = getattr(exc, "ctx", None)
+            if ctx is not None:
+                hint = f" (see {ctx.command_path} --help)"
+            click.echo(f"error: {exc.format_message()}{hint}".replace("\n", " "), err=True)
+            code = 2
+        except OSError as exc:  # the file system refused (full, read-only, ...)
+            where = f"{short(exc.filename)}: " if exc.filename else ""
+            click.echo(f"error: {where}{os_reason(exc)}", err=True)
+            code = 2
+        except MemoryError:
+            click.echo("error: out of memory (lower the design's size or "
+                       "fabrication.limits)", err=True)
+            code = 1
+        except RecursionError:
+            click.echo("error: input nested too deeply", err=True)
+            code = 2
+    sys.exit(code)

@@ -27,7 +27,10 @@ def _parse_formats(text: str | None) -> tuple[str, ...] | None:
 @click.option("--formats", default=None,
               help="comma list of solid formats (stl always): stl,step,3mf; default: design's")
 @click.option("-q", "--quiet", is_flag=True, help="no progress output")
-def command(design: str, out: str, formats: str | None, quiet: bool) -> None:
+@click.option("--force", is_flag=True,
+              help="replace OUT/<name>/ even when it is an earlier build of another design "
+              "file or was edited (never a folder of yours: it must hold a softwave-cad build)")
+def command(design: str, out: str, formats: str | None, quiet: bool, force: bool) -> None:
     """Build DESIGN into OUT/<name>/: tables, solids, strain layers, report, manifest."""
     from pathlib import Path  # noqa: PLC0415
 
@@ -36,7 +39,7 @@ def command(design: str, out: str, formats: str | None, quiet: bool) -> None:
     d = load_design(design)
     fmts = _parse_formats(formats)
     say = (lambda s: None) if quiet else (lambda s: click.echo(f"  {s} ...", err=True))
-    final = build(d, Path(out), fmts, progress=say)
+    final = build(d, Path(out), fmts, progress=say, source=design, force=force)
     if not quiet:
         import json  # noqa: PLC0415
 

@@ -7,7 +7,8 @@ from pathlib import Path
 
 import click
 
-from ..foundation.errors import FieldError, InputError
+from ..foundation.errors import FieldError
+from ..foundation.files import write_new
 
 TEMPLATES_DIR = Path(__file__).resolve().parents[2] / "templates"
 
@@ -23,15 +24,12 @@ def template_names() -> list[str]:
 def command(template: str, path: str, force: bool) -> None:
     """Copy TEMPLATE (straight, precurved, ...) to PATH, named after PATH's file name."""
     src = TEMPLATES_DIR / f"{template}.toml"
-    if not src.is_file():
+    if template not in template_names():  # a name, never a path
         raise FieldError("TEMPLATE", template, f"must be one of {', '.join(template_names())}")
     dst = Path(path)
-    if dst.exists() and not force:
-        raise InputError(f"{dst}: exists already (use --force to overwrite)")
-    name = re.sub(r"[^A-Za-z0-9_.-]", "_", dst.stem) or "design"
+    # a valid design name: no leading dot (`.git.toml` gives "git", not ".git")
+    name = re.sub(r"[^A-Za-z0-9_.-]", "_", dst.stem).lstrip(".")[:80] or "design"
     text = re.sub(r'^name = .*$', f'name = "{name}"  # output folder: <out>/{name}/',
                   src.read_text(), count=1, flags=re.M)
-    tmp = dst.with_name(f".{dst.name}.tmp")
-    tmp.write_text(text)
-    tmp.replace(dst)
+    write_new(dst, text, force=force, field="PATH")  # exclusive temporary file, no clobber
     click.echo(f"wrote {dst} from template {template}; edit it, then: softwave-cad check {dst}")

@@ -1,13 +1,13 @@
 """`build`: checks first, then every stage into a temporary folder renamed into place only when
-all stages and proofs succeeded (a failed build leaves nothing behind)."""
+all stages and proofs succeeded (a failed build leaves nothing behind; the output folder's
+rules are in :mod:`.output_folder`)."""
 
 from __future__ import annotations
 
+import errno
 import importlib
 import json
-import os
 import shutil
-import tempfile
 import time
 from pathlib import Path
 from typing import Any, Callable
@@ -15,8 +15,10 @@ from typing import Any, Callable
 from .. import __version__
 from ..checks.run import run_checks
 from ..design.schema import Design
-from ..foundation.errors import DesignCheckError, InputError
+from ..foundation.errors import DesignCheckError, InputError, InternalError, SoftwaveError
+from ..foundation.files import os_reason
 from ..layout.summary import layout_summary
+from . import output_folder
 from .context import BuildContext
 
 # stage name -> module under softwave_cad.pipeline exposing run(ctx); run in this order
@@ -36,14 +38,25 @@ def _stage(mod: str) -> Callable[[BuildContext], None]:
 
 def build(design: Design, out_root: Path, formats: tuple[str, ...] | None = None,
           progress: Callable[[str], None] | None = None,
-          stages: list[tuple[str, str]] | None = None) -> Path:
+          stages: list[tuple[str, str]] | None = None, source: str | Path | None = None,
+          force: bool = False) -> Path:
     """Build ``design`` into ``out_root/<name>/`` atomically and return that folder.
 
+    ``source`` is the design file (recorded in the manifest; an existing ``out_root/<name>``
+    is replaced only when it is an earlier build of the same source, or with ``force``:
+    see :mod:`.output_folder`).
+
     Raises:
+        InputError: ``out_root/<name>`` is not an earlier build of this design, or the output
+            folder cannot be created or written (read-only, disk full); nothing is left.
         DesignCheckError: a design check failed (nothing written).
         ProofError: a file failed its read-back proof (nothing written).
     """
     t0 = time.perf_counter()
+    out_root = Path(out_root)
+    src = str(Path(source).resolve()) if source is not None else None
+    final = out_root / design.name
+    output_folder.check_replaceable(final, src, force)   # before any work
     rep = run_checks(design)
     if not rep.passed:
         names = list(dict.fromkeys(r.name for r in rep.failed))
@@ -51,20 +64,17 @@ def build(design: Design, out_root: Path, formats: tuple[str, ...] | None = None
         raise DesignCheckError(
             f"design check failed: {', '.join(names)} ({first.name}: {first.detail or first.figure})",
             names)
-    assert rep.layout is not None
+    if rep.layout is None:
+        raise InternalError("run_checks passed without a layout")
     fmts = tuple(dict.fromkeys(("stl",) + tuple(formats or design.fabrication.formats)))
-    out_root = Path(out_root)
-    created_root = not out_root.exists()
+    created = output_folder.make_root(out_root)
+    tmp: Path | None = None
     try:
-        out_root.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise InputError(f"{out_root}: cannot create output folder ({exc.strerror})") from None
-    tmp = Path(tempfile.mkdtemp(prefix=f".{design.name}.tmp-", dir=out_root))
-    tmp.chmod(0o755)
-    ctx = BuildContext(design=design, layout=rep.layout, out_dir=tmp, formats=fmts)
-    ctx.artifacts["check_results"] = rep.results  # stages reuse them instead of re-checking
-    ctx.timings_s["checks_and_layout"] = time.perf_counter() - t0
-    try:
+        output_folder.remove_stale(out_root)
+        tmp = output_folder.make_temp(out_root, design.name)
+        ctx = BuildContext(design=design, layout=rep.layout, out_dir=tmp, formats=fmts)
+        ctx.artifacts["check_results"] = rep.results  # stages reuse them instead of re-checking
+        ctx.timings_s["checks_and_layout"] = time.perf_counter() - t0
         for name, mod in (stages if stages is not None else STAGES):
             if progress:
                 progress(name)
@@ -72,28 +82,45 @@ def build(design: Design, out_root: Path, formats: tuple[str, ...] | None = None
             _stage(mod)(ctx)
             ctx.timings_s[name] = time.perf_counter() - ts
         ctx.timings_s["total"] = time.perf_counter() - t0
-        _write_manifest(ctx, rep)
-        final = out_root / design.name
-        old = None
-        if final.exists():
-            old = out_root / f".{design.name}.old-{os.getpid()}"
-            final.rename(old)
-        tmp.rename(final)
-        if old is not None:
-            shutil.rmtree(old, ignore_errors=True)
+        _write_manifest(ctx, rep, src)
+        output_folder.swap_in(tmp, final, src, force)
         return final
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        if created_root:
-            shutil.rmtree(out_root, ignore_errors=True)
+    except BaseException as exc:
+        if tmp is not None:
+            shutil.rmtree(tmp, ignore_errors=True)
+        output_folder.remove_created(created)
+        why = _write_failure(exc, out_root)
+        if why is not None:
+            raise InputError(f"-o {out_root}: cannot write the build ({why}); nothing was "
+                             "left behind") from None
         raise
 
 
-def _write_manifest(ctx: BuildContext, rep: Any) -> None:
+def _write_failure(exc: BaseException, out_root: Path) -> str | None:
+    """The reason when ``exc`` is the file system refusing a write (disk full, read-only,
+    quota, file too large), also when a library wrapped it in its own exception type."""
+    if isinstance(exc, SoftwaveError) or not isinstance(exc, Exception):
+        return None
+    if isinstance(exc, OSError) and exc.errno in _WRITE_ERRNOS:
+        return os_reason(exc)
+    try:
+        free = shutil.disk_usage(out_root).free
+    except OSError:
+        return None
+    return "the disk is full" if free < _FULL_DISK_BYTES else None
+
+
+_WRITE_ERRNOS = {errno.ENOSPC, errno.EDQUOT, errno.EROFS, errno.EFBIG, errno.EACCES,
+                 errno.EPERM, errno.EIO}
+_FULL_DISK_BYTES = 16 << 20  # less free space than this after a failed write: a full disk
+
+
+def _write_manifest(ctx: BuildContext, rep: Any, source: str | None = None) -> None:
     d = ctx.design
     man = {
-        "tool": "softwave-cad",
+        "tool": output_folder.TOOL,
         "version": __version__,
+        "source": source,
         "design": d.model_dump(mode="json"),
         "units": {"length": "mm", "pressure": "mbar", "time": "s", "angle": "rad",
                   "volume": "mm^3", "mass": "g"},
