@@ -11,7 +11,7 @@ import pytest
 
 from conftest import design_from, run_cli
 from softwave_cad.pipeline.pipeline import build
-from softwave_cad.foundation.errors import SoftwaveError
+from softwave_cad.foundation.errors import InputError, SoftwaveError
 from softwave_cad.layout.windows import make_layout
 from softwave_cad.wave.schedule_of import nominal_pressure_of
 
@@ -80,10 +80,17 @@ def test_failed_stage_leaves_nothing(tmp_path, precurved, monkeypatch):
 
 
 def test_rebuild_replaces_previous(tmp_path, precurved):
+    """An earlier build is replaced; a file the user saved into it is never deleted: the
+    rebuild refuses naming it (issue 13), and replaces the build once the file is moved."""
     a = build(precurved, tmp_path, stages=TABLES_ONLY)
-    (a / "stale.txt").write_text("old")
+    first = (a / "manifest.json").read_text()
+    (a / "notes.txt").write_text("mine")
+    with pytest.raises(InputError, match="notes.txt: was not written by the earlier build"):
+        build(precurved, tmp_path, stages=TABLES_ONLY)
+    assert (a / "notes.txt").read_text() == "mine" and (a / "manifest.json").read_text() == first
+    (a / "notes.txt").unlink()
     b = build(precurved, tmp_path, stages=TABLES_ONLY)
-    assert a == b and not (b / "stale.txt").exists()
+    assert a == b and (b / "manifest.json").read_text() != first  # new timings: a new build
     assert sorted(p.name for p in tmp_path.iterdir()) == ["precurved"]
 
 

@@ -44,8 +44,14 @@ _OWN_NAME = re.compile(r"^\.(?P<name>[A-Za-z0-9_][A-Za-z0-9_.-]*)\.(?:tmp|old)-(
                        r"[0-9a-f]{8}$")
 
 
+def _p(path: object) -> str:
+    """A path for a message: whole (paths are short), the tail of an absurdly long one."""
+    text = str(path)
+    return text if len(text) <= 400 else "..." + text[-400:]
+
+
 def _refuse(path: Path, why: str) -> InputError:
-    return InputError(f"{short(str(path))}: {why}; nothing was written (move it away, or "
+    return InputError(f"{_p((path))}: {why}; nothing was written (move it away, or "
                       "choose another -o or design name)")
 
 
@@ -174,7 +180,7 @@ def make_root(out_root: Path) -> list[Path]:
         missing.append(p)
         p = p.parent
     if not p.is_dir():
-        raise InputError(f"-o {short(str(out_root))}: {short(str(p))} is not a folder")
+        raise InputError(f"-o {_p((out_root))}: {_p((p))} is not a folder")
     created: list[Path] = []
     for d in reversed(missing):
         try:
@@ -183,7 +189,7 @@ def make_root(out_root: Path) -> list[Path]:
             continue  # made meanwhile by someone else: not ours
         except OSError as exc:
             remove_created(created[::-1])
-            raise InputError(f"-o {short(str(out_root))}: cannot create {short(str(d))} "
+            raise InputError(f"-o {_p((out_root))}: cannot create {_p((d))} "
                              f"({os_reason(exc)})") from None
         created.append(d)
     return created[::-1]
@@ -212,7 +218,7 @@ def make_temp(out_root: Path, name: str) -> Path:
             "created_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}))
     except OSError as exc:
         shutil.rmtree(tmp, ignore_errors=True)
-        raise InputError(f"-o {short(str(out_root))}: cannot write the build there "
+        raise InputError(f"-o {_p((out_root))}: cannot write the build there "
                          f"({os_reason(exc)})") from None
     return tmp
 
@@ -251,7 +257,7 @@ def swap_in(tmp: Path, final: Path, source: str | None, force: bool) -> None:
         except OSError as exc:
             if old is not None and not os.path.lexists(final):
                 os.rename(old, final)
-            raise InputError(f"{short(str(final))}: cannot put the build in place "
+            raise InputError(f"{_p((final))}: cannot put the build in place "
                              f"({os_reason(exc)}); the earlier build is unchanged") from None
     if old is not None:
         shutil.rmtree(old, ignore_errors=True)
