@@ -8,6 +8,7 @@ from ..design.schema import Design
 from ..foundation.errors import DesignCheckError
 from ..layout.types import Layout
 from ..layout.windows import make_layout
+from .budget import budget_checks
 from .design_checks import layout_checks
 from ..foundation.results import CheckResult
 
@@ -39,8 +40,14 @@ def _extra_checks(design: Design, layout: Layout) -> list[CheckResult]:
 
 
 def run_checks(design: Design, with_extras: bool = True) -> CheckReport:
-    """Make the layout and run every check; a layout that cannot be made is a failed check."""
+    """Make the layout and run every check; a layout that cannot be made is a failed check.
+
+    The bounded-work checks (``budget``) come first: a design over its limits is refused
+    before any layout or routing work, so `check` stays fast for every accepted file."""
     rep = CheckReport()
+    rep.results += budget_checks(design)
+    if not rep.passed:
+        return rep
     try:
         layout = make_layout(design)
     except DesignCheckError as exc:
