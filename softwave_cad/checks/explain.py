@@ -99,6 +99,23 @@ MEANINGS: dict[str, str] = {
     "predicted_twr": "The predicted traveling-wave ratio (0 = pure traveling wave, 1 = "
                      "standing wave) is at most actuation.max_predicted_twr.",
     "predicted_direction": "The predicted wave travels in the direction the design asks for.",
+    # bounded work and printability (issue 13)
+    "channel_count": "Each network holds no more channels than fabrication.limits allows, so "
+                     "`check` and `build` stay fast.",
+    "mold_wall_printable": "The mold wall is at least two extrusion lines of the printer's "
+                           "nozzle wide, so the slicer prints it as a wall.",
+    "chordal_tolerance_printable": "The mesh chord error is not finer than a tenth of what the "
+                                   "printer resolves (a finer mesh only grows the files).",
+    "chordal_tolerance_radius": "The mesh chord error is at most a quarter of the channel "
+                                "radius, so a channel's cross-section stays round.",
+    "schedule_samples": "The pressure schedule has no more rows than "
+                        "fabrication.limits.max_schedule_samples.",
+    "schedule_time_step": "Schedule samples are far enough apart that their written times "
+                          "(microseconds) stay distinct.",
+    "triangle_budget": "The estimated triangles of all solids stay within "
+                       "fabrication.limits.max_triangles (raise the chordal tolerance if not).",
+    "memory_budget": "The estimated peak memory of a build stays within "
+                     "fabrication.limits.max_memory_mb.",
     # a refusal without a more specific name is reported by its stage
     "layout": "A channel layout could be made for this design.",
     "routing": "The cores of both networks could be routed.",

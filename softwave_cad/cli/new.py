@@ -8,7 +8,8 @@ from pathlib import Path
 import click
 
 from ..design.templates import template_names, template_text
-from ..foundation.errors import FieldError, InputError
+from ..foundation.errors import FieldError
+from ..foundation.files import write_new
 
 
 @click.command("new")
@@ -17,16 +18,13 @@ from ..foundation.errors import FieldError, InputError
 @click.option("--force", is_flag=True, help="overwrite PATH if it exists")
 def command(template: str, path: str, force: bool) -> None:
     """Copy TEMPLATE (straight, precurved, ...) to PATH, named after PATH's file name."""
-    if template not in template_names():
+    if template not in template_names():  # a name, never a path
         raise FieldError("TEMPLATE", template, f"must be one of {', '.join(template_names())}")
     src = template_text(template)
     dst = Path(path)
-    if dst.exists() and not force:
-        raise InputError(f"{dst}: exists already (use --force to overwrite)")
-    name = re.sub(r"[^A-Za-z0-9_.-]", "_", dst.stem) or "design"
+    # a valid design name: no leading dot (`.git.toml` gives "git", not ".git")
+    name = re.sub(r"[^A-Za-z0-9_.-]", "_", dst.stem).lstrip(".")[:80] or "design"
     text = re.sub(r'^name = .*$', f'name = "{name}"  # output folder: <out>/{name}/',
                   src, count=1, flags=re.M)
-    tmp = dst.with_name(f".{dst.name}.tmp")
-    tmp.write_text(text)
-    tmp.replace(dst)
+    write_new(dst, text, force=force, field="PATH")  # exclusive temporary file, no clobber
     click.echo(f"wrote {dst} from template {template}; edit it, then: softwave-cad check {dst}")

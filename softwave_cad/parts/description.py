@@ -7,11 +7,10 @@ A part is described once here and built by ``softwave_cad.kernels.mesh`` (manifo
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Literal, Union
+from typing import Union
 
 import numpy as np
 
-from ..geometry.path import Path
 from ..geometry.profile import Profile2D
 from ..geometry.sweep import Sweep
 
