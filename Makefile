@@ -1,16 +1,17 @@
-# softwave-cad: `make run` builds the default design into output/, `make test` runs the tests.
+# softwave-cad: `make run` builds the default design into output/, `make test` runs the tests
+# (editable install with the [step] extra, so the STL and the STEP paths are both tested).
 PYTHON ?= python3
 VENV   ?= .venv
 BIN    := $(VENV)/bin
 DESIGN ?= templates/precurved.toml
 OUT    ?= output
 
-.PHONY: setup run test check bench clean
+.PHONY: setup run test check bench wheel clean
 
 $(BIN)/softwave-cad: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install --quiet --upgrade pip
-	$(BIN)/pip install --quiet -e '.[test]'
+	$(BIN)/pip install --quiet -e '.[step,test]'
 	touch $@
 
 setup: $(BIN)/softwave-cad
@@ -27,5 +28,8 @@ test: setup
 bench: setup
 	$(BIN)/softwave-cad bench -o $(OUT)/bench
 
+wheel:
+	$(PYTHON) -m pip wheel --no-deps -w dist .
+
 clean:
-	rm -rf $(OUT)/* build *.egg-info
+	rm -rf $(OUT)/* build dist *.egg-info

@@ -26,6 +26,7 @@ from .design.schema import Design
 from .design.templates import template_data, template_names
 from .foundation.errors import FieldError, InputError
 from .foundation.results import CheckResult
+from .pipeline.pipeline import build as run_build
 
 __all__ = ["BuildResult", "build", "check", "load", "meaning", "replace", "template",
            "template_names"]
@@ -99,8 +100,6 @@ def build(design: Design | str | Path, out: str | Path = "output",
         ProofError: a written file failed its read-back proof.
         InputError: e.g. STEP asked for without cadquery installed.
     """
-    from .pipeline.pipeline import build as run_build  # noqa: PLC0415  (matplotlib, kernels)
-
     folder = run_build(_design(design), Path(out), formats)
     return read_build(folder)
 

@@ -16,6 +16,12 @@ from hypothesis import settings
 
 # CI runs the property tests on fixed examples (a red CI must be reproducible); locally every
 # run draws new ones. `SOFTWAVE_HYPOTHESIS=thorough` asks for many more examples.
+# SOFTWAVE_NO_OCC=1 runs the suite as in a base install without the [step] extra: cadquery and
+# OCP cannot be imported, tests marked `occ` skip (make test runs the fast files this way too).
+if os.environ.get("SOFTWAVE_NO_OCC"):
+    for _mod in ("cadquery", "OCP"):
+        sys.modules[_mod] = None  # type: ignore[assignment]  # import fails, find_spec is None
+
 settings.register_profile("ci", derandomize=True, print_blob=True)
 settings.register_profile("thorough", max_examples=1000, print_blob=True)
 if os.environ.get("SOFTWAVE_HYPOTHESIS"):

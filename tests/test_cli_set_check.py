@@ -120,7 +120,8 @@ def test_coldstart_cases_carry_the_bench_overrides(tmp_path):
     (check("face_wall", 0.75, ">=", 2.0, "mm"), "1.25 mm short of 2.0 mm"),
     (check("mold_print_height", 16.16, "<=", 8.0, "mm"), "8.16 mm over 8.0 mm"),
     (check("pressure_max", 1500.0, "<=", 2000.0, "mbar"), "500.0 mbar left of 2000.0 mbar"),
-    (check("parity", 2, "==", 0, "odd groups"), "2.0 odd groups, must be 0.0"),
+    (check("parity", 2, "==", 0, "odd groups"), "2 odd groups, must be 0"),
+    (check("network_counts", 15, ">=", 1, "channels"), "14 channels left of 1 channels"),
     (CheckResult("predicted_direction", True, "forward", "forward", "=="), "forward (wanted "
      "== forward)"),
     (CheckResult("layout_feasible", False, None, None, ""), "not measured"),

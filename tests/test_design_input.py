@@ -101,5 +101,5 @@ def test_design_that_does_not_fit_exits_1_with_check_named(tmp_path, old, new, c
 def test_check_template_passes_and_prints_layout():
     r = run_cli("check", str(TEMPLATES / "precurved.toml"))
     assert r.returncode == 0, r.stdout + r.stderr
-    assert "all checks pass" in r.stdout
+    assert r.stdout.startswith("precurved: all ") and " checks pass\n" in r.stdout
     assert re.search(r"min centre spacing 4\.000 mm", r.stdout)

@@ -200,8 +200,8 @@ def _g(v: float) -> str:
 
 
 def margin_text(result: CheckResult) -> str:
-    """The margin in words: ``0.5 mm left of 2 mm``, ``1.2 mm short of 2 mm``, ``3 mm over
-    256 mm``; the figure and bound as they are when not numeric."""
+    """The margin in words: ``0.5 mm left of 2.0 mm``, ``1.25 mm short of 2.0 mm``, ``3.0 mm
+    over 256.0 mm``; the figure and bound as they are when not numeric."""
     u = f" {result.unit}" if result.unit else ""
     m, b = margin(result), _num(result.bound)
     if m is None or b is None:
@@ -210,11 +210,13 @@ def margin_text(result: CheckResult) -> str:
         if result.bound is None or result.relation == "":
             return str(result.figure)
         return f"{result.figure} (wanted {result.relation} {result.bound})"
+    counts = isinstance(result.figure, int) and isinstance(result.bound, int)
+    g = (lambda v: str(int(v))) if counts else _g
     if result.relation == "==":
-        return f"{_g(float(result.figure))}{u}" + ("" if result.passed else f", must be {_g(b)}")
+        return f"{g(float(result.figure))}{u}" + ("" if result.passed else f", must be {g(b)}")
     if not math.isfinite(m):
-        return f"no limit reached (bound {_g(b)}{u})"
+        return f"no limit reached (bound {g(b)}{u})"
     if result.passed:  # a margin within the check's slack (check_abs) reads as zero
-        return f"{_g(m if m > TOL.check_abs else 0.0)}{u} left of {_g(b)}{u}"
+        return f"{g(m if m > TOL.check_abs else 0.0)}{u} left of {g(b)}{u}"
     word = "short of" if result.relation in (">=", ">") else "over"
-    return f"{_g(-m)}{u} {word} {_g(b)}{u}"
+    return f"{g(-m)}{u} {word} {g(b)}{u}"

@@ -38,23 +38,26 @@ def verdict(name: str, rep: CheckReport) -> str:
     return f"{name}: {len(rep.failed)} of {n} checks FAIL: {', '.join(names)}"
 
 
-def _check_table(title: str, rows: list[CheckResult], with_group: bool = False):
-    """Check, result and margin; under each name its meaning (and where it fails)."""
+def _check_table(title: str, rows: list[CheckResult], by_group: bool = False):
+    """Check, result and margin; under each name its meaning (and where it fails); with
+    ``by_group`` a heading row before each group."""
     from rich import box  # noqa: PLC0415
     from rich.table import Table  # noqa: PLC0415
 
     t = Table(title=title, title_justify="left", box=box.SIMPLE_HEAD, pad_edge=False)
-    t.add_column("check (what it means)", ratio=1)
-    if with_group:
-        t.add_column("group", no_wrap=True)
+    t.add_column("check (what it means)", ratio=1,
+                 min_width=max((len(r.name) for r in rows), default=10))
     t.add_column("", no_wrap=True)
-    t.add_column("margin", no_wrap=True)
+    t.add_column("margin", max_width=30, overflow="fold")
+    group = None
     for r in rows:
+        if by_group and r.group != group:
+            group = r.group
+            t.add_row(f"[bold underline]{group}[/]", "", "")
         cell = f"[bold]{r.name}[/]\n[dim]{meaning(r.name)}[/]"
         if not r.passed and r.detail:
             cell += f"\n[red]{r.detail}[/]"
-        t.add_row(cell, *([r.group] if with_group else []),
-                  "[green]ok[/]" if r.passed else "[red]FAIL[/]", margin_text(r))
+        t.add_row(cell, "[green]ok[/]" if r.passed else "[red]FAIL[/]", margin_text(r))
     return t
 
 
@@ -81,7 +84,7 @@ def print_report(name: str, rep: CheckReport, everything: bool = False) -> None:
     con = Console(highlight=False)
     con.print(f"[bold {'green' if rep.passed else 'red'}]{verdict(name, rep)}[/]")
     if everything:
-        con.print(_check_table("all checks", rep.results, with_group=True))
+        con.print(_check_table("all checks, by group", rep.results, by_group=True))
     else:
         if rep.failed:
             con.print(_check_table("failed checks", rep.failed))
