@@ -24,6 +24,9 @@ check: setup
 
 test: setup
 	$(BIN)/python -m pytest -q
+	# again as a base install (cadquery hidden): occ tests skip with the reason, the rest pass
+	SOFTWAVE_NO_OCC=1 $(BIN)/python -m pytest -q tests/test_packaging.py tests/test_api.py \
+		tests/test_kernels.py
 
 bench: setup
 	$(BIN)/softwave-cad bench -o $(OUT)/bench
