@@ -188,12 +188,12 @@ def test_reader_errors(tmp_path):
 def test_cli_analyze_json_and_output(tmp_path):
     up, um = 1.2 * np.exp(0.5j), 0.3
     data = _write_record(tmp_path / "w.csv", T, X, synthetic_wave(T, X, up, um, K, W))
-    out = tmp_path / "fit.json"
+    out = tmp_path / "fit"
     res = CliRunner().invoke(cli, ["analyze", str(data), "--frequency", "0.25", "--json",
                                    "-o", str(out)])
     assert res.exit_code == 0, res.output
     d = json.loads(res.output)
-    assert json.loads(out.read_text()) == d
+    assert json.loads((out / "analysis.json").read_text()) == d
     for key in ("twr", "direction", "u_plus_abs", "u_minus_abs", "wavenumber_per_mm",
                 "frequency_hz", "deviation_mm", "residual_rms_mm"):
         assert key in d
@@ -229,7 +229,7 @@ def test_cli_bad_data_exit_2(tmp_path):
         (_write_record(tmp_path / "few.csv", T, X[:5], good[:, :5]), [], "fewer samples"),
         (_write_record(tmp_path / "ill.csv", T, X / 100.0, good),
          ["--frequency", "0.25", "--design", "templates/straight.toml"], "ill-conditioned"),
-        (tmp_path / "missing.csv", [], "not found"),
+        (tmp_path / "missing.csv", [], "no such file"),
     ]
     for path, extra, words in cases:
         proc = subprocess.run([sys.executable, "-c", "from softwave_cad.cli import main; main()",

@@ -133,6 +133,19 @@ def key_figures(summary: dict[str, Any]) -> list[tuple[str, str, str]]:
         rows += [("coldstart", "build STL / STL+STEP", f"{c['build_stl_s']:.2f} s / {step}"),
                  ("coldstart", "STL-only run imports cadquery/OCP",
                   "no" if c["stl_only_kernel_free"] else "YES (bug)")]
+    if "baseline" in b:
+        for name, t in b["baseline"]["templates"].items():
+            med, rat = t["medians_s"], t["ratios"]
+            cases = " / ".join(f"{c} {med[c]:.2f} s" for c in ("full", "bare", "cadquery",
+                                                                 "openscad") if c in med)
+            rows.append(("baseline", f"{name} whole processes (median)", cases))
+            if "full_over_bare" in rat:
+                rows.append(("baseline", f"{name} full build / bare manifold3d script",
+                             f"x{rat['full_over_bare']:.2f}"))
+            for c in ("cadquery", "openscad"):
+                if f"{c}_over_full" in rat:
+                    rows.append(("baseline", f"{name} {c} / full build",
+                                 f"x{rat[f'{c}_over_full']:.2f}"))
     if "stability" in b:
         st = b["stability"]
         rows.append(("stability", f"{st['points']} points",
@@ -144,6 +157,11 @@ def key_figures(summary: dict[str, Any]) -> list[tuple[str, str, str]]:
         for bug in st["bugs"]:
             rows.append(("stability", f"BUG {bug['outcome']} in {bug['stage']}",
                          bug["detail"][:100]))
+    if "analysis" in b:
+        an = b["analysis"]
+        rows.append(("analysis", f"identify time vs frames (n^{an['time_exponent']:.2f})",
+                     ", ".join(f"{r['frames']}: {r['median_s']:.2f} s" for r in an["rows"])))
+        rows.append(("analysis", "largest U+/U- error", f"{an['max_u_error_mm']:.2e} mm"))
     return rows
 
 

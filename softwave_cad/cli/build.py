@@ -14,7 +14,8 @@ from .options import set_option
 
 _FORMATS = ("stl", "step", "3mf")
 # figures printed after a build (and given by --json under "key_figures")
-KEY_FIGURES = ("p0_mbar", "p_hat_min_deviation_mbar", "silicone_mass_g", "predicted_twr",
+KEY_FIGURES = ("p0_mbar", "p_hat_discrete_mbar", "p1_hat_mbar", "p2_hat_mbar",
+               "p_hat_min_deviation_mbar", "silicone_mass_g", "predicted_twr",
                "amplitude_mm", "deviation_mm", "speed_mm_per_cycle")
 
 
