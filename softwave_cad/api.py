@@ -13,9 +13,10 @@ Errors are the tool's own (``softwave_cad.FieldError`` etc.), as on the command 
 from __future__ import annotations
 
 import json
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 from .checks.explain import meaning
 from .checks.run import CheckReport, run_checks

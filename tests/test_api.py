@@ -8,9 +8,9 @@ import sys
 
 import numpy as np
 import pytest
+from conftest import ROOT, TEMPLATES
 
 import softwave_cad as sw
-from conftest import ROOT, TEMPLATES
 
 
 def test_dir_shows_the_api():

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
+from conftest import TEMPLATES, template_data
 
 from softwave_cad.bench.designs import base_overrides, design_data
 from softwave_cad.checks.explain import margin, margin_text, meaning
@@ -17,8 +18,6 @@ from softwave_cad.cli import cli
 from softwave_cad.design.overrides import known_keys, parse_set, parse_value
 from softwave_cad.foundation.errors import FieldError, InputError
 from softwave_cad.foundation.results import CheckResult, check
-
-from conftest import TEMPLATES, template_data
 
 PRE = str(TEMPLATES / "precurved.toml")
 STRAIGHT = str(TEMPLATES / "straight.toml")
@@ -122,8 +121,8 @@ def test_coldstart_cases_carry_the_bench_overrides(tmp_path):
     (check("pressure_max", 1500.0, "<=", 2000.0, "mbar"), "500.0 mbar left of 2000.0 mbar"),
     (check("parity", 2, "==", 0, "odd groups"), "2 odd groups, must be 0"),
     (check("network_counts", 15, ">=", 1, "channels"), "14 channels left of 1 channels"),
-    (CheckResult("predicted_direction", True, "forward", "forward", "=="), "forward (wanted "
-     "== forward)"),
+    (CheckResult("predicted_direction", True, "forward", "forward", "=="),
+     "forward (wanted == forward)"),
     (CheckResult("layout_feasible", False, None, None, ""), "not measured"),
 ])
 def test_margin_in_words(res, want):
@@ -232,8 +231,8 @@ def test_step_without_cadquery_exits_2_with_the_install_line(tmp_path, monkeypat
                                    "stl,step"])
     assert res.exit_code == 2
     assert res.stderr.strip().splitlines() == [
-        "error: STEP output (fabrication.formats or --formats) needs cadquery, which is not "
-        "installed: pip install 'softwave-cad[step]'"]
+        ("error: STEP output (fabrication.formats or --formats) needs cadquery, which is not "
+         "installed: pip install 'softwave-cad[step]'")]
     assert not (tmp_path / "o").exists()
     res = CliRunner().invoke(cli, ["build", PRE, "-o", str(tmp_path / "o"), "--set",
                                    'fabrication.formats=["stl", "step"]'])

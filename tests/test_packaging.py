@@ -9,17 +9,15 @@ import subprocess
 import sys
 import tomllib
 from importlib import metadata
-from pathlib import Path
 from typing import Any
 
 import pytest
 from click.testing import CliRunner
+from conftest import ROOT, TEMPLATES, template_data
 
 import softwave_cad
 from softwave_cad.cli import cli
 from softwave_cad.design.templates import template_names, template_text
-
-from conftest import ROOT, TEMPLATES, template_data
 
 PYPROJECT = tomllib.loads((ROOT / "pyproject.toml").read_text())
 
@@ -75,10 +73,10 @@ def test_license_and_one_version():
 
 def test_python_dash_m_is_the_cli():
     out = subprocess.run([sys.executable, "-m", "softwave_cad", "--version"],
-                         capture_output=True, text=True, cwd=ROOT)
+                         capture_output=True, text=True, cwd=ROOT, check=False)
     assert out.returncode == 0 and metadata.version("softwave-cad") in out.stdout
     bad = subprocess.run([sys.executable, "-m", "softwave_cad", "check", "missing.toml"],
-                         capture_output=True, text=True, cwd=ROOT)
+                         capture_output=True, text=True, cwd=ROOT, check=False)
     assert bad.returncode == 2 and bad.stderr.strip() == \
         "error: missing.toml: design file not found"
 

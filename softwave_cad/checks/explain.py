@@ -203,8 +203,8 @@ def margin_text(result: CheckResult) -> str:
     """The margin in words: ``0.5 mm left of 2.0 mm``, ``1.25 mm short of 2.0 mm``, ``3.0 mm
     over 256.0 mm``; the figure and bound as they are when not numeric."""
     u = f" {result.unit}" if result.unit else ""
-    m, b = margin(result), _num(result.bound)
-    if m is None or b is None:
+    m, f, b = margin(result), _num(result.figure), _num(result.bound)
+    if m is None or f is None or b is None:
         if result.figure is None:
             return "not measured"
         if result.bound is None or result.relation == "":
@@ -213,7 +213,7 @@ def margin_text(result: CheckResult) -> str:
     counts = isinstance(result.figure, int) and isinstance(result.bound, int)
     g = (lambda v: str(int(v))) if counts else _g
     if result.relation == "==":
-        return f"{g(float(result.figure))}{u}" + ("" if result.passed else f", must be {g(b)}")
+        return f"{g(f)}{u}" + ("" if result.passed else f", must be {g(b)}")
     if not math.isfinite(m):
         return f"no limit reached (bound {g(b)}{u})"
     if result.passed:  # a margin within the check's slack (check_abs) reads as zero

@@ -65,10 +65,10 @@ def _layout_lines(rep: CheckReport) -> list[str]:
     if rep.layout is None:
         return ["layout: none could be made"]
     s = layout_summary(rep.layout)
-    out = [f"layout: {s['rule']} rule, phi0 = {s['phi0_per_mm']:.5f} /mm, min centre spacing "
-           f"{s['min_spacing_mm']:.3f} mm",
-           f"  shift from the ideal positions: largest {s['max_abs_shift_mm']:.3f} mm, RMS "
-           f"{s['rms_shift_mm']:.3f} mm"]
+    out = [(f"layout: {s['rule']} rule, phi0 = {s['phi0_per_mm']:.5f} /mm, min centre "
+            f"spacing {s['min_spacing_mm']:.3f} mm"),
+           (f"  shift from the ideal positions: largest {s['max_abs_shift_mm']:.3f} mm, RMS "
+            f"{s['rms_shift_mm']:.3f} mm")]
     for n, ns in s["networks"].items():
         out.append(f"  network {n}: {ns['count']} channels at x {ns['x_min_mm']:.2f}.."
                    f"{ns['x_max_mm']:.2f} mm in groups {' '.join(map(str, ns['group_sizes']))}")

@@ -7,7 +7,8 @@ import copy
 import difflib
 import re
 import tomllib
-from typing import Any, Iterable, Mapping
+from collections.abc import Iterable, Mapping
+from typing import Any
 
 from pydantic import BaseModel
 
