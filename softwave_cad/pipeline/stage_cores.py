@@ -5,25 +5,24 @@ and prove it. Routing checks run (and refuse) before any kernel does."""
 from __future__ import annotations
 
 import time
-from typing import Any
 
 import numpy as np
 
 from ..foundation.errors import DesignCheckError, ProofError
+from ..foundation.results import ProofResult
 from ..export.mesh_files import write_3mf, write_stl
 from ..kernels.mesh import build_mesh
 from ..parts.cores import core_fit_checks, core_length, core_parts, exact_bbox
-from ..geometry.sweep import tip_twist
-from ..parts.cores import TIP
-from ..parts.description import Part, Sweep
+from ..occ import build_occ, diagnose_step, occ_volume, transformed, volume_rule, write_step
+from ..parts.description import Part
 from ..proof.mesh_proof import diagnose_file, proof_checks, require, volume_bound
+from ..proof.step_proof import step_proof_checks
 from ..routing import route_networks, routing_checks
 from ..routing.comb import comb_fingers
-from ..routing.lanes import routing_frame
+from ..routing.step_refusals import refuse_step
 from .context import BuildContext
 
 STEP_VOLUME_REL_TOL = 1e-6
-TWIST_TOL_RAD = 1e-6  # as kernels.occ.TWIST_TOL_RAD (not imported: occ loads lazily)
 
 
 def bbox_tolerance(tol: float) -> float:
@@ -32,20 +31,15 @@ def bbox_tolerance(tol: float) -> float:
     return tol + 1e-3
 
 
-def _prove_mesh_file(path, part: Part, bound: float, bbox, tol: float) -> dict[str, Any]:
-    diag = diagnose_file(path)
-    proof = proof_checks(diag, part.exact_volume_mm3, bound, bbox, bbox_tolerance(tol))
+def _prove_mesh_file(path, part: Part, bound: float, bbox, tol: float) -> ProofResult:
+    proof = proof_checks(diagnose_file(path), part.exact_volume_mm3, bound, bbox,
+                         bbox_tolerance(tol))
     require(proof, path.name)
-    proof["diagnosis"] = diag.as_dict()
     return proof
 
 
 def _step(ctx: BuildContext, part: Part, matrix: np.ndarray, bbox, tol: float
-          ) -> tuple[dict[str, Any], float, float]:
-    from ..export.step_file import transformed, write_step  # noqa: PLC0415
-    from ..kernels.occ import build_occ, occ_volume, volume_rule  # noqa: PLC0415
-    from ..proof.step_proof import diagnose_step, step_proof_checks  # noqa: PLC0415
-
+          ) -> tuple[ProofResult, float, float]:
     t0 = time.perf_counter()
     shape = build_occ(part.solid)
     t_occ = time.perf_counter() - t0
@@ -56,12 +50,11 @@ def _step(ctx: BuildContext, part: Part, matrix: np.ndarray, bbox, tol: float
     diag = diagnose_step(path, rule)
     proof = step_proof_checks(diag, part.exact_volume_mm3, STEP_VOLUME_REL_TOL, bbox,
                               bbox_tolerance(tol))
-    bad = [k for k, v in proof["checks"].items() if not v["passed"]]
-    if bad:
-        raise ProofError(f"{path.name}: read-back proof failed: {', '.join(bad)} "
-                         f"({ {k: proof['checks'][k]['figure'] for k in bad} }).")
-    proof["diagnosis"] = diag.as_dict()
-    ctx.add_file(path, "core", "PVA", solid=part.name, proof=proof, kernel="occ")
+    if not proof.passed:
+        raise ProofError(f"{path.name}: read-back proof failed: "
+                         f"{', '.join(c.name for c in proof.failed)} "
+                         f"({ {c.name: c.figure for c in proof.failed} }).")
+    ctx.add_file(path, "core", "PVA", solid=part.name, proof=proof.as_dict(), kernel="occ")
     return proof, vol, t_occ
 
 
@@ -71,7 +64,7 @@ def run(ctx: BuildContext) -> None:
     tol = d.fabrication.core.chordal_tolerance_mm
     t0 = time.perf_counter()
     paths = route_networks(d, ctx.layout)
-    done = [c for c in ctx.artifacts.get("check_results", ()) if c.group == "routing"]
+    done = [c for c in ctx.outputs.check_results or () if c.group == "routing"]
     checks = done or routing_checks(d, ctx.layout, paths)  # run_checks already measured them
     ctx.figures["routing_checks"] = [c.as_dict() for c in checks]
     failed = [c for c in checks if not c.passed]
@@ -81,23 +74,7 @@ def run(ctx: BuildContext) -> None:
                                                  f"{c.bound}): {c.detail}" for c in failed),
             [c.name for c in failed])
     fingers = None
-    if d.channels.topology == "comb" and "step" in ctx.formats and \
-            np.isfinite(routing_frame(d).curve.min_radius_mm()):
-        raise DesignCheckError(
-            "Check `comb_step` failed: STEP of comb cores on a pre-curved body is refused: "
-            "each finger meets its lane as two equal-radius tubes with crossing axes, whose "
-            "surfaces touch tangentially at two points, and OCC's fuse of such junctions on "
-            "the pre-curve's spline faces gives invalid solids (measured). Write STL/3MF, or "
-            "use channels.topology = \"serpentine\".", ["comb_step"])
-    if "step" in ctx.formats and d.fabrication.core.profile == "teardrop":
-        twist = max(tip_twist(Sweep(p, d.channels.radius_mm, "teardrop", TIP))
-                    for p in paths.values())
-        if twist > TWIST_TOL_RAD:
-            raise DesignCheckError(
-                f"Check `teardrop_step` failed: the teardrop's tip frame twists by "
-                f"{np.degrees(twist):.3g} deg along the core (tip kept up on a non-planar "
-                "path); OCC sweeps only twist-free frames. Write STL/3MF, or use "
-                "fabrication.core.profile = \"circle\".", ["teardrop_step"])
+    refuse_step(d, paths, ctx.formats)
     if d.channels.topology == "comb":
         fingers = comb_fingers(d, ctx.layout)
     parts = core_parts(d, paths, fingers)
@@ -120,16 +97,17 @@ def run(ctx: BuildContext) -> None:
         bound = volume_bound(part, tol)
         bbox_print = exact_bbox(part.solid, m)
         printed = mesh.transformed(m)
-        proofs: dict[str, Any] = {}
+        proofs: dict[str, ProofResult] = {}
 
         stl = write_stl(ctx.out_dir / f"{part.name}.stl", printed, part.name)
         proofs["stl"] = _prove_mesh_file(stl, part, bound, bbox_print, tol)
-        ctx.add_file(stl, "core", "PVA", solid=part.name, proof=proofs["stl"], kernel="mesh")
+        ctx.add_file(stl, "core", "PVA", solid=part.name, proof=proofs["stl"].as_dict(),
+                     kernel="mesh")
         if "3mf" in ctx.formats:
             f3 = write_3mf(ctx.out_dir / f"{part.name}.3mf",
                            [(part.name, mesh, m, part.material, part.role)])
             proofs["3mf"] = _prove_mesh_file(f3, part, bound, bbox_print, tol)
-            ctx.add_file(f3, "core", "PVA", solid=part.name, proof=proofs["3mf"],
+            ctx.add_file(f3, "core", "PVA", solid=part.name, proof=proofs["3mf"].as_dict(),
                          kernel="mesh")
         occ_vol = None
         if "step" in ctx.formats:
@@ -145,13 +123,12 @@ def run(ctx: BuildContext) -> None:
             triangles=mesh.triangles,
             bbox_mm=[list(b) for b in printed.bbox], bbox_design_mm=[list(lo), list(hi)],
             transform_design_to_print=m.tolist(), build_time_mesh_s=t_mesh,
-            checks={fmt: {k: v["passed"] for k, v in pr["checks"].items()}
-                    for fmt, pr in proofs.items()},
-            proofs=proofs)
+            checks={fmt: pr.passes() for fmt, pr in proofs.items()},
+            proofs={fmt: pr.as_dict() for fmt, pr in proofs.items()})
     ctx.timings_s["cores_mesh_kernel"] = t_mesh_total
     if "step" in ctx.formats:
         ctx.timings_s["cores_occ_kernel"] = t_occ_total
-    ctx.artifacts["core_paths"] = paths
-    ctx.artifacts["core_fingers"] = fingers
-    ctx.artifacts["core_parts"] = parts
-    ctx.artifacts["core_meshes"] = meshes
+    ctx.outputs.core_paths = paths
+    ctx.outputs.core_fingers = fingers
+    ctx.outputs.core_parts = parts
+    ctx.outputs.core_meshes = meshes
