@@ -29,7 +29,8 @@ MAX_LINE = 300
 def run_process(*args: str, timeout: float = 60.0) -> subprocess.CompletedProcess:
     """The CLI in a separate process (for inputs that could hang a reader)."""
     return subprocess.run([sys.executable, "-c", "from softwave_cad.cli import main; main()",
-                           *args], capture_output=True, text=True, timeout=timeout)
+                           *args], capture_output=True, text=True, timeout=timeout,
+                          check=False)
 
 
 @pytest.fixture

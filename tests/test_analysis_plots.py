@@ -13,7 +13,12 @@ from softwave_cad.analysis.calibrate import calibrate
 from softwave_cad.analysis.identify import identify, synthetic_wave
 from softwave_cad.cli import main
 from softwave_cad.report import analysis_plots
-from softwave_cad.report.analysis_plots import DPI, SIZE_IN, plot_calibration, plot_wave_fit
+from softwave_cad.report.analysis_plots import (
+    DPI,
+    SIZE_IN,
+    plot_calibration,
+    plot_wave_fit,
+)
 
 K = 2 * np.pi / 140.0
 F = 0.25

@@ -8,8 +8,14 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from softwave_cad.analysis.identify import (identify, search_frequency, search_wavenumber,
-                                            spatial_matrix, synthetic_wave, temporal_matrix)
+from softwave_cad.analysis.identify import (
+    identify,
+    search_frequency,
+    search_wavenumber,
+    spatial_matrix,
+    synthetic_wave,
+    temporal_matrix,
+)
 from softwave_cad.analysis.spectrum import harmonic_power, nufft_grid, spatial_power
 from softwave_cad.bench import analysis as bench_analysis
 from softwave_cad.bench.runner import key_figures
@@ -95,7 +101,7 @@ def test_bench_rows_against_truth(tmp_path):
         assert r["u_plus_error_mm"] < 5e-3 and r["u_minus_error_mm"] < 5e-3
         assert r["f_rel_error"] < 1e-3 and r["k_rel_error"] < 1e-3
         assert r["median_s"] > 0
-    t, x, y, f = bench_analysis.record(1_000)
+    _, _, y, f = bench_analysis.record(1_000)
     assert y.shape == (1_000, 12) and f == pytest.approx(9.0)
     png = bench_analysis.plot(rows, tmp_path / "a.png")
     import matplotlib.image as mpimg

@@ -44,7 +44,7 @@ def _set_keeping_column(table, key: str, value: float) -> None:
     old_len = len(old.as_string()) if hasattr(old, "as_string") else None
     table[key] = value
     new = table[key]
-    if old_len is not None and getattr(new.trivia, "comment", ""):
+    if old_len is not None and new.trivia.comment:
         grow = len(new.as_string()) - old_len
         ws = new.trivia.comment_ws
         new.trivia.comment_ws = " " * max(len(ws) - grow, 1) if ws.strip(" ") == "" else ws

@@ -16,6 +16,7 @@ would fit equally well), then a bounded scalar refinement. Units: x mm, t s, y m
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -190,8 +191,8 @@ def _gram(a: NDArray[np.float64], w: NDArray[np.float64]) -> NDArray[np.float64]
 _FEW_PATTERNS = 64  # up to this many distinct masks, frames are solved per mask
 
 
-def _apply_per_pattern(ginv_u: NDArray[np.float64], inverse: NDArray[np.intp],
-                       h: NDArray[np.float64]) -> NDArray[np.float64]:
+def _apply_per_pattern(ginv_u: NDArray[np.floating], inverse: NDArray[np.intp],
+                       h: NDArray[np.floating]) -> NDArray[np.floating]:
     """c[j] = ginv_u[inverse[j]] @ h[j]: per distinct mask when they are few, else batched."""
     if ginv_u.shape[0] == 1:
         return h @ ginv_u[0].T
@@ -302,8 +303,8 @@ def _grid_range(lo: float, hi: float, step: float, what: str, max_spectrum: int
     return m_lo, max(m_hi, m_lo + 3)
 
 
-def _bracket_min(fun, grid: NDArray[np.float64], vals: NDArray[np.float64], lo: float,
-                 hi: float) -> float:
+def _bracket_min(fun: Callable[[float], float], grid: NDArray[np.floating],
+                 vals: NDArray[np.floating], lo: float, hi: float) -> float:
     """Bounded scalar refinement of fun around the grid minimum of vals."""
     i = int(np.argmin(vals))
     a = grid[max(i - 1, 0)]

@@ -4,6 +4,7 @@ recovered U+, U-, k and f against the synthetic truth. Times in s, lengths in mm
 
 from __future__ import annotations
 
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -41,21 +42,21 @@ def bench_frames(frames: tuple[int, ...], repeat: int = 1) -> list[dict[str, Any
     rows = []
     for n in frames:
         t, x, y, f = record(n)
-        tm = measure(lambda: identify(t, x, y), repeat=repeat)
+        tm = measure(partial(identify, t, x, y), repeat=repeat)
         fit = tm.value
         k = 2 * np.pi / WAVELENGTH_MM
-        rows.append(dict(frames=n, positions=POSITIONS, median_s=tm.median_s, min_s=tm.min_s,
-                         u_plus_error_mm=abs(fit.u_plus - U_PLUS),
-                         u_minus_error_mm=abs(fit.u_minus - U_MINUS),
-                         k_rel_error=abs(fit.wavenumber_per_mm / k - 1),
-                         f_rel_error=abs(fit.frequency_hz / f - 1)))
+        rows.append({"frames": n, "positions": POSITIONS, "median_s": tm.median_s,
+                     "min_s": tm.min_s, "u_plus_error_mm": abs(fit.u_plus - U_PLUS),
+                     "u_minus_error_mm": abs(fit.u_minus - U_MINUS),
+                     "k_rel_error": abs(fit.wavenumber_per_mm / k - 1),
+                     "f_rel_error": abs(fit.frequency_hz / f - 1)})
     return rows
 
 
 def plot(rows: list[dict[str, Any]], path: Path) -> Path:
     """Time against frames, log-log, with the fitted exponent."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: PLC0415
-    from matplotlib.figure import Figure  # noqa: PLC0415
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
 
     n = [r["frames"] for r in rows]
     s = [r["median_s"] for r in rows]

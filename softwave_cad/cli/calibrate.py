@@ -36,7 +36,13 @@ def command(data: Path, channels: int, design_path: Path | None, e_mpa: float | 
     """Fit gamma = d psi / d(p/E) per channel (lines through the origin) with R^2."""
     from ..analysis.calibrate import calibrate, read_calibration_csv
     from ..foundation.errors import FieldError
-    from ..foundation.files import backup_of, os_reason, require_regular_file, short, write_new
+    from ..foundation.files import (
+        backup_of,
+        os_reason,
+        require_regular_file,
+        short,
+        write_new,
+    )
 
     limits = limits_from(kw)
     text = None
@@ -83,7 +89,7 @@ def command(data: Path, channels: int, design_path: Path | None, e_mpa: float | 
                   force=force)
         plot_calibration(cal, p, a, out, force=force)
     backup = None
-    if apply_:
+    if apply_ and design_path is not None and patched is not None:
         backup = backup_of(design_path)
         write_new(design_path, patched, force=True, field="--design")
     if as_json:
