@@ -285,3 +285,13 @@ def test_calibrate_output_refuses_existing_files(tmp_path, run):
     assert proc.returncode == 0, proc.stderr
     assert "gamma = " in (out / "calibration.toml").read_text()
     assert not _no_temporaries(out)
+
+
+def test_absurd_given_frequency_and_wavenumber_are_named(tmp_path, run):
+    p = write_csv(tmp_path / "w.csv", T, X, Y)
+    for f in ("1e300", "inf", "nan", "-1", "0"):
+        refused(run("analyze", str(p), "--frequency", f), "`frequency_hz`")
+    with pytest.raises(InputError, match="wavenumber_per_mm"):
+        identify(T, X, Y, frequency_hz=F, wavenumber_per_mm=1e300)
+    ok = run("analyze", str(p), "--frequency", "0.25", "--json")
+    assert ok.returncode == 0 and '"frequency_hz": 0.25' in ok.stdout

@@ -473,12 +473,23 @@ def identify(t: ArrayLike, x: ArrayLike, y: ArrayLike, *, frequency_hz: float | 
     if frequency_hz is not None:
         if not (np.isfinite(frequency_hz) and frequency_hz > 0):
             raise FieldError("frequency_hz", frequency_hz, "must be a finite number > 0")
+        f_max = min(1.0 / MIN_TIME_STEP_S, 1.0 / (REL_RESOLUTION * max(float(np.max(np.abs(t))),
+                                                                      MIN_TIME_STEP_S)))
+        if frequency_hz > f_max:
+            raise FieldError("frequency_hz", frequency_hz, f"must be <= {f_max:.3g} Hz (phases "
+                             f"of f t held in float64 at the record's largest |t|)")
         if duration * frequency_hz < 1.0 - 1e-9:
             raise InputError(f"record shorter than one period: {duration:g} s < 1/f = "
                              f"{1.0 / frequency_hz:g} s")
     if wavenumber_per_mm is not None and not (np.isfinite(wavenumber_per_mm)
                                               and wavenumber_per_mm > 0):
         raise FieldError("wavenumber_per_mm", wavenumber_per_mm, "must be a finite number > 0")
+    if wavenumber_per_mm is not None:
+        k_max = 2 * np.pi * min(1.0 / MIN_POSITION_STEP_MM, 1.0 / (
+            REL_RESOLUTION * max(float(np.max(np.abs(x))), MIN_POSITION_STEP_MM)))
+        if wavenumber_per_mm > k_max:
+            raise FieldError("wavenumber_per_mm", wavenumber_per_mm,
+                             f"must be <= {k_max:.3g} rad/mm (phases of k x held in float64)")
     if frequency_hz is None and t.size > 1:   # refuse a crowded record before any work
         dt = float(np.median(np.diff(np.unique(t))))
         lo, hi = frequency_bounds or (SEARCH_CYCLES_MIN / duration, 0.5 / dt)

@@ -19,9 +19,9 @@ def _summary(d: dict) -> str:
         f"|U-| = {d['u_minus_abs']:.4f} mm"),
         f"deviation D        {d['deviation_mm']:.4f} mm",
         f"residual rms       {d['residual_rms_mm']:.4f} mm",
-        (f"wavenumber k       {d['wavenumber_per_mm']:.6f} rad/mm (lambda "
+        (f"wavenumber k       {d['wavenumber_per_mm']:.7g} rad/mm (lambda "
         f"{d['wavelength_mm']:.3f} mm{', searched' if d['wavenumber_searched'] else ''})"),
-        (f"frequency f        {d['frequency_hz']:.6f} Hz"
+        (f"frequency f        {d['frequency_hz']:.7g} Hz"
         f"{' (searched)' if d['frequency_searched'] else ''}"),
         (f"frames used        {d['frames_used']} (skipped {d['frames_skipped']}), "
         f"samples {d['samples_used']}, condition number {d['condition_number']:.3g}"),
