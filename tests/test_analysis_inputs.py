@@ -206,7 +206,7 @@ def test_infinite_youngs_modulus_is_named(tmp_path, run):
 @pytest.mark.parametrize("cell, words", [
     ("true", "'true' is not a number"), ("1_0", "'1_0' is not a number"),
     ("inf", "'inf' is not a number"), (" 2.5.1", "not a number"),
-    ("1e999", "beyond the float range"),
+    ("1e999", "beyond the float range"), ("\u0663", "not a number"), ("1e", "not a number"),
 ])
 def test_csv_strings_and_bools_are_not_numbers(tmp_path, cell, words, run):
     p = tmp_path / "s.csv"

@@ -111,3 +111,18 @@ def test_bench_rows_against_truth(tmp_path):
         "rows": rows, "time_exponent": 1.0, "max_u_error_mm": 1e-4}}}
     figures = {row[1]: row[2] for row in key_figures(summary)}
     assert figures["identify time vs frames (n^1.00)"].startswith("1000: ")
+
+
+@pytest.mark.parametrize("n", [1_000, 1_000_000])
+def test_periodogram_peak_does_not_depend_on_the_record_length(n):
+    """A clean sinusoid of 9 cycles: the power at its grid frequency is its whole energy for a
+    thousand frames and for a million (a determinant guard once scaled with n^4 and silenced
+    every frequency of records past about 300,000 frames)."""
+    t = np.arange(n) / 1000.0
+    f = 9.0 / np.ptp(t)
+    s = np.stack([np.cos(2 * np.pi * f * t), np.sin(2 * np.pi * f * t)], 1)
+    step = 1.0 / (np.ptp(t) * 8)
+    power = harmonic_power(t, s, step, 6, 200)
+    energy = np.sum((s - s.mean(axis=0)) ** 2)
+    assert int(np.argmax(power)) + 6 == 72
+    assert power[72 - 6] == pytest.approx(energy, rel=1e-6)

@@ -12,7 +12,7 @@ from ..foundation.errors import InputError
 from ..foundation.files import os_reason, require_regular_file, short
 from .limits import LIMITS, DataLimits
 
-_NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?\Z")
+_NUMBER = re.compile(r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?\Z")
 _MISSING = ("", "nan", "na")
 
 
@@ -71,12 +71,12 @@ def iter_csv_rows(p: Path, what: str, limits: DataLimits = LIMITS):
                     raise InputError(f"{short(str(p))}: line {reader.line_num}: a cell is "
                                      f"longer than {limits.max_cell_chars} characters or "
                                      f"badly quoted ({short(str(exc), 60)})") from None
-                for c in row:
-                    if len(c) > limits.max_cell_chars:
-                        raise InputError(f"{short(str(p))}: line {reader.line_num}: a cell "
-                                         f"of {len(c)} characters > limit "
-                                         f"{limits.max_cell_chars} (--max-cell-chars)")
-                if any(c.strip() for c in row):
+                longest = max(map(len, row), default=0)
+                if longest > limits.max_cell_chars:
+                    raise InputError(f"{short(str(p))}: line {reader.line_num}: a cell of "
+                                     f"{longest} characters > limit {limits.max_cell_chars} "
+                                     f"(--max-cell-chars)")
+                if "".join(row).strip():
                     yield reader.line_num, row
     except UnicodeDecodeError:
         raise InputError(f"{short(str(p))}: {what} file is not UTF-8 text") from None

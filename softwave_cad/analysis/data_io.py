@@ -12,6 +12,7 @@ an NPZ by its size and by the header of each member (shape, dtype, order) read t
 from __future__ import annotations
 
 import math
+import re
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -68,12 +69,37 @@ def read_csv(path: str | Path, limits: DataLimits = LIMITS) -> WaveRecord:
             raise InputError(f"{short(str(p))}: row {j} has {len(row)} cells; the header has "
                              f"{x.size + 1}")
         row = row + [""] * (x.size + 1 - len(row))
-        t[n] = parse_number(row[0], f"{short(str(p))}: row {j} column t_s")
-        y[n] = [parse_number(c, f"{short(str(p))}: row {j}", True) for c in row[1:]]
+        vals = _fast_row(row)
+        if vals is None:   # something float() would misread or refuse: the strict parser
+            t[n] = parse_number(row[0], f"{short(str(p))}: row {j} column t_s")
+            y[n] = [parse_number(c, f"{short(str(p))}: row {j}", True) for c in row[1:]]
+        else:
+            t[n], y[n] = vals[0], vals[1:]
         n += 1
     if n == 0:
         raise InputError(f"{short(str(p))}: no data rows below the header")
     return _checked(t[:n], x, y[:n], short(str(p)))
+
+
+_PLAIN = re.compile(r"[0-9eE+\-., \t]*\Z")  # a row float() reads the way parse_number does
+
+
+def _fast_row(row: list[str]) -> list[float] | None:
+    """float() of every cell (empty = NaN) when the row holds only digits, signs, points,
+    exponents and blanks and gives finite numbers with a time; else None (strict path)."""
+    if not _PLAIN.match(",".join(row)):
+        return None
+    try:
+        vals = list(map(float, row))
+    except ValueError:   # empty cells (missing samples) or a malformed number
+        try:
+            vals = [float(c) if c.strip() else math.nan for c in row]
+        except ValueError:
+            return None
+        if not math.isfinite(vals[0]) or any(map(math.isinf, vals)):
+            return None
+        return vals
+    return vals if all(map(math.isfinite, vals)) else None
 
 
 _NUMERIC_KINDS = "iuf"  # signed, unsigned integers and floats; not bool, complex, text, object

@@ -19,6 +19,7 @@ from ..foundation.errors import InternalError
 
 _OVERSAMPLE = 2      # oversampled FFT grid length / number of output frequencies
 _SPREAD = 8          # grid points on each side of a sample that receive its Gaussian
+_DET_REL = 1e-12     # a [cos, sin] pair this close to collinear with 1 explains nothing
 _CHUNK = 1 << 16     # samples x weight rows spread at once (memory bound)
 
 
@@ -99,8 +100,8 @@ def harmonic_power(t: NDArray[np.float64], series: NDArray[np.float64], step: fl
     det = cc * ss - cs * cs
     with np.errstate(divide="ignore", invalid="ignore"):
         power = (yc**2 * ss - 2.0 * yc * ysn * cs + ysn**2 * cc) / det
-    scale = n * max(float(np.max(cc + ss)), 1.0)
-    power = np.where(det > 1e-12 * scale * scale, power, 0.0)
+    scale = max(float(np.max(cc + ss)), 1.0)      # det <= scale^2 / 4
+    power = np.where(det > _DET_REL * scale * scale, power, 0.0)
     return power.sum(axis=0)
 
 

@@ -14,7 +14,7 @@ from ..analysis.identify import identify, synthetic_wave
 from .chart import save_chart
 from .timing import loglog_exponent, measure, write_csv
 
-FRAMES = (1_000, 3_000, 10_000, 30_000, 100_000)
+FRAMES = (1_000, 3_000, 10_000, 30_000, 100_000, 300_000)
 QUICK_FRAMES = (1_000, 3_000, 10_000)
 POSITIONS = 12
 RATE_HZ = 1000.0
