@@ -295,3 +295,14 @@ def test_absurd_given_frequency_and_wavenumber_are_named(tmp_path, run):
         identify(T, X, Y, frequency_hz=F, wavenumber_per_mm=1e300)
     ok = run("analyze", str(p), "--frequency", "0.25", "--json")
     assert ok.returncode == 0 and '"frequency_hz": 0.25' in ok.stdout
+
+
+def test_crowded_positions_refused_by_the_wavenumber_search():
+    """500 positions 0.1 um apart and 12 along 280 mm: the median spacing asks for spectra of
+    6.7e7 values; refused by name, and accepted with the wavenumber given."""
+    x = np.concatenate([100.0 + np.arange(500) * 1e-4, np.linspace(0.0, 280.0, 12)])
+    y = synthetic_wave(T, x, 1.0, 0.2, K, 2 * np.pi * F)
+    with pytest.raises(InputError, match="wavenumber search: the search spectrum needs .* values > limit"):
+        identify(T, x, y, frequency_hz=F)
+    fit = identify(T, x, y, frequency_hz=F, wavenumber_per_mm=K)
+    assert abs(fit.u_plus - 1.0) < 1e-8 and abs(fit.u_minus - 0.2) < 1e-8

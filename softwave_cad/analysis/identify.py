@@ -289,15 +289,16 @@ def _x_frame(x: NDArray[np.float64]) -> tuple[float, float]:
 
 # ----------------------------------------------------------------------------- searches
 
-def _grid_range(lo: float, hi: float, step: float, what: str, max_spectrum: int
-                ) -> tuple[int, int]:
+def _grid_range(lo: float, hi: float, step: float, what: str, max_spectrum: int,
+                rows: int = 1) -> tuple[int, int]:
     """Grid indices m_lo..m_hi-1 of the frequencies m * step covering [lo, hi], refused by name
-    when the spectrum (2 m_hi frequencies, for the double-frequency sums) exceeds the limit."""
+    when ``rows`` spectra of 2 m_hi frequencies (for the double-frequency sums) exceed the
+    limit on spectrum values."""
     m_lo = max(int(np.floor(lo / step)), 1)
     m_hi = int(np.ceil(hi / step)) + 2
-    need = 2.0 * hi / step
+    need = 2.0 * hi / step * rows
     if not np.isfinite(need) or need > max_spectrum:
-        raise InputError(f"{what}: the search spectrum needs {need:.3g} frequencies > limit "
+        raise InputError(f"{what}: the search spectrum needs {need:.3g} values > limit "
                          f"{max_spectrum} (--max-spectrum); the samples are crowded (median "
                          f"spacing far below the mean) or the record is too long")
     return m_lo, max(m_hi, m_lo + 3)
@@ -330,16 +331,17 @@ def search_wavenumber(x: NDArray[np.float64], y: NDArray[np.float64],
     order = np.argsort(x, kind="stable")
     sub_x = np.sort(order[np.unique(np.linspace(0, x.size - 1, min(x.size, SEARCH_POSITIONS))
                                     .round().astype(int))])
-    sub_t = np.unique(np.linspace(0, y.shape[0] - 1, min(y.shape[0], SEARCH_FRAMES))
-                      .round().astype(int))
     ux = np.unique(x[sub_x])
     dx = float(np.median(np.diff(ux))) if ux.size > 1 else extent
     lo, hi = bounds if bounds else (np.pi / extent, np.pi / dx)
     if not lo < hi:
         raise FieldError("wavenumber bounds", (lo, hi), "lower bound must be < upper bound")
     step = 1.0 / extent / _GRID_PER_PEAK          # cycles per mm (k = 2 pi m step)
+    # three spectra per frame (mask, mask x, y): as many frames as the limit holds
     m_lo, m_hi = _grid_range(lo / (2 * np.pi), hi / (2 * np.pi), step, "wavenumber search",
-                             max_spectrum)
+                             max_spectrum, rows=3)
+    frames = min(SEARCH_FRAMES, y.shape[0], max(max_spectrum // (3 * 2 * m_hi), 1))
+    sub_t = np.unique(np.linspace(0, y.shape[0] - 1, frames).round().astype(int))
     xc, xs = _x_frame(x)
     yy, vv = y[np.ix_(sub_t, sub_x)], valid[np.ix_(sub_t, sub_x)]
     vv = vv & (vv.sum(axis=1, keepdims=True) >= 4)   # frames that can hold the 4 unknowns

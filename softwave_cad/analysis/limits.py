@@ -16,15 +16,16 @@ class DataLimits:
         max_positions: positions along the body (columns of y).
         max_samples: frames x positions (y as float64 takes 8 bytes each).
         max_cell_chars: characters in one CSV cell.
-        max_spectrum: frequencies (or wavenumbers) a search spectrum may hold.
+        max_spectrum: values (frequencies x series) the search spectra may hold at once
+            (about 32 bytes each).
     """
 
     max_file_bytes: int = 512 * 2**20
-    max_frames: int = 2_000_000
+    max_frames: int = 1_000_000
     max_positions: int = 100_000
     max_samples: int = 50_000_000
     max_cell_chars: int = 1_000
-    max_spectrum: int = 1 << 22
+    max_spectrum: int = 1 << 23
 
 
 LIMITS = DataLimits()

@@ -51,7 +51,7 @@ def limit_options(fn):
                      help="longest CSV cell, characters"),
         click.option("--max-spectrum", type=click.IntRange(min=64),
                      default=LIMITS.max_spectrum, show_default=True,
-                     help="most frequencies in a search spectrum"),
+                     help="most values (frequencies x series) in the search spectra"),
     ]
     for opt in reversed(opts):
         fn = opt(fn)
