@@ -126,3 +126,22 @@ def test_periodogram_peak_does_not_depend_on_the_record_length(n):
     energy = np.sum((s - s.mean(axis=0)) ** 2)
     assert int(np.argmax(power)) + 6 == 72
     assert power[72 - 6] == pytest.approx(energy, rel=1e-6)
+
+
+@pytest.mark.parametrize("n, count", [(7, 40), (1000, 9000), (1001, 20000)])
+def test_evenly_spaced_samples_take_the_exact_fft(n, count):
+    """Evenly spaced samples with step * spacing = 1 / (8 (n - 1)): the zero-padded FFT path,
+    equal to the direct sum to rounding, beyond the FFT length too (m wraps)."""
+    p = 3.0 + np.arange(n) * 0.001
+    step = 1.0 / (8 * np.ptp(p))
+    from softwave_cad.analysis.spectrum import _uniform_fft_length
+    assert _uniform_fft_length(p, step) == 8 * (n - 1)
+    w = np.random.default_rng(n).normal(size=(2, n))
+    got = nufft_grid(p, w, step, count)
+    m = np.arange(count)
+    direct = w @ np.exp(-2j * np.pi * step * np.outer(p, m))
+    assert np.max(np.abs(got - direct)) <= 1e-9 * np.abs(w).sum()
+    jitter = p + np.r_[0.0, 1e-7, np.zeros(n - 2)]          # not evenly spaced: the NUFFT
+    assert _uniform_fft_length(jitter, step) == 0
+    direct_j = w @ np.exp(-2j * np.pi * step * np.outer(jitter, m))
+    assert np.max(np.abs(nufft_grid(jitter, w, step, count) - direct_j)) <= 1e-7 * np.abs(w).sum()

@@ -35,7 +35,7 @@ from .limits import (
     MIN_TIME_STEP_S,
     REL_RESOLUTION,
 )
-from .spectrum import harmonic_power, spatial_power
+from .spectrum import fast_step, harmonic_power, spatial_power
 
 COND_LIMIT = 1.0e6     # largest accepted condition number of a column-normalised model matrix
 _GRID_PER_PEAK = 8     # search grid points per resolution width (2 pi / extent)
@@ -217,12 +217,35 @@ def _batched_residual(a: NDArray[np.float64], y0: NDArray[np.float64],
                       w: NDArray[np.float64]) -> float:
     """Sum over rows of the weighted least-squares residual of y0[j] ~ a c_j (normal equations,
     pseudo-inverse: used only inside the searches). Rows sharing a mask share one Gram matrix."""
+    return _residual_of(y0, w)(a)
+
+
+def _residual_of(y0: NDArray[np.float64], w: NDArray[np.float64]
+                 ) -> Callable[[NDArray[np.float64]], float]:
+    """``a -> sum_j min_c |sqrt(w_j) (y0_j - a c)|^2`` with everything that does not depend on
+    the model matrix a computed once: with few distinct masks and short rows (many frames of
+    few positions) the per-mask second moments S_u = sum_j (w y)_j^T (w y)_j reduce each call
+    to O(masks x n^2), whatever the number of rows."""
     wy = w * y0
+    energy = float(np.sum(wy * y0))
     pats, inverse = _mask_patterns(w)
-    ginv = np.linalg.pinv(_gram(a, pats), rcond=1e-12, hermitian=True)
-    h = wy @ a
-    c = _apply_per_pattern(ginv, inverse, h)
-    return float(np.sum(wy * y0) - np.sum(c * h))
+    if pats.shape[0] <= _FEW_PATTERNS and pats.shape[0] * y0.shape[1] ** 2 < y0.size:
+        moments = np.stack([wy[inverse == u].T @ wy[inverse == u]
+                            for u in range(pats.shape[0])])   # (U, n, n)
+
+        def few(a: NDArray[np.float64]) -> float:
+            ginv = np.linalg.pinv(_gram(a, pats), rcond=1e-12, hermitian=True)
+            return energy - float(np.einsum("upq,np,nmu,mq->", ginv, a,
+                                            moments.transpose(1, 2, 0), a))
+
+        return few
+
+    def many(a: NDArray[np.float64]) -> float:
+        ginv = np.linalg.pinv(_gram(a, pats), rcond=1e-12, hermitian=True)
+        h = wy @ a
+        return energy - float(np.sum(_apply_per_pattern(ginv, inverse, h) * h))
+
+    return many
 
 
 _NORMAL_EQ_COND = 1.0e3  # below this, batched normal equations are as accurate as lstsq
@@ -349,11 +372,10 @@ def search_wavenumber(x: NDArray[np.float64], y: NDArray[np.float64],
     power = spatial_power(x[sub_x], yy, vv, xc, xs, step, m_lo, m_hi)
     grid = 2.0 * np.pi * step * np.arange(m_lo, m_hi)
     vals = np.where((grid >= lo) & (grid <= hi), energy - power, np.inf)
-    w = valid.astype(float)
-    y0 = np.where(valid, y, 0.0)
+    residual = _residual_of(np.where(valid, y, 0.0), valid.astype(float))
 
     def fine(k: float) -> float:
-        return _batched_residual(spatial_matrix(x, k, 1, xc, xs), y0, w)
+        return residual(spatial_matrix(x, k, 1, xc, xs))
 
     return _bracket_min(fine, grid, vals, lo, hi)
 
@@ -374,16 +396,16 @@ def search_frequency(t: NDArray[np.float64], series: NDArray[np.float64],
     lo, hi = bounds if bounds else (SEARCH_CYCLES_MIN / duration, 0.5 / dt)
     if not lo < hi:
         raise FieldError("frequency bounds", (lo, hi), "lower bound must be < upper bound")
-    step = 1.0 / duration / _GRID_PER_PEAK
+    step = fast_step(t, 1.0 / duration / _GRID_PER_PEAK)
     m_lo, m_hi = _grid_range(lo, hi, step, "frequency search", max_spectrum)
     energy = float(np.sum((series - series.mean(axis=0)) ** 2))
     grid = step * np.arange(m_lo, m_hi)
     power = harmonic_power(t, series, step, m_lo, m_hi)
     vals = np.where((grid >= lo) & (grid <= hi), energy - power, np.inf)
-    w = np.ones((series.shape[1], t.size))
+    residual = _residual_of(series.T, np.ones((series.shape[1], t.size)))
 
     def res(f: float) -> float:
-        return _batched_residual(temporal_matrix(t, 2.0 * np.pi * f, 1), series.T, w)
+        return residual(temporal_matrix(t, 2.0 * np.pi * f, 1))
 
     return _bracket_min(res, grid, vals, lo, hi)
 

@@ -4,22 +4,24 @@ minimise (a single harmonic plus a constant in time; plus a + b x in space).
 
 ``nufft_grid(p, w, step, count)[r, m] = sum_j w[r, j] exp(-2 pi i m step p_j)``, m = 0..count-1,
 for any sample positions p (s or mm) and any weights; cost O(n + count log count) per weight
-row. With a grid step of at most 1/(span of p) the result matches the direct sum to about
-1e-8 of sum |w| (spreading width 8 on a grid oversampled twice: ample for locating a
-peak that the exact least squares then refine).
+row. Evenly spaced p whose spacing times step is 1/L take one zero-padded FFT of length L
+(exact); other p, with a step of at most 1/(span of p), match the direct sum to about 1e-8 of
+sum |w| (spreading width 8 on a grid oversampled twice: ample for locating a peak that the
+exact least squares then refine).
 """
 
 from __future__ import annotations
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.fft import fft, next_fast_len
+from scipy.fft import fft, next_fast_len, rfft
 
 from ..foundation.errors import InternalError
 
 _OVERSAMPLE = 2      # oversampled FFT grid length / number of output frequencies
 _SPREAD = 8          # grid points on each side of a sample that receive its Gaussian
 _DET_REL = 1e-12     # a [cos, sin] pair this close to collinear with 1 explains nothing
+_UNIFORM_REL = 1e-9  # spacing (and FFT length) equal to this are evenly spaced samples
 _CHUNK = 1 << 16     # samples x weight rows spread at once (memory bound)
 
 
@@ -42,6 +44,19 @@ def nufft_grid(p: NDArray[np.float64], w: NDArray[np.floating] | NDArray[np.comp
     span = float(np.max(p)) - p0
     if not span * step < 1.0:
         raise InternalError(f"nufft_grid: span {span:g} x step {step:g} must be < 1")
+    uniform = _uniform_fft_length(p, step)
+    if uniform:   # evenly spaced samples: a zero-padded FFT is the exact sum
+        idx = np.arange(count) % uniform
+        if np.isrealobj(w2):   # real weights: half the transform, the rest by symmetry
+            half = rfft(w2, n=uniform, axis=1)
+            low = idx <= uniform // 2
+            spec = np.empty((w2.shape[0], count), dtype=complex)
+            spec[:, low] = half[:, idx[low]]
+            spec[:, ~low] = np.conj(half[:, uniform - idx[~low]])
+        else:
+            spec = fft(w2, n=uniform, axis=1)[:, idx]
+        spec *= np.exp(-2j * np.pi * np.arange(count) * step * p0)[None, :]
+        return spec[0] if np.ndim(w) == 1 else spec
     kh = (count + 1) // 2                   # output k = -kh .. kh-1 shifted to m = k + kh
     m_out = 2 * kh
     mr = next_fast_len(_OVERSAMPLE * m_out)  # FFT length with small prime factors
@@ -59,7 +74,8 @@ def nufft_grid(p: NDArray[np.float64], w: NDArray[np.floating] | NDArray[np.comp
     rows = w2.shape[0]
     grid = np.zeros(rows * mr, dtype=complex)
     base = (np.arange(rows) * mr)[:, None, None]
-    chunk = max(_CHUNK // max(rows, 1), 1)
+    # samples per block: at least mr / (2 S), so that the blocks' O(mr) sums stay O(n) in all
+    chunk = max(_CHUNK // max(rows, 1), -(-mr // (2 * _SPREAD)), 1)
     for j0 in range(0, xj.size, chunk):       # bounded memory: spread a block at a time
         sl = slice(j0, j0 + chunk)
         flat = (idx[None, sl, :] + base).ravel()
@@ -75,6 +91,38 @@ def nufft_grid(p: NDArray[np.float64], w: NDArray[np.floating] | NDArray[np.comp
     out *= np.exp(-2j * np.pi * m * step * p0)[None, :]
     out = out[:, :count]
     return out[0] if np.ndim(w) == 1 else out
+
+
+def _even_spacing(p: NDArray[np.float64]) -> float:
+    """The common spacing of evenly spaced p (to _UNIFORM_REL), else 0."""
+    if p.size < 2:
+        return 0.0
+    d = np.diff(p)
+    d0 = float(d[0])
+    if not d0 > 0 or np.max(np.abs(d - d0)) > _UNIFORM_REL * d0:
+        return 0.0
+    return d0
+
+
+def fast_step(p: NDArray[np.float64], step: float) -> float:
+    """A frequency step <= ``step`` for which evenly spaced samples p take an FFT of a length
+    with small prime factors (``step`` itself for unevenly spaced p)."""
+    d0 = _even_spacing(p)
+    if not d0:
+        return step
+    return 1.0 / (d0 * next_fast_len(int(np.ceil(1.0 / (step * d0) - _UNIFORM_REL))))
+
+
+def _uniform_fft_length(p: NDArray[np.float64], step: float) -> int:
+    """L with step * (p_j - p_0) = j / L exactly (evenly spaced p, L an integer >= n), else 0."""
+    d0 = _even_spacing(p)
+    if not d0:
+        return 0
+    length = 1.0 / (step * d0)
+    n_fft = round(length)
+    if abs(length - n_fft) > _UNIFORM_REL * length or n_fft < p.size:
+        return 0
+    return n_fft
 
 
 def harmonic_power(t: NDArray[np.float64], series: NDArray[np.float64], step: float,
