@@ -20,8 +20,8 @@ def _variant(tmp_path, old: str, new: str, name: str = "d.toml"):
 
 CASES = [
     # (old text, new text, field named, words in the bound)
-    ("height_mm = 9.0", "height_mm = -9.0", "body.height_mm", "> 0"),
-    ("width_mm = 70.0", "width_mm = 0.0", "body.width_mm", "> 0"),
+    ("height_mm = 9.0", "height_mm = -9.0", "body.height_mm", ">= 0.001"),
+    ("width_mm = 70.0", "width_mm = 0.0", "body.width_mm", ">= 0.001"),
     ("amplitude_mm = 2.0", "amplitude_mm = nan", "wave.amplitude_mm", "finite"),
     ("wavelength_mm = 140.0", "wavelength_mm = inf", "wave.wavelength_mm", "finite"),
     ("radius_mm = 1.0", 'radius_mm = "one"', "channels.radius_mm", "type"),

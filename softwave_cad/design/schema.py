@@ -13,6 +13,9 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 from ..foundation.errors import FieldError
 
 
+MIN_LENGTH_MM = 1e-3  # a micrometre: no length of a body, channel, mold or sheet is shorter
+
+
 class _Strict(BaseModel):
     """Strict types: a string or a bool is not a number, a number is not a bool (issue 13)."""
 
@@ -23,9 +26,9 @@ class _Strict(BaseModel):
 class Body(_Strict):
     """The silicone body: a slender beam, x along the length, y up, z across."""
 
-    length_mm: float = Field(gt=0, le=5000, description="body length l along x, mm")
-    height_mm: float = Field(gt=0, le=200, description="body height h (thickness), mm")
-    width_mm: float = Field(gt=0, le=1000, description="body width w across z, mm")
+    length_mm: float = Field(ge=MIN_LENGTH_MM, le=5000, description="body length l along x, mm")
+    height_mm: float = Field(ge=MIN_LENGTH_MM, le=200, description="body height h (thickness), mm")
+    width_mm: float = Field(ge=MIN_LENGTH_MM, le=1000, description="body width w across z, mm")
     youngs_modulus_mpa: float = Field(ge=0.01, le=100,
                                       description="Young's modulus E, MPa (real elastomers: "
                                       "0.01 MPa gels to 100 MPa stiff rubbers)")
@@ -35,9 +38,9 @@ class Body(_Strict):
 class Wave(_Strict):
     """The target wave y(x,t) = A cos(omega t - k x)."""
 
-    amplitude_mm: float = Field(gt=0, le=100, description="wave amplitude A, mm")
-    wavelength_mm: float = Field(gt=0, le=5000, description="wavelength lambda, mm")
-    frequency_hz: float = Field(gt=0, le=50, description="actuation frequency f, Hz")
+    amplitude_mm: float = Field(ge=MIN_LENGTH_MM, le=100, description="wave amplitude A, mm")
+    wavelength_mm: float = Field(ge=MIN_LENGTH_MM, le=5000, description="wavelength lambda, mm")
+    frequency_hz: float = Field(ge=1e-3, le=50, description="actuation frequency f, Hz")
     direction: Literal["forward", "backward"] = Field(
         "forward", description="forward = towards +x; backward flips the sign of theta")
 
@@ -45,7 +48,7 @@ class Wave(_Strict):
 class Channels(_Strict):
     """Embedded channel networks (circular cross-section, on the mid-surface)."""
 
-    radius_mm: float = Field(gt=0, le=20, description="channel radius r, mm")
+    radius_mm: float = Field(ge=MIN_LENGTH_MM, le=20, description="channel radius r, mm")
     min_gap_mm: float = Field(ge=0, le=50, description="minimal wall between channels, mm")
     count_per_network: int = Field(ge=1, le=5000,
                                    description="channels per network of the paper's rule")
@@ -68,7 +71,7 @@ class Actuation(_Strict):
     mode: Literal["straight", "auxiliary", "precurved"] = Field(
         description="straight: +/- gauge pressure; auxiliary: positive + third channel; "
         "precurved: positive pressures on a pre-curved body")
-    gamma: float = Field(gt=0, le=10, description="gamma+ = d(psi)/d(p/E), rad per unit p/E")
+    gamma: float = Field(ge=1e-3, le=10, description="gamma+ = d(psi)/d(p/E), rad per unit p/E")
     gamma_ratio: float = Field(1.0, ge=1, le=5,
                                description="gamma+/gamma- for negative gauge pressure")
     p1_hat_mbar: float | None = Field(None, gt=0, le=1e5,
@@ -100,9 +103,9 @@ class Core(_Strict):
 
     profile: Literal["circle", "teardrop"] = Field(
         "circle", description="tube cross-section; teardrop prints flat without support")
-    bend_radius_mm: float = Field(gt=0, le=200,
+    bend_radius_mm: float = Field(ge=MIN_LENGTH_MM, le=200,
                                   description="centreline radius of lane-to-crossing turns, mm")
-    stub_length_mm: float = Field(gt=0, le=500,
+    stub_length_mm: float = Field(ge=MIN_LENGTH_MM, le=500,
                                   description="length of each port stub outside the body, mm")
     chordal_tolerance_mm: float = Field(0.02, ge=0.001, le=1,
                                         description="max chord error of mesh tessellation, mm")
@@ -111,21 +114,21 @@ class Core(_Strict):
 class Mold(_Strict):
     """PLA casting mold settings."""
 
-    wall_mm: float = Field(gt=0, le=100, description="mold wall and floor thickness, mm")
+    wall_mm: float = Field(ge=MIN_LENGTH_MM, le=100, description="mold wall and floor thickness, mm")
     seat_clearance_mm: float = Field(ge=0, le=2, description="radial clearance of stub seats")
-    pin_diameter_mm: float = Field(gt=0, le=50, description="registration pin diameter, mm")
+    pin_diameter_mm: float = Field(ge=MIN_LENGTH_MM, le=50, description="registration pin diameter, mm")
     pin_clearance_mm: float = Field(ge=0, le=2, description="radial clearance of pin holes")
-    pour_diameter_mm: float = Field(gt=0, le=50, description="pour opening diameter, mm")
-    vent_diameter_mm: float = Field(gt=0, le=20, description="vent diameter, mm")
+    pour_diameter_mm: float = Field(ge=MIN_LENGTH_MM, le=50, description="pour opening diameter, mm")
+    vent_diameter_mm: float = Field(ge=MIN_LENGTH_MM, le=20, description="vent diameter, mm")
     split: bool = Field(True, description="split halves along x into sections fitting the bed")
 
 
 class Printer(_Strict):
     """FDM printer bed."""
 
-    bed_x_mm: float = Field(gt=0, le=2000, description="bed size along its x, mm")
-    bed_y_mm: float = Field(gt=0, le=2000, description="bed size along its y, mm")
-    max_height_mm: float = Field(gt=0, le=2000, description="max print height, mm")
+    bed_x_mm: float = Field(ge=MIN_LENGTH_MM, le=2000, description="bed size along its x, mm")
+    bed_y_mm: float = Field(ge=MIN_LENGTH_MM, le=2000, description="bed size along its y, mm")
+    max_height_mm: float = Field(ge=MIN_LENGTH_MM, le=2000, description="max print height, mm")
     nozzle_mm: float = Field(0.4, ge=0.1, le=2, description="nozzle diameter; a printable "
                              "wall is at least two extrusion lines, mm")
     resolution_mm: float = Field(0.01, ge=0.001, le=1,
@@ -135,10 +138,10 @@ class Printer(_Strict):
 class StrainLayer(_Strict):
     """Laser-cut limited-strain layer settings."""
 
-    width_mm: float | None = Field(None, gt=0, le=1000,
+    width_mm: float | None = Field(None, ge=MIN_LENGTH_MM, le=1000,
                                    description="strip width; default the body width, mm")
-    sheet_x_mm: float = Field(gt=0, le=5000, description="sheet size along x, mm")
-    sheet_y_mm: float = Field(gt=0, le=5000, description="sheet size along y, mm")
+    sheet_x_mm: float = Field(ge=MIN_LENGTH_MM, le=5000, description="sheet size along x, mm")
+    sheet_y_mm: float = Field(ge=MIN_LENGTH_MM, le=5000, description="sheet size along y, mm")
     kerf_mm: float = Field(ge=0, le=10, description="spacing between nested strips, mm")
     margin_mm: float = Field(5.0, ge=0, le=100, description="sheet margin, mm")
 

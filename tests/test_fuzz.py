@@ -1,0 +1,258 @@
+"""Seeded, bounded fuzz suite of the design side (issue 13): every field of both templates
+mutated (wrong types, out of range, huge, tiny, NaN, strings, bools, nested, missing),
+whole files of garbage, and output-folder tricks, each run through the CLI's ``main`` in
+this process. For every case: exit code in {0, 1, 2}, no traceback, a refusal is one line,
+a measured time under a generous bound, nothing outside the output folder changed, no
+temporary folder or file left.
+
+``SOFTWAVE_FUZZ_SEED`` changes the seed (default 13); ``SOFTWAVE_FUZZ_REPORT=path`` writes
+the figures (cases by class: refused, built/passed, tracebacks, time-outs, files changed)
+as JSON. The analyze/calibrate inputs are fuzzed with those commands' tests.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import random
+import zlib
+from collections import Counter, defaultdict
+from pathlib import Path
+
+import pytest
+import tomlkit
+
+from fuzzkit import (OPTIONAL_FIELDS, VALUE_MUTATIONS, Run, file_garbage, leaves, leftover_temporaries,
+                     mutations, put, run_main, template, tree_digest)
+
+SEED = int(os.environ.get("SOFTWAVE_FUZZ_SEED", "13"))
+CHECK_BOUND_S = 60.0    # generous: an accepted check takes about a second
+BUILD_BOUND_S = 300.0   # generous: a template build takes about 5 s
+FIGURES: dict[str, Counter] = defaultdict(Counter)
+
+
+def _assert_case(cls: str, case: str, run: Run, bound_s: float, changed: list[str],
+                 left: list[Path]) -> None:
+    """Record the case's figures, then assert the issue-13 contract on it."""
+    fig = FIGURES[cls]
+    fig["cases"] += 1
+    fig[{0: "passed_or_built", 1: "refused_check", 2: "refused_input"}.get(run.code,
+                                                                          "bad_exit")] += 1
+    tb = "Traceback" in run.text
+    fig["tracebacks"] += tb
+    fig["time_outs"] += run.seconds > bound_s
+    fig["files_changed"] += bool(changed)
+    fig["temporaries_left"] += bool(left)
+    fig["max_seconds_x1000"] = max(fig["max_seconds_x1000"], int(run.seconds * 1000))
+    where = f"{cls}/{case}: exit {run.code}, {run.seconds:.2f} s\n{run.text[-3000:]}"
+    assert run.code in (0, 1, 2), where
+    assert not tb, where
+    if run.code == 2:
+        lines = run.err.strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith("error: "), where
+        assert len(lines[0]) < 1000, where
+    assert run.seconds <= bound_s, f"time-out: {where}"
+    assert not changed, f"{where}\nchanged outside the output folder: {changed[:5]}"
+    assert not left, f"{where}\ntemporaries left: {left[:5]}"
+
+
+def _diff(a: dict[str, str], b: dict[str, str]) -> list[str]:
+    return sorted(k for k in a.keys() | b.keys() if a.get(k) != b.get(k))
+
+
+def _write(path: Path, data: dict) -> bool:
+    try:
+        path.write_text(tomlkit.dumps(data))
+    except (ValueError, TypeError):  # not representable in TOML: not an input a user can give
+        return False
+    return True
+
+
+def _check_case(cls: str, case: str, design: Path, root: Path) -> Run:
+    before = tree_digest(root)
+    run = run_main("check", str(design), *(["--json"] if zlib.crc32(case.encode()) % 2 else []))
+    _assert_case(cls, case, run, CHECK_BOUND_S, _diff(before, tree_digest(root)),
+                 leftover_temporaries(root))
+    return run
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _report():
+    yield
+    path = os.environ.get("SOFTWAVE_FUZZ_REPORT")
+    if path:
+        Path(path).write_text(json.dumps({k: dict(v) for k, v in FIGURES.items()}, indent=2))
+    for cls, fig in sorted(FIGURES.items()):
+        print(f"\nfuzz {cls}: " + ", ".join(f"{k} {v}" for k, v in sorted(fig.items())))
+
+
+@pytest.mark.parametrize("name, value_picks", [("precurved", 3), ("straight", 1)])
+def test_every_field_mutated(name, value_picks, tmp_path):
+    """Every field of the template (and the optional ones) x every type mutation, and a
+    seeded ``value_picks`` of the value mutations per field, `check`ed."""
+    rng = random.Random(f"{SEED}-{name}")
+    base = template(name)
+    fields = dict(leaves(base)) | OPTIONAL_FIELDS
+    design = tmp_path / "d.toml"
+    codes: Counter = Counter()
+    for key, value in fields.items():
+        muts = mutations(value, rng)
+        values = [m for m in muts if m[0] in VALUE_MUTATIONS]
+        chosen = [m for m in muts if m[0] not in VALUE_MUTATIONS]
+        chosen += rng.sample(values, min(value_picks, len(values)))
+        for mname, new in chosen:
+            data = put(base, key, None, delete=True) if new is ... else put(base, key, new)
+            if not _write(design, data):
+                continue
+            run = _check_case(f"fields_{name}", f"{key}:{mname}", design, tmp_path)
+            codes[run.code] += 1
+            if isinstance(value, str):
+                continue   # "1.0" is a fine name
+            if mname in ("str_number", "str_padded", "str_underscore", "nan", "inf",
+                         "table", "nested", "long_str") or (
+                    mname in ("bool_true", "bool_false") and key != "fabrication.mold.split"):
+                assert run.code == 2, f"{key}:{mname} accepted: {run.text[-500:]}"
+            if mname in ("int_one", "int_zero") and key == "fabrication.mold.split":
+                assert run.code == 2, f"{key}:{mname} accepted as a bool"
+    assert codes[2] > codes[0] > 0   # most mutations are refused, some are fine designs
+
+
+def test_file_level_garbage(tmp_path):
+    """Whole files that are not designs, special files, folders and links as the design."""
+    rng = random.Random(f"{SEED}-files")
+    for case, blob in file_garbage(rng):
+        p = tmp_path / f"{case}.toml"
+        p.write_bytes(blob)
+        run = _check_case("files", case, p, tmp_path)
+        if case in ("bom", "crlf"):
+            assert run.code == 0, run.text[-500:]
+        p.unlink()
+    fifo = tmp_path / "fifo.toml"
+    os.mkfifo(fifo)
+    assert _check_case("files", "fifo", fifo, tmp_path).code == 2
+    fifo.unlink()
+    (tmp_path / "folder.toml").mkdir()
+    assert _check_case("files", "folder", tmp_path / "folder.toml", tmp_path).code == 2
+    (tmp_path / "folder.toml").rmdir()
+    (tmp_path / "dangling.toml").symlink_to(tmp_path / "nowhere")
+    assert _check_case("files", "dangling_link", tmp_path / "dangling.toml", tmp_path).code == 2
+    assert _check_case("files", "char_device", Path("/dev/zero"), tmp_path).code == 2
+    assert _check_case("files", "missing", tmp_path / "missing.toml", tmp_path).code == 2
+
+
+def _build_case(case: str, root: Path, design: Path, out: Path, name: str,
+                *extra: str, expect: int | None = None, cls: str = "output_folder") -> Run:
+    """`build` with a digest of ``root`` before and after; outside ``out/<name>`` nothing may
+    change (and nothing at all when the build is refused)."""
+    final = out / name
+    before = tree_digest(root, skip=lambda p: p == final)
+    whole = tree_digest(root)
+    run = run_main("build", "-q", str(design), "-o", str(out), *extra)
+    after = tree_digest(root, skip=lambda p: p == final)
+    changed = _diff(before, after) if run.code == 0 else _diff(whole, tree_digest(root))
+    if run.code == 0:   # the parents -o created are the build's, not a change of the user's
+        changed = [c for c in changed if not (root / c) in final.parents]
+    _assert_case(cls, case, run, BUILD_BOUND_S, changed, leftover_temporaries(root))
+    if expect is not None:
+        assert run.code == expect, f"{case}: {run.text[-800:]}"
+    return run
+
+
+def test_output_folder_tricks(tmp_path):
+    """What sits at OUT/<name> or on the way to it: refused before any work, or built
+    without touching anything else."""
+    src = tmp_path / "robot.toml"
+    src.write_text((Path(__file__).parents[1] / "templates" / "straight.toml").read_text()
+                   .replace('name = "straight"', 'name = "robot"'))
+    out = tmp_path / "out"
+    out.mkdir()
+    final = out / "robot"
+    # a user's folder, file, symlink, dangling symlink at OUT/<name>
+    (final / "userstuff").mkdir(parents=True)
+    (final / "userstuff" / "precious.txt").write_text("mine")
+    _build_case("user_folder", tmp_path, src, out, "robot", expect=2)
+    (final / "userstuff" / "precious.txt").unlink()
+    (final / "userstuff").rmdir()
+    (final / ".git").mkdir()
+    _build_case("git_folder", tmp_path, src, out, "robot", expect=2)
+    (final / ".git").rmdir()
+    final.rmdir()
+    final.write_text("a file of mine")
+    _build_case("user_file", tmp_path, src, out, "robot", expect=2)
+    final.unlink()
+    (tmp_path / "elsewhere").mkdir()
+    final.symlink_to(tmp_path / "elsewhere")
+    _build_case("symlink", tmp_path, src, out, "robot", expect=2)
+    final.unlink()
+    final.symlink_to(tmp_path / "nowhere")
+    _build_case("dangling_symlink", tmp_path, src, out, "robot", expect=2)
+    final.unlink()
+    # -o is a file; -o under a file
+    (tmp_path / "afile").write_text("x")
+    _build_case("out_is_file", tmp_path, src, tmp_path / "afile", "robot", expect=2)
+    _build_case("out_under_file", tmp_path, src, tmp_path / "afile" / "sub", "robot", expect=2)
+    # a refused design into missing parents: nothing created
+    bad = tmp_path / "bad.toml"
+    bad.write_text(src.read_text().replace("wall_mm = 4.0", "wall_mm = 0.001"))
+    _build_case("refused_into_missing_parents", tmp_path, bad, tmp_path / "a" / "b" / "c",
+                "robot", expect=1)
+    assert not (tmp_path / "a").exists()
+    # stale temporaries: the tool's own (marker, dead pid) go; look-alikes stay
+    dead = _dead_pid()
+    own = out / f".robot.tmp-{dead}-0123abcd"
+    own.mkdir()
+    (own / ".softwave-cad-build").write_text(json.dumps({"tool": "softwave-cad", "pid": dead}))
+    alike = out / f".robot.tmp-{dead}-4567abcd"
+    alike.mkdir()
+    (alike / "mine.txt").write_text("no marker: not the tool's")
+    live = out / f".robot.tmp-{os.getpid()}-89abcdef"
+    live.mkdir()
+    (live / ".softwave-cad-build").write_text(json.dumps({"tool": "softwave-cad"}))
+    before = tree_digest(tmp_path, skip=lambda p: p in (final, own))
+    run = run_main("build", "-q", str(src), "-o", str(out))
+    assert run.code == 0, run.text[-800:]
+    assert not own.exists() and alike.exists() and live.exists()
+    assert before == tree_digest(tmp_path, skip=lambda p: p in (final, own))
+    for p in (alike, live):
+        for f in p.iterdir():
+            f.unlink()
+        p.rmdir()
+    # an earlier build of the same design file is replaced; of another file, refused
+    _build_case("rebuild_same_source", tmp_path, src, out, "robot", expect=0)
+    other = tmp_path / "other.toml"
+    other.write_text(src.read_text())
+    _build_case("build_of_other_source", tmp_path, other, out, "robot", expect=2)
+    (final / "notes.txt").write_text("mine")
+    _build_case("user_file_in_build", tmp_path, src, out, "robot", "--force", expect=2)
+    assert (final / "notes.txt").read_text() == "mine"
+    # a build into missing parents creates them
+    _build_case("missing_parents", tmp_path, src, tmp_path / "x" / "y" / "z", "robot",
+                expect=0)
+
+
+def _dead_pid() -> int:
+    """A process id that is not running (a child that has exited)."""
+    import subprocess  # noqa: PLC0415
+    import sys  # noqa: PLC0415
+
+    p = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"],
+                       capture_output=True, text=True, check=True)
+    return int(p.stdout)
+
+
+def test_mutated_designs_build(tmp_path):
+    """A seeded few accepted mutations are built end to end: exit 0 or a named refusal."""
+    rng = random.Random(f"{SEED}-build")
+    base = template("precurved")
+    picks = [("wave.amplitude_mm", rng.uniform(0.5, 3.0)),
+             ("channels.count_per_network", rng.choice((12, 14, 16, 18))),
+             ("fabrication.core.chordal_tolerance_mm", rng.choice((0.01, 0.05, 0.1)))]
+    for i, (key, value) in enumerate(picks):
+        case = tmp_path / f"c{i}"
+        case.mkdir()
+        design = case / "m.toml"
+        data = put(base, key, value)
+        data["name"] = f"m{i}"
+        _write(design, data)
+        _build_case(f"{key}={value}", case, design, case / "out", f"m{i}",
+                    cls="mutated_builds")
