@@ -8,7 +8,8 @@ import pytest
 from conftest import design_from
 
 from softwave_cad.layout.types import Channel, Layout
-from softwave_cad.layout.windows import make_layout, paper_layout
+from softwave_cad.layout.rules import make_layout
+from softwave_cad.layout.paper import paper_layout
 from softwave_cad.predict.checks import prediction_checks
 from softwave_cad.predict.discrete import (deflection, equivalent_mixed_wave, predict)
 from softwave_cad.predict.maps import phase_sweep, pressure_map
@@ -139,7 +140,7 @@ def test_pressure_map_equals_direct_predictions():
 def test_optimal_layout_lowers_shape_error_under_window_constraints():
     from softwave_cad.checks.design_checks import layout_checks
     from softwave_cad.layout.optimal import ShapeError
-    from softwave_cad.layout.windows import window_problem
+    from softwave_cad.layout.window_problem import window_problem
 
     d = _design("precurved", channels__layout_rule="optimal")
     opt = make_layout(d)
@@ -162,8 +163,10 @@ def test_optimal_layout_lowers_shape_error_under_window_constraints():
     h = 1e-5
     num = [(err.value(xw + h * e) - err.value(xw - h * e)) / (2 * h) for e in np.eye(xw.size)]
     assert np.allclose(err.gradient(xw), num, atol=1e-2 * np.max(np.abs(num)))
-    # the gain shows in the predicted wave: amplitude and deviation closer to the target
-    po, pw = predict(d, opt), predict(d, win)
+    # the gain shows in the predicted wave at the continuous p0 (the discrete working point
+    # would tune each layout's p_hat to its own least D): amplitude and deviation closer
+    p0 = _design("precurved", actuation__working_point="continuous")
+    po, pw = predict(p0, opt), predict(p0, win)
     a = d.wave.amplitude_mm
     assert abs(po.amplitude_mm - a) < abs(pw.amplitude_mm - a)
     assert po.deviation_mm < pw.deviation_mm

@@ -244,7 +244,7 @@ def test_stale_temporary_of_a_killed_build_is_removed_by_the_next(tmp_path):
 
 
 @pytest.mark.parametrize("edits, code, needle", [
-    ({"samples_per_cycle = 100": "samples_per_cycle = 100000", "cycles = 1": "cycles = 10000"},
+    ({"samples_per_cycle = 100": "samples_per_cycle = 100000", "\ncycles = 1\n": "\ncycles = 10000\n"},
      1, "schedule_samples"),
     ({"chordal_tolerance_mm = 0.02": "chordal_tolerance_mm = 1e-9"}, 2,
      "fabrication.core.chordal_tolerance_mm"),
@@ -285,9 +285,12 @@ def test_triangle_estimate_bounds_the_build(tmp_path):
     """The closed-form estimate against a real build: an upper bound, within 1.5x."""
     d = design_from("precurved")
     est = estimate(d)
-    real = _written_triangles(build(d, tmp_path))
+    out = build(d, tmp_path)
+    real = _written_triangles(out)
     assert real <= est.triangles <= 1.5 * real, (real, est)
-    assert est.schedule_samples == 100
+    man = json.loads((out / "manifest.json").read_text())
+    rows = sum(f["rows"] for f in man["files"] if f["role"].startswith("pressure_"))
+    assert est.schedule_samples == rows
 
 
 def test_schedule_times_distinct_at_the_limit(tmp_path):

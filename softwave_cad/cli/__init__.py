@@ -27,6 +27,7 @@ COMMANDS = {
     "analyze": "analyze",
     "calibrate": "calibrate",
     "bench": "bench",
+    "schema": "schema",
 }
 
 
@@ -40,6 +41,15 @@ class _LazyGroup(click.Group):
         if mod is None:
             return None
         return importlib.import_module(f"{__name__}.{mod}").command
+
+    def invoke(self, ctx: click.Context) -> object:
+        """Run the subcommand; an error of the tool becomes one line on stderr and its exit code
+        (also under click's CliRunner, which tests use in-process)."""
+        try:
+            return super().invoke(ctx)
+        except SoftwaveError as exc:
+            click.echo(f"error: {exc}", err=True)
+            raise click.exceptions.Exit(exc.exit_code) from None
 
 
 @click.group(cls=_LazyGroup)
@@ -85,7 +95,9 @@ def main(argv: list[str] | None = None) -> None:
         if not sys.warnoptions:
             warnings.simplefilter("ignore")
         try:
-            cli.main(args=argv, prog_name="softwave-cad", standalone_mode=False)
+            # non-standalone click returns the code of a click Exit (our errors become one)
+            rv = cli.main(args=argv, prog_name="softwave-cad", standalone_mode=False)
+            code = rv if isinstance(rv, int) else 0
         except SoftwaveError as exc:
             click.echo(f"error: {exc}", err=True)
             code = exc.exit_code

@@ -7,14 +7,9 @@ from pathlib import Path
 
 import click
 
+from ..design.templates import template_names, template_text
 from ..foundation.errors import FieldError
 from ..foundation.files import write_new
-
-TEMPLATES_DIR = Path(__file__).resolve().parents[2] / "templates"
-
-
-def template_names() -> list[str]:
-    return sorted(p.stem for p in TEMPLATES_DIR.glob("*.toml"))
 
 
 @click.command("new")
@@ -23,13 +18,13 @@ def template_names() -> list[str]:
 @click.option("--force", is_flag=True, help="overwrite PATH if it exists")
 def command(template: str, path: str, force: bool) -> None:
     """Copy TEMPLATE (straight, precurved, ...) to PATH, named after PATH's file name."""
-    src = TEMPLATES_DIR / f"{template}.toml"
     if template not in template_names():  # a name, never a path
         raise FieldError("TEMPLATE", template, f"must be one of {', '.join(template_names())}")
+    src = template_text(template)
     dst = Path(path)
     # a valid design name: no leading dot (`.git.toml` gives "git", not ".git")
     name = re.sub(r"[^A-Za-z0-9_.-]", "_", dst.stem).lstrip(".")[:80] or "design"
     text = re.sub(r'^name = .*$', f'name = "{name}"  # output folder: <out>/{name}/',
-                  src.read_text(), count=1, flags=re.M)
+                  src, count=1, flags=re.M)
     write_new(dst, text, force=force, field="PATH")  # exclusive temporary file, no clobber
     click.echo(f"wrote {dst} from template {template}; edit it, then: softwave-cad check {dst}")

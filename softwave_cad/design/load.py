@@ -7,11 +7,12 @@ import os
 import stat
 import tomllib
 from pathlib import Path
-from typing import Any
+from typing import Any, Mapping
 
 from pydantic import ValidationError
 
 from ..foundation.errors import FieldError, InputError
+from .overrides import apply_overrides, check_keys
 from .schema import Design
 
 MAX_DESIGN_BYTES = 1_000_000  # a design is a page of TOML; anything larger is not one
@@ -105,13 +106,17 @@ def parse_design(data: dict[str, Any], source: str | None = None) -> Design:
         raise FieldError(field, value, _bound_text(err), source) from None
 
 
-def load_design(path: str | Path) -> Design:
-    """Load and validate a TOML design file.
+def load_design(path: str | Path, overrides: Mapping[str, Any] | None = None) -> Design:
+    """Load and validate a TOML design file, with dotted-key ``overrides`` applied first
+    (``{"body.height_mm": 8.0}``, see :mod:`.overrides`).
 
     Raises:
         InputError: the file is missing, unreadable or not TOML.
-        FieldError: a field is missing, unknown, mistyped or out of bounds.
+        FieldError: a field is missing, unknown, mistyped or out of bounds (an override key
+            that is no field names the closest one).
     """
+    if overrides:
+        check_keys(overrides)
     p = Path(path)
     raw = read_regular_file(p, MAX_DESIGN_BYTES, "design file")
     try:
@@ -122,7 +127,7 @@ def load_design(path: str | Path) -> Design:
         raise InputError(f"{p}: TOML syntax error: {str(exc)[:200]}") from None
     except RecursionError:
         raise InputError(f"{p}: TOML nested too deeply (not a design)") from None
-    return parse_design(data, source=str(p))
+    return parse_design(apply_overrides(data, overrides), source=str(p))
 
 
 def read_regular_file(p: Path, max_bytes: int, what: str) -> bytes:

@@ -10,13 +10,14 @@ import json
 import shutil
 import time
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, Callable, Mapping
 
 from .. import __version__
 from ..checks.run import run_checks
 from ..design.schema import Design
 from ..foundation.errors import DesignCheckError, InputError, InternalError, SoftwaveError
 from ..foundation.files import os_reason
+from ..kernels.availability import require_occ
 from ..layout.summary import layout_summary
 from . import output_folder
 from .context import BuildContext
@@ -38,17 +39,20 @@ def _stage(mod: str) -> Callable[[BuildContext], None]:
 
 def build(design: Design, out_root: Path, formats: tuple[str, ...] | None = None,
           progress: Callable[[str], None] | None = None,
-          stages: list[tuple[str, str]] | None = None, source: str | Path | None = None,
+          stages: list[tuple[str, str]] | None = None,
+          overrides: Mapping[str, Any] | None = None, source: str | Path | None = None,
           force: bool = False) -> Path:
     """Build ``design`` into ``out_root/<name>/`` atomically and return that folder.
 
     ``source`` is the design file (recorded in the manifest; an existing ``out_root/<name>``
     is replaced only when it is an earlier build of the same source, or with ``force``:
-    see :mod:`.output_folder`).
+    see :mod:`.output_folder`). ``overrides`` (the dotted keys a caller changed, e.g. from
+    ``--set``) are recorded in the manifest as ``overrides``; ``design`` already holds them.
 
     Raises:
         InputError: ``out_root/<name>`` is not an earlier build of this design, or the output
-            folder cannot be created or written (read-only, disk full); nothing is left.
+            folder cannot be created or written (read-only, disk full), or STEP is asked for
+            without cadquery installed; nothing is left.
         DesignCheckError: a design check failed (nothing written).
         ProofError: a file failed its read-back proof (nothing written).
     """
@@ -56,6 +60,9 @@ def build(design: Design, out_root: Path, formats: tuple[str, ...] | None = None
     out_root = Path(out_root)
     src = str(Path(source).resolve()) if source is not None else None
     final = out_root / design.name
+    fmts = tuple(dict.fromkeys(("stl",) + tuple(formats or design.fabrication.formats)))
+    if "step" in fmts:
+        require_occ("STEP output (fabrication.formats or --formats)")
     output_folder.check_replaceable(final, src, force)   # before any work
     rep = run_checks(design)
     if not rep.passed:
@@ -66,7 +73,6 @@ def build(design: Design, out_root: Path, formats: tuple[str, ...] | None = None
             names)
     if rep.layout is None:
         raise InternalError("run_checks passed without a layout")
-    fmts = tuple(dict.fromkeys(("stl",) + tuple(formats or design.fabrication.formats)))
     created = output_folder.make_root(out_root)
     tmp: Path | None = None
     try:
@@ -82,7 +88,7 @@ def build(design: Design, out_root: Path, formats: tuple[str, ...] | None = None
             _stage(mod)(ctx)
             ctx.timings_s[name] = time.perf_counter() - ts
         ctx.timings_s["total"] = time.perf_counter() - t0
-        _write_manifest(ctx, rep, src)
+        _write_manifest(ctx, rep, dict(overrides or {}), src)
         output_folder.swap_in(tmp, final, src, force)
         return final
     except BaseException as exc:
@@ -115,12 +121,14 @@ _WRITE_ERRNOS = {errno.ENOSPC, errno.EDQUOT, errno.EROFS, errno.EFBIG, errno.EAC
 _FULL_DISK_BYTES = 16 << 20  # less free space than this after a failed write: a full disk
 
 
-def _write_manifest(ctx: BuildContext, rep: Any, source: str | None = None) -> None:
+def _write_manifest(ctx: BuildContext, rep: Any, overrides: dict[str, Any],
+                    source: str | None = None) -> None:
     d = ctx.design
     man = {
         "tool": output_folder.TOOL,
         "version": __version__,
         "source": source,
+        "overrides": overrides,
         "design": d.model_dump(mode="json"),
         "units": {"length": "mm", "pressure": "mbar", "time": "s", "angle": "rad",
                   "volume": "mm^3", "mass": "g"},
