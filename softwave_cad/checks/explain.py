@@ -116,6 +116,23 @@ MEANINGS: dict[str, str] = {
     "predicted_twr": "The predicted traveling-wave ratio (0 = pure traveling wave, 1 = "
                      "standing wave) is at most actuation.max_predicted_twr.",
     "predicted_direction": "The predicted wave travels in the direction the design asks for.",
+    # bounded work and printability (issue 13)
+    "channel_count": "Each network holds no more channels than fabrication.limits allows, so "
+                     "`check` and `build` stay fast.",
+    "mold_wall_printable": "The mold wall is at least two extrusion lines of the printer's "
+                           "nozzle wide, so the slicer prints it as a wall.",
+    "chordal_tolerance_printable": "The mesh chord error is not finer than a tenth of what the "
+                                   "printer resolves (a finer mesh only grows the files).",
+    "chordal_tolerance_radius": "The mesh chord error is at most a quarter of the channel "
+                                "radius, so a channel's cross-section stays round.",
+    "schedule_samples": "The pressure schedule has no more rows than "
+                        "fabrication.limits.max_schedule_samples.",
+    "schedule_time_step": "Schedule samples are far enough apart that their written times "
+                          "(microseconds) stay distinct.",
+    "triangle_budget": "The estimated triangles of all solids stay within "
+                       "fabrication.limits.max_triangles (raise the chordal tolerance if not).",
+    "memory_budget": "The estimated peak memory of a build stays within "
+                     "fabrication.limits.max_memory_mb.",
     # a refusal without a more specific name is reported by its stage
     "layout": "A channel layout could be made for this design.",
     "routing": "The cores of both networks could be routed.",
@@ -217,21 +234,23 @@ def _g(v: float) -> str:
 
 
 def margin_text(result: CheckResult) -> str:
-    """The margin in words: ``0.5 mm left of 2 mm``, ``1.2 mm short of 2 mm``, ``3 mm over
-    256 mm``; the figure and bound as they are when not numeric."""
+    """The margin in words: ``0.5 mm left of 2.0 mm``, ``1.25 mm short of 2.0 mm``, ``3.0 mm
+    over 256.0 mm``; the figure and bound as they are when not numeric."""
     u = f" {result.unit}" if result.unit else ""
-    m, b = margin(result), _num(result.bound)
-    if m is None or b is None:
+    m, f, b = margin(result), _num(result.figure), _num(result.bound)
+    if m is None or f is None or b is None:
         if result.figure is None:
             return "not measured"
         if result.bound is None or result.relation == "":
             return str(result.figure)
         return f"{result.figure} (wanted {result.relation} {result.bound})"
+    counts = isinstance(result.figure, int) and isinstance(result.bound, int)
+    g = (lambda v: str(int(v))) if counts else _g
     if result.relation == "==":
-        return f"{_g(float(result.figure))}{u}" + ("" if result.passed else f", must be {_g(b)}")
+        return f"{g(f)}{u}" + ("" if result.passed else f", must be {g(b)}")
     if not math.isfinite(m):
-        return f"no limit reached (bound {_g(b)}{u})"
+        return f"no limit reached (bound {g(b)}{u})"
     if result.passed:  # a margin within the check's slack (check_abs) reads as zero
-        return f"{_g(m if m > TOL.check_abs else 0.0)}{u} left of {_g(b)}{u}"
+        return f"{g(m if m > TOL.check_abs else 0.0)}{u} left of {g(b)}{u}"
     word = "short of" if result.relation in (">=", ">") else "over"
-    return f"{_g(-m)}{u} {word} {_g(b)}{u}"
+    return f"{g(-m)}{u} {word} {g(b)}{u}"

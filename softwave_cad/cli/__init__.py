@@ -96,8 +96,8 @@ def main(argv: list[str] | None = None) -> None:
             warnings.simplefilter("ignore")
         try:
             # non-standalone click returns the code of a click Exit (our errors become one)
-            rv = cli.main(args=argv, prog_name="softwave-cad", standalone_mode=False)
-            code = rv if isinstance(rv, int) else 0
+            ret = cli.main(args=argv, prog_name="softwave-cad", standalone_mode=False)
+            code = ret if isinstance(ret, int) else 0
         except SoftwaveError as exc:
             click.echo(f"error: {exc}", err=True)
             code = exc.exit_code

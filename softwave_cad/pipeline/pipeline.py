@@ -44,25 +44,25 @@ def build(design: Design, out_root: Path, formats: tuple[str, ...] | None = None
           force: bool = False) -> Path:
     """Build ``design`` into ``out_root/<name>/`` atomically and return that folder.
 
-    ``source`` is the design file (recorded in the manifest; an existing ``out_root/<name>``
-    is replaced only when it is an earlier build of the same source, or with ``force``:
-    see :mod:`.output_folder`). ``overrides`` (the dotted keys a caller changed, e.g. from
-    ``--set``) are recorded in the manifest as ``overrides``; ``design`` already holds them.
+    ``overrides`` (the dotted keys a caller changed, e.g. from ``--set``) are recorded in the
+    manifest as ``overrides``; ``design`` already holds them. ``source`` is the design file
+    (recorded in the manifest; an existing ``out_root/<name>`` is replaced only when it is an
+    earlier build of the same source, or with ``force``: see :mod:`.output_folder`).
 
     Raises:
-        InputError: ``out_root/<name>`` is not an earlier build of this design, or the output
-            folder cannot be created or written (read-only, disk full), or STEP is asked for
-            without cadquery installed; nothing is left.
+        InputError: STEP asked for without cadquery installed; ``out_root/<name>`` is not an
+            earlier build of this design, or the output folder cannot be created or written
+            (read-only, disk full); nothing is left.
         DesignCheckError: a design check failed (nothing written).
         ProofError: a file failed its read-back proof (nothing written).
     """
     t0 = time.perf_counter()
-    out_root = Path(out_root)
-    src = str(Path(source).resolve()) if source is not None else None
-    final = out_root / design.name
     fmts = tuple(dict.fromkeys(("stl",) + tuple(formats or design.fabrication.formats)))
     if "step" in fmts:
         require_occ("STEP output (fabrication.formats or --formats)")
+    out_root = Path(out_root)
+    src = str(Path(source).resolve()) if source is not None else None
+    final = out_root / design.name
     output_folder.check_replaceable(final, src, force)   # before any work
     rep = run_checks(design)
     if not rep.passed:
@@ -88,7 +88,7 @@ def build(design: Design, out_root: Path, formats: tuple[str, ...] | None = None
             _stage(mod)(ctx)
             ctx.timings_s[name] = time.perf_counter() - ts
         ctx.timings_s["total"] = time.perf_counter() - t0
-        _write_manifest(ctx, rep, dict(overrides or {}), src)
+        _write_manifest(ctx, rep, src, dict(overrides or {}))
         output_folder.swap_in(tmp, final, src, force)
         return final
     except BaseException as exc:
@@ -121,15 +121,15 @@ _WRITE_ERRNOS = {errno.ENOSPC, errno.EDQUOT, errno.EROFS, errno.EFBIG, errno.EAC
 _FULL_DISK_BYTES = 16 << 20  # less free space than this after a failed write: a full disk
 
 
-def _write_manifest(ctx: BuildContext, rep: Any, overrides: dict[str, Any],
-                    source: str | None = None) -> None:
+def _write_manifest(ctx: BuildContext, rep: Any, source: str | None = None,
+                    overrides: dict[str, Any] | None = None) -> None:
     d = ctx.design
     man = {
         "tool": output_folder.TOOL,
         "version": __version__,
         "source": source,
-        "overrides": overrides,
         "design": d.model_dump(mode="json"),
+        "overrides": overrides or {},
         "units": {"length": "mm", "pressure": "mbar", "time": "s", "angle": "rad",
                   "volume": "mm^3", "mass": "g"},
         "layout": layout_summary(ctx.layout),
