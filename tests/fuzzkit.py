@@ -14,9 +14,10 @@ import random
 import stat
 import time
 import tomllib
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable, Iterator
+from typing import Any
 
 ROOT = Path(__file__).resolve().parents[1]
 TEMPLATES = ROOT / "templates"
@@ -37,9 +38,9 @@ class Run:
 def run_main(*args: str) -> Run:
     """``softwave_cad.cli.main(args)`` in this process: its exit code, stdout, stderr and
     wall time; any exception escaping ``main`` is returned as a traceback in ``err``."""
-    import traceback  # noqa: PLC0415
+    import traceback
 
-    from softwave_cad.cli import main  # noqa: PLC0415
+    from softwave_cad.cli import main
 
     out, err = io.StringIO(), io.StringIO()
     t0 = time.perf_counter()

@@ -21,9 +21,19 @@ from pathlib import Path
 
 import pytest
 import tomlkit
-
-from fuzzkit import (OPTIONAL_FIELDS, VALUE_MUTATIONS, Run, file_garbage, leaves, leftover_temporaries,
-                     mutations, put, run_main, template, tree_digest)
+from fuzzkit import (
+    OPTIONAL_FIELDS,
+    VALUE_MUTATIONS,
+    Run,
+    file_garbage,
+    leaves,
+    leftover_temporaries,
+    mutations,
+    put,
+    run_main,
+    template,
+    tree_digest,
+)
 
 SEED = int(os.environ.get("SOFTWAVE_FUZZ_SEED", "13"))
 CHECK_BOUND_S = 60.0    # generous: an accepted check takes about a second
@@ -232,8 +242,8 @@ def test_output_folder_tricks(tmp_path):
 
 def _dead_pid() -> int:
     """A process id that is not running (a child that has exited)."""
-    import subprocess  # noqa: PLC0415
-    import sys  # noqa: PLC0415
+    import subprocess
+    import sys
 
     p = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"],
                        capture_output=True, text=True, check=True)

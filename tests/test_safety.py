@@ -15,9 +15,9 @@ import time
 from pathlib import Path
 
 import pytest
-
 from conftest import ROOT, TEMPLATES, design_from, template_data
 from fuzzkit import leftover_temporaries, run_main, tree_digest
+
 from softwave_cad.checks.budget import estimate
 from softwave_cad.design import parse_design
 from softwave_cad.foundation.errors import InputError, ProofError
@@ -189,7 +189,7 @@ def test_interrupted_build_keeps_another_build_and_the_users_file(tmp_path):
     _wait_for_temporary(out, "b", proc)
     a = build(_named("a"), out, stages=TABLES_ONLY)
     (out / "notes.txt").write_text("mine")
-    b_tmp = lambda p: p.name.startswith(".b.tmp-")  # noqa: E731 - B's own, still being written
+    b_tmp = lambda p: p.name.startswith(".b.tmp-")
     before = tree_digest(out, skip=b_tmp)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
@@ -272,7 +272,7 @@ def test_unbounded_designs_refused_by_name_before_any_work(tmp_path, edits, code
 
 
 def _written_triangles(folder: Path) -> int:
-    import trimesh  # noqa: PLC0415
+    import trimesh
 
     n = sum((p.stat().st_size - 84) // 50 for p in folder.glob("*.stl"))
     for p in folder.glob("*.3mf"):
@@ -339,7 +339,7 @@ def test_full_disk_one_line_nothing_left(tmp_path):
     out = tmp_path / "a" / "b"
     p = subprocess.run([*CLI, "build", "-q", str(_design_file(tmp_path)), "-o", str(out)],
                        env=ENV, capture_output=True, text=True, preexec_fn=_rlimit_fsize,
-                       timeout=300)
+                       timeout=300, check=False)
     assert p.returncode == 2 and p.stderr.count("\n") == 1, p.stderr
     assert "cannot write the build" in p.stderr and "Traceback" not in p.stderr
     assert not (tmp_path / "a").exists()
@@ -385,7 +385,7 @@ def test_fifo_as_design_is_refused_without_hanging(tmp_path):
     fifo = tmp_path / "d.toml"
     os.mkfifo(fifo)
     p = subprocess.run([*CLI, "check", str(fifo)], env=ENV, capture_output=True, text=True,
-                       timeout=60)
+                       timeout=60, check=False)
     assert p.returncode == 2 and "not a regular file" in p.stderr and p.stderr.count("\n") == 1
 
 

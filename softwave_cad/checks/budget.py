@@ -2,7 +2,7 @@
 (no layout, no routing), and the printing/physics floors; `check` runs these first and stops
 at the first failure, so every accepted file is checked in seconds.
 
-Estimates (upper bounds, compared with the measured builds in tests/test_budget.py):
+Estimates (upper bounds, compared with a measured build in tests/test_safety.py):
 
 * triangles: every core network is a swept ring of ``ring_segments(r, tol)`` sides; its
   stations are those of ``geometry.sweep`` path samples - per channel two quarter turns of the
@@ -13,8 +13,8 @@ Estimates (upper bounds, compared with the measured builds in tests/test_budget.
   plus the schedule and the predicted wave as float64 tables, plus the interpreter's base,
   plus the OCC kernel when the design's formats ask for STEP (``--formats`` on the command
   line is not seen by `check`).
-* schedule: ``samples_per_cycle * (cycles + ramp_in_cycles)`` rows (schedule and ramp-in); consecutive times must stay distinct at the
-  6 decimals ``pressure_schedule.csv`` writes.
+* schedule: ``samples_per_cycle * (cycles + ramp_in_cycles)`` rows (schedule and ramp-in);
+  consecutive times must stay distinct at the 6 decimals ``pressure_schedule.csv`` writes.
 """
 
 from __future__ import annotations

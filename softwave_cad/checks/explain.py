@@ -16,23 +16,6 @@ from ..foundation.tolerances import TOL
 
 # exact check name -> meaning
 MEANINGS: dict[str, str] = {
-    # bounded work and printability (issue 13; checks/budget.py), checked before the layout
-    "channel_count": "Channels per network are within fabrication.limits.max_channels_per_"
-                     "network, so checking and building stay fast.",
-    "mold_wall_printable": "The mold wall is at least two extrusion lines of the printer's "
-                           "nozzle (2 x fabrication.printer.nozzle_mm).",
-    "chordal_tolerance_printable": "The mesh chord error is not finer than a tenth of the "
-                                   "printer's resolution (a finer mesh prints the same).",
-    "chordal_tolerance_radius": "The mesh chord error is at most a quarter of the channel "
-                                "radius, so a tube keeps its round cross-section.",
-    "schedule_samples": "The pressure schedule and its ramp-in have at most fabrication.limits."
-                        "max_schedule_samples rows.",
-    "schedule_time_step": "Schedule rows are at least 1 us apart, so the times written with 6 "
-                          "decimals stay distinct.",
-    "triangle_budget": "The estimated triangles of all written solids are within fabrication."
-                       "limits.max_triangles (a coarser chordal tolerance gives fewer).",
-    "memory_budget": "The estimated peak memory of the build is within fabrication.limits."
-                     "max_memory_mb.",
     # layout (issue 2)
     "network_counts": "Each of the two channel networks holds at least one channel.",
     "channel_spacing": "Neighbouring channels are at least two radii plus the minimum gap apart, "

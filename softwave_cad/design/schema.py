@@ -12,7 +12,6 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from ..foundation.errors import FieldError
 
-
 MIN_LENGTH_MM = 1e-3  # a micrometre: no length of a body, channel, mold or sheet is shorter
 
 
@@ -96,7 +95,7 @@ class Actuation(_Strict):
                                      description="check fails if predicted TWR exceeds this")
 
     @model_validator(mode="after")
-    def _limits_ordered(self) -> "Actuation":
+    def _limits_ordered(self) -> Actuation:
         if self.controller_min_mbar >= self.controller_max_mbar:
             raise FieldError("actuation.controller_min_mbar", self.controller_min_mbar,
                              f"must be < actuation.controller_max_mbar = "
@@ -120,11 +119,14 @@ class Core(_Strict):
 class Mold(_Strict):
     """PLA casting mold settings."""
 
-    wall_mm: float = Field(ge=MIN_LENGTH_MM, le=100, description="mold wall and floor thickness, mm")
+    wall_mm: float = Field(ge=MIN_LENGTH_MM, le=100,
+                           description="mold wall and floor thickness, mm")
     seat_clearance_mm: float = Field(ge=0, le=2, description="radial clearance of stub seats")
-    pin_diameter_mm: float = Field(ge=MIN_LENGTH_MM, le=50, description="registration pin diameter, mm")
+    pin_diameter_mm: float = Field(ge=MIN_LENGTH_MM, le=50,
+                                   description="registration pin diameter, mm")
     pin_clearance_mm: float = Field(ge=0, le=2, description="radial clearance of pin holes")
-    pour_diameter_mm: float = Field(ge=MIN_LENGTH_MM, le=50, description="pour opening diameter, mm")
+    pour_diameter_mm: float = Field(ge=MIN_LENGTH_MM, le=50,
+                                    description="pour opening diameter, mm")
     vent_diameter_mm: float = Field(ge=MIN_LENGTH_MM, le=20, description="vent diameter, mm")
     split: bool = Field(True, description="split halves along x into sections fitting the bed")
 

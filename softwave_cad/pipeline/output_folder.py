@@ -31,8 +31,8 @@ import shutil
 import signal
 import stat
 import time
+from collections.abc import Iterator
 from pathlib import Path
-from typing import Iterator
 
 from ..foundation.errors import InputError
 from ..foundation.files import os_reason, short
@@ -51,7 +51,7 @@ def _p(path: object) -> str:
 
 
 def _refuse(path: Path, why: str) -> InputError:
-    return InputError(f"{_p((path))}: {why}; nothing was written (move it away, or "
+    return InputError(f"{_p(path)}: {why}; nothing was written (move it away, or "
                       "choose another -o or design name)")
 
 
@@ -180,7 +180,7 @@ def make_root(out_root: Path) -> list[Path]:
         missing.append(p)
         p = p.parent
     if not p.is_dir():
-        raise InputError(f"-o {_p((out_root))}: {_p((p))} is not a folder")
+        raise InputError(f"-o {_p(out_root)}: {_p(p)} is not a folder")
     created: list[Path] = []
     for d in reversed(missing):
         try:
@@ -189,7 +189,7 @@ def make_root(out_root: Path) -> list[Path]:
             continue  # made meanwhile by someone else: not ours
         except OSError as exc:
             remove_created(created[::-1])
-            raise InputError(f"-o {_p((out_root))}: cannot create {_p((d))} "
+            raise InputError(f"-o {_p(out_root)}: cannot create {_p(d)} "
                              f"({os_reason(exc)})") from None
         created.append(d)
     return created[::-1]
@@ -218,7 +218,7 @@ def make_temp(out_root: Path, name: str) -> Path:
             "created_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}))
     except OSError as exc:
         shutil.rmtree(tmp, ignore_errors=True)
-        raise InputError(f"-o {_p((out_root))}: cannot write the build there "
+        raise InputError(f"-o {_p(out_root)}: cannot write the build there "
                          f"({os_reason(exc)})") from None
     return tmp
 
@@ -257,7 +257,7 @@ def swap_in(tmp: Path, final: Path, source: str | None, force: bool) -> None:
         except OSError as exc:
             if old is not None and not os.path.lexists(final):
                 os.rename(old, final)
-            raise InputError(f"{_p((final))}: cannot put the build in place "
+            raise InputError(f"{_p(final)}: cannot put the build in place "
                              f"({os_reason(exc)}); the earlier build is unchanged") from None
     if old is not None:
         shutil.rmtree(old, ignore_errors=True)
