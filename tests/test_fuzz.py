@@ -266,3 +266,104 @@ def test_mutated_designs_build(tmp_path):
         _write(design, data)
         _build_case(f"{key}={value}", case, design, case / "out", f"m{i}",
                     cls="mutated_builds")
+
+
+def _wave_csv(rng: random.Random, frames: int = 60, positions: int = 16) -> list[list[str]]:
+    """A clean travelling wave y = A cos(2 pi f t - k x) as CSV rows (header first)."""
+    import math  # noqa: PLC0415
+
+    f, k, amp = rng.uniform(0.2, 2.0), 2 * math.pi / rng.uniform(80, 200), rng.uniform(1, 5)
+    xs = [10.0 + 260.0 * i / (positions - 1) for i in range(positions)]
+    rows = [["t_s"] + [f"{x:.3f}" for x in xs]]
+    for j in range(frames):
+        t = j / (30.0 * f)
+        rows.append([f"{t:.6f}"] + [f"{amp * math.cos(2 * math.pi * f * t - k * x):.5f}"
+                                    for x in xs])
+    return rows
+
+
+def test_analyze_and_calibrate_inputs_mutated(tmp_path):
+    """A small class for the data side (its own hardening is tested with analyze): seeded
+    cell, row and option mutations of a clean record and of a calibration table."""
+    import numpy as np  # noqa: PLC0415
+
+    rng = random.Random(f"{SEED}-data")
+    garbage = ["", "nan", "inf", "-inf", "1e300", "-1e300", "1e-300", "abc", "0x10", "1_0",
+               " 1 ", "true", "x" * 200_000, "1e999", "--1", "\u00e9"]
+    data = tmp_path / "wave.csv"
+    out = tmp_path / "out"
+    cases: list[tuple[str, bytes, list[str]]] = []
+    base = _wave_csv(rng)
+    text = lambda rows: ("\n".join(",".join(r) for r in rows) + "\n").encode()  # noqa: E731
+    cases.append(("clean", text(base), []))
+    for i in range(24):
+        rows = [list(r) for r in base]
+        r, c = rng.randrange(len(rows)), rng.randrange(len(rows[0]))
+        rows[r][c] = rng.choice(garbage)
+        cases.append((f"cell_{i}", text(rows), []))
+    for i in range(6):
+        rows = [list(r) for r in base]
+        op = rng.choice(["drop_cell", "dup_time", "reverse", "extra_col", "one_frame", "shuffle"])
+        if op == "drop_cell":
+            rows[rng.randrange(1, len(rows))].pop()
+        elif op == "dup_time":
+            rows[2][0] = rows[1][0]
+        elif op == "reverse":
+            rows = rows[:1] + rows[1:][::-1]
+        elif op == "extra_col":
+            rows[3].append("1.0")
+        elif op == "one_frame":
+            rows = rows[:2]
+        else:
+            body = rows[1:]
+            rng.shuffle(body)
+            rows = rows[:1] + body
+        cases.append((f"rows_{op}_{i}", text(rows), []))
+    cases += [("empty", b"", []), ("header_only", text(base[:1]), []),
+              ("bom", b"\xef\xbb\xbf" + text(base), []),
+              ("binary", bytes(rng.getrandbits(8) for _ in range(2048)), [])]
+    for opt in (["--frequency", "0"], ["--frequency", "-1"], ["--frequency", "nan"],
+                ["--frequency", "inf"], ["--frequency", "1e300"], ["--nx", "0"],
+                ["--nt", "65"], ["--max-frames", "1"], ["--max-cell-chars", "16"]):
+        cases.append(("option_" + "_".join(opt), text(base), opt))
+    for case, blob, opts in cases:
+        data.write_bytes(blob)
+        before = tree_digest(tmp_path)
+        run = run_main("analyze", str(data), *opts)
+        _assert_case("analyze", case, run, CHECK_BOUND_S, _diff(before, tree_digest(tmp_path)),
+                     leftover_temporaries(tmp_path))
+    npz = tmp_path / "wave.npz"
+    t = np.linspace(0, 2, 40)
+    x = np.linspace(10, 270, 16)
+    y = np.cos(2 * np.pi * 0.5 * t[:, None] - 0.05 * x[None, :])
+    for case, arrays in [("npz_clean", {"t": t, "x": x, "y": y}),
+                         ("npz_empty", {"t": t[:0], "x": x, "y": y[:0]}),
+                         ("npz_2d_t", {"t": y, "x": x, "y": y}),
+                         ("npz_strings", {"t": t.astype(str), "x": x, "y": y}),
+                         ("npz_complex", {"t": t, "x": x, "y": y.astype(complex)}),
+                         ("npz_missing_y", {"t": t, "x": x}),
+                         ("npz_tiny_x", {"t": t, "x": x * 1e-300, "y": y}),
+                         ("npz_huge_t", {"t": t * 1e300, "x": x, "y": y})]:
+        np.savez(npz, **arrays)
+        before = tree_digest(tmp_path)
+        run = run_main("analyze", str(npz))
+        _assert_case("analyze", case, run, CHECK_BOUND_S, _diff(before, tree_digest(tmp_path)),
+                     leftover_temporaries(tmp_path))
+    cal = tmp_path / "cal.csv"
+    cal_rows = [["p_mbar", "angle_rad"]] + [[f"{p:.1f}", f"{0.8 * p / 9700 * 12:.6f}"]
+                                            for p in range(-300, 301, 50) if p]
+    for i in range(16):
+        rows = [list(r) for r in cal_rows]
+        if i:
+            rows[rng.randrange(len(rows))][rng.randrange(2)] = rng.choice(garbage)
+        cal.write_bytes(text(rows))
+        opts = ["--channels", rng.choice(["12", "0", "1e30", "-3", "100001", "12"]),
+                "--youngs-modulus-mpa", rng.choice(["0.97", "0", "inf", "nan", "-1", "1e-300"])]
+        if i % 4 == 0:
+            opts += ["-o", str(out / f"c{i}")]
+        before = tree_digest(tmp_path, skip=lambda p: p == out)
+        run = run_main("calibrate", str(cal), *opts)
+        _assert_case("calibrate", f"cal_{i}:{' '.join(opts)}", run, CHECK_BOUND_S,
+                     _diff(before, tree_digest(tmp_path, skip=lambda p: p == out)),
+                     leftover_temporaries(tmp_path))
+    assert FIGURES["analyze"]["passed_or_built"] >= 1 and FIGURES["calibrate"]["cases"] == 16
