@@ -270,7 +270,7 @@ def test_mutated_designs_build(tmp_path):
 
 def _wave_csv(rng: random.Random, frames: int = 60, positions: int = 16) -> list[list[str]]:
     """A clean travelling wave y = A cos(2 pi f t - k x) as CSV rows (header first)."""
-    import math  # noqa: PLC0415
+    import math
 
     f, k, amp = rng.uniform(0.2, 2.0), 2 * math.pi / rng.uniform(80, 200), rng.uniform(1, 5)
     xs = [10.0 + 260.0 * i / (positions - 1) for i in range(positions)]
@@ -285,7 +285,7 @@ def _wave_csv(rng: random.Random, frames: int = 60, positions: int = 16) -> list
 def test_analyze_and_calibrate_inputs_mutated(tmp_path):
     """A small class for the data side (its own hardening is tested with analyze): seeded
     cell, row and option mutations of a clean record and of a calibration table."""
-    import numpy as np  # noqa: PLC0415
+    import numpy as np
 
     rng = random.Random(f"{SEED}-data")
     garbage = ["", "nan", "inf", "-inf", "1e300", "-1e300", "1e-300", "abc", "0x10", "1_0",
@@ -294,7 +294,7 @@ def test_analyze_and_calibrate_inputs_mutated(tmp_path):
     out = tmp_path / "out"
     cases: list[tuple[str, bytes, list[str]]] = []
     base = _wave_csv(rng)
-    text = lambda rows: ("\n".join(",".join(r) for r in rows) + "\n").encode()  # noqa: E731
+    text = lambda rows: ("\n".join(",".join(r) for r in rows) + "\n").encode()
     cases.append(("clean", text(base), []))
     for i in range(24):
         rows = [list(r) for r in base]
