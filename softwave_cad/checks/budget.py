@@ -2,10 +2,10 @@
 (no layout, no routing), and the printing/physics floors; `check` runs these first and stops
 at the first failure, so every accepted file is checked in seconds.
 
-Estimates (upper bounds, compared with the measured builds in tests/test_budget.py):
+Estimates (upper bounds, compared with a measured build in tests/test_safety.py):
 
 * triangles: every core network is a swept ring of ``ring_segments(r, tol)`` sides; its
-  stations are those of ``kernels.tube.path_samples`` - per channel two quarter turns of the
+  stations are those of ``geometry.sweep`` path samples - per channel two quarter turns of the
   bend radius and three straight pieces, and the lane along the pre-curve sampled at its
   smallest radius. Solids written: every core in its STL and in the assembly
   (``SOLID_COPIES``), plus the body and mold surfaces along the pre-curve.
@@ -13,8 +13,8 @@ Estimates (upper bounds, compared with the measured builds in tests/test_budget.
   plus the schedule and the predicted wave as float64 tables, plus the interpreter's base,
   plus the OCC kernel when the design's formats ask for STEP (``--formats`` on the command
   line is not seen by `check`).
-* schedule: ``samples_per_cycle * cycles`` rows; consecutive times must stay distinct at the
-  6 decimals ``pressure_schedule.csv`` writes.
+* schedule: ``samples_per_cycle * (cycles + ramp_in_cycles)`` rows (schedule and ramp-in);
+  consecutive times must stay distinct at the 6 decimals ``pressure_schedule.csv`` writes.
 """
 
 from __future__ import annotations
@@ -76,7 +76,7 @@ def estimate(design: Design) -> BuildEstimate:
     copies = SOLID_COPIES + (1.0 if "3mf" in fmts else 0.0)  # a core's own 3MF too
     triangles = int(MARGIN * (copies * tri_cores + tri_body))
     a = design.actuation
-    samples = a.samples_per_cycle * a.cycles
+    samples = a.samples_per_cycle * (a.cycles + a.ramp_in_cycles)  # schedule + ramp-in rows
     table_mb = (samples * 8 + PREDICTED_FRAMES * a.cycles * PREDICTED_POINTS * 4) * 8 / 1e6
     memory = BASE_MEMORY_MB + triangles * BYTES_PER_TRIANGLE / 1e6 + table_mb
     if "step" in fmts:
@@ -113,8 +113,9 @@ def budget_checks(design: Design) -> list[CheckResult]:
     dt = 1.0 / (design.wave.frequency_hz * a.samples_per_cycle)
     out += [
         check("schedule_samples", est.schedule_samples, "<=", lim.max_schedule_samples,
-              "rows", f"samples_per_cycle x cycles = {a.samples_per_cycle} x {a.cycles} rows "
-              "exceed fabrication.limits.max_schedule_samples", group=GROUP),
+              "rows", f"samples_per_cycle x (cycles + ramp_in_cycles) = {a.samples_per_cycle} x "
+              f"{a.cycles + a.ramp_in_cycles} rows exceed "
+              "fabrication.limits.max_schedule_samples", group=GROUP),
         check("schedule_time_step", dt, ">=", SCHEDULE_TIME_STEP_S, "s",
               f"{a.samples_per_cycle} samples per cycle at {design.wave.frequency_hz:g} Hz "
               f"are {dt:.3g} s apart: pressure_schedule.csv times (6 decimals) would repeat",
