@@ -5,4 +5,4 @@ Every bench module exposes ``run(out_dir, quick) -> dict`` writing its CSV/PNG f
 :func:`softwave_cad.bench.timing.measure`.
 """
 
-BENCHES = ("math", "geometry", "pipeline", "scaling", "coldstart", "stability")
+BENCHES = ("math", "geometry", "pipeline", "scaling", "coldstart", "stability", "baseline")

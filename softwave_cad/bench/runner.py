@@ -120,6 +120,19 @@ def key_figures(summary: dict[str, Any]) -> list[tuple[str, str, str]]:
                   f"{c['build_stl_s']:.2f} s / {c['build_stl_step_s']:.2f} s"),
                  ("coldstart", "STL-only run imports cadquery/OCP",
                   "no" if c["stl_only_kernel_free"] else "YES (bug)")]
+    if "baseline" in b:
+        for name, t in b["baseline"]["templates"].items():
+            med, rat = t["medians_s"], t["ratios"]
+            cases = " / ".join(f"{c} {med[c]:.2f} s" for c in ("full", "bare", "cadquery",
+                                                                 "openscad") if c in med)
+            rows.append(("baseline", f"{name} whole processes (median)", cases))
+            if "full_over_bare" in rat:
+                rows.append(("baseline", f"{name} full build / bare manifold3d script",
+                             f"x{rat['full_over_bare']:.2f}"))
+            for c in ("cadquery", "openscad"):
+                if f"{c}_over_full" in rat:
+                    rows.append(("baseline", f"{name} {c} / full build",
+                                 f"x{rat[f'{c}_over_full']:.2f}"))
     if "stability" in b:
         st = b["stability"]
         rows.append(("stability", f"{st['points']} points",

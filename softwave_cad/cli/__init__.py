@@ -6,13 +6,21 @@ Exit codes: 0 success, 1 design check or proof failed, 2 unusable input.
 
 from __future__ import annotations
 
-import importlib
-import importlib.util
-import sys
+import os
 
-import click
+# Every matrix of a build is small (a few hundred rows); OpenBLAS's worker threads only
+# contend for the cores: a (49 x 281) @ (281 x 100) product of the wave identification took
+# 32 ms threaded against 0.1 ms on one thread on the 2-core bench machine (prediction stage
+# 1.26 s -> 0.17 s). Set before numpy loads; a value the user set wins.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-from ..foundation.errors import SoftwaveError
+import importlib  # noqa: E402
+import importlib.util  # noqa: E402
+import sys  # noqa: E402
+
+import click  # noqa: E402
+
+from ..foundation.errors import SoftwaveError  # noqa: E402
 
 # subcommand name -> module under softwave_cad.cli exposing a click command named `command`
 COMMANDS = {

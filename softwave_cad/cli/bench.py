@@ -27,7 +27,8 @@ def _parse_only(text: str | None) -> tuple[str, ...]:
               type=click.Path(file_okay=False), help="folder for CSVs, PNGs and bench.json")
 @click.option("--quick", is_flag=True, help="small inputs and single runs (about a minute)")
 @click.option("--only", default=None,
-              help="comma list of benches: math,geometry,pipeline,scaling,coldstart,stability")
+              help="comma list of benches: math,geometry,pipeline,scaling,coldstart,stability,"
+                   "baseline")
 def command(out: str, quick: bool, only: str | None) -> None:
     """Benchmark the kernels, the pipeline, scaling and cold start; map where designs stop."""
     from pathlib import Path  # noqa: PLC0415

@@ -15,6 +15,8 @@ welds vertices closer than :data:`MERGE_TOL_MM` and rebuilds the manifold (manif
 
 from __future__ import annotations
 
+import weakref
+
 import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial import cKDTree
@@ -40,19 +42,33 @@ def _checked(man: "m3d.Manifold", op: str) -> "m3d.Manifold":
     return man
 
 
+# The manifold each MeshData was made from or converted to, so that a mesh used in several
+# booleans (the assembly proof intersects every core with every mold part) is converted once.
+# MeshData is frozen and hashed by identity; an entry lives as long as its mesh.
+_MANIFOLD_OF: "weakref.WeakKeyDictionary[MeshData, m3d.Manifold]" = weakref.WeakKeyDictionary()
+
+
 def to_manifold(mesh: MeshData, op: str = "mesh") -> "m3d.Manifold":
-    """Manifold of a closed oriented MeshData (float64)."""
+    """Manifold of a closed oriented MeshData (float64); the one it came from when it left
+    :func:`to_meshdata` (manifolds are immutable, so sharing one is safe)."""
+    known = _MANIFOLD_OF.get(mesh)
+    if known is not None:
+        return known
     # np.array copies: nanobind refuses the read-only arrays to_meshdata returns
     mesh64 = m3d.Mesh64(np.array(mesh.vertices, dtype=np.float64, order="C"),
                         np.array(mesh.faces, dtype=np.uint64, order="C"))
-    return _checked(m3d.Manifold(mesh64), op)
+    man = _checked(m3d.Manifold(mesh64), op)
+    _MANIFOLD_OF[mesh] = man
+    return man
 
 
 def to_meshdata(man: "m3d.Manifold") -> MeshData:
-    """Float64 vertices and int64 faces of a manifold."""
+    """Float64 vertices and int64 faces of a manifold (remembered for :func:`to_manifold`)."""
     mesh = man.to_mesh64()
-    return MeshData(np.asarray(mesh.vert_properties)[:, :3],
-                    np.asarray(mesh.tri_verts).astype(np.int64))
+    out = MeshData(np.asarray(mesh.vert_properties)[:, :3],
+                   np.asarray(mesh.tri_verts).astype(np.int64))
+    _MANIFOLD_OF[out] = man
+    return out
 
 
 def _rotation_z_to(d: NDArray[np.float64]) -> NDArray[np.float64]:

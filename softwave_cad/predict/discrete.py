@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass, field
+from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -173,7 +174,15 @@ def _amplitude(c: NDArray[np.float64]) -> float:
 def discrete_working_point(design: Design, layout: Layout,
                            theta_rad: float | None = None) -> WorkingPoint | None:
     """Working point of the discrete layout at theta (default the design's), or None when
-    there is none (amplitude A unreachable, or D independent of p_hat).
+    there is none; memoised per (design, layout, theta): checks, tables, prediction and
+    report all ask for it and both inputs are frozen."""
+    return _working_point(design, layout, theta_rad)
+
+
+@lru_cache(maxsize=32)
+def _working_point(design: Design, layout: Layout,
+                   theta_rad: float | None = None) -> WorkingPoint | None:
+    """The working point, or None (amplitude A unreachable, or D independent of p_hat).
 
     y is affine in a common p_hat (effective pressures are p_hat times a fixed waveform) and
     the identification is linear in y, so c(r) = c0 + r c1 with r = p_hat / p0 from two
