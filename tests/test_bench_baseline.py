@@ -53,10 +53,10 @@ def test_bare_script_writes_the_same_solids(tmp_path):
     assert "softwave_cad" not in baseline.BARE_SCRIPT.split('"""', 2)[2]
     assert len(spec["leaves"]) == 4
     out = tmp_path / "out"
-    wall, code, err = baseline.run_case([[sys.executable, str(tmp_path / "baseline" /
-                                                               "bare_manifold.py"),
-                                          str(folder / "parts.json"), str(out)]])
-    assert code == 0, err
+    run = baseline.run_case([[sys.executable, str(tmp_path / "baseline" / "bare_manifold.py"),
+                              str(folder / "parts.json"), str(out)]])
+    assert run.exit_code == 0, run.error
+    assert run.cpu_s > 0 and run.wall_s > 0
     vols = baseline.stl_volumes(out)
     exact = _closed_forms()
     for p in parts:
@@ -97,10 +97,9 @@ def test_plain_cadquery_script_writes_the_same_solids(tmp_path):
     (tmp_path / "plain_cadquery.py").write_text(baseline.CADQUERY_SCRIPT)
     (tmp_path / "parts.pickle").write_bytes(pickle.dumps({"tol": TOL, "radius": 1.0,
                                                           "parts": parts}))
-    wall, code, err = baseline.run_case([[sys.executable, str(tmp_path / "plain_cadquery.py"),
-                                          str(tmp_path / "parts.pickle"),
-                                          str(tmp_path / "out")]])
-    assert code == 0, err
+    run = baseline.run_case([[sys.executable, str(tmp_path / "plain_cadquery.py"),
+                              str(tmp_path / "parts.pickle"), str(tmp_path / "out")]])
+    assert run.exit_code == 0, run.error
     vols = baseline.stl_volumes(tmp_path / "out")
     for name, v in _closed_forms().items():
         assert abs(vols[name] - v) / v < _bound(name)
@@ -110,15 +109,19 @@ def test_ratios_failures_and_table():
     assert baseline.ratios({"full": 6.0, "bare": 1.5, "cadquery": 9.0}) == {
         "full_over_bare": 4.0, "cadquery_over_full": 1.5}
     assert baseline.ratios({"bare": 1.0}) == {}
-    wall, code, err = baseline.run_case([[sys.executable, "-c", "import sys; "
-                                          "sys.exit('boom on purpose')"]])
-    assert code == 1 and "boom on purpose" in err
+    run = baseline.run_case([[sys.executable, "-c", "import sys; sys.exit('boom on purpose')"]])
+    assert run.exit_code == 1 and "boom on purpose" in run.error
+    # CPU time of the children: a process that spins ~0.3 s of CPU reports at least that
+    spin = baseline.run_case([[sys.executable, "-c", "import time\nt = time.process_time()\n"
+                               "while time.process_time() - t < 0.3: pass"]])
+    assert spin.exit_code == 0 and spin.cpu_s >= 0.3 and spin.wall_s >= spin.cpu_s * 0.5
     summary = {"benches": {"baseline": {"templates": {"straight": {
         "medians_s": {"full": 6.0, "bare": 1.5, "openscad": 30.0},
         "ratios": baseline.ratios({"full": 6.0, "bare": 1.5, "openscad": 30.0}),
+        "cpu_ratios": {"full_over_bare": 3.0},
         "solids": []}}}}}
     rows = {r[1]: r[2] for r in key_figures(summary)}
-    assert rows["straight full build / bare manifold3d script"] == "x4.00"
+    assert rows["straight full build / bare manifold3d script"] == "x4.00 (CPU time x3.00)"
     assert rows["straight openscad / full build"] == "x5.00"
     assert "full 6.00 s / bare 1.50 s / openscad 30.00 s" in rows[
         "straight whole processes (median)"]

@@ -127,8 +127,10 @@ def key_figures(summary: dict[str, Any]) -> list[tuple[str, str, str]]:
                                                                  "openscad") if c in med)
             rows.append(("baseline", f"{name} whole processes (median)", cases))
             if "full_over_bare" in rat:
+                cpu = t.get("cpu_ratios", {}).get("full_over_bare")
                 rows.append(("baseline", f"{name} full build / bare manifold3d script",
-                             f"x{rat['full_over_bare']:.2f}"))
+                             f"x{rat['full_over_bare']:.2f}" + (
+                                 f" (CPU time x{cpu:.2f})" if cpu else "")))
             for c in ("cadquery", "openscad"):
                 if f"{c}_over_full" in rat:
                     rows.append(("baseline", f"{name} {c} / full build",
