@@ -44,7 +44,8 @@ import numpy as np
 from ..design.schema import Design
 from ..parts.description import (Box, Cylinder, Difference, Intersection, Node, Part, Prism,
                                  Sweep, Union_)
-from .designs import TEMPLATES, TEMPLATES_DIR, template_design
+from ..design.templates import template_text
+from .designs import TEMPLATES, current_base_overrides, template_design
 from .timing import write_csv
 
 CASES = ("full", "bare", "cadquery", "openscad")
@@ -187,12 +188,16 @@ def write_inputs(design: Design, folder: Path) -> dict[str, Any]:
 
 def commands(template: str, folder: Path, out: Path, scad: list[Path]
              ) -> dict[str, list[list[str]]]:
-    """case -> the command lines of one run (OpenSCAD: one per solid)."""
+    """case -> the command lines of one run (OpenSCAD: one per solid); the template's TOML
+    is written into ``folder`` for the full build."""
     py = sys.executable
+    design = folder / f"{template}.toml"
+    design.write_text(template_text(template), encoding="utf-8")
+    sets = [a for k, v in current_base_overrides().items()
+            for a in ("--set", f"{k}={json.dumps(v)}")]  # bench --set reaches the build too
     cmds = {
-        "full": [[py, "-c", "from softwave_cad.cli import main; main()", "build",
-                  str(TEMPLATES_DIR / f"{template}.toml"), "-o", str(out / "full"), "-q",
-                  "--formats", "stl"]],
+        "full": [[py, "-c", "from softwave_cad.cli import main; main()", "build", str(design),
+                  "-o", str(out / "full"), "-q", "--formats", "stl", *sets]],
         "bare": [[py, str(folder.parent / "bare_manifold.py"), str(folder / "parts.json"),
                   str(out / "bare")]],
         "cadquery": [[py, str(folder.parent / "plain_cadquery.py"),

@@ -14,13 +14,18 @@ import os
 # 1.26 s -> 0.17 s). Set before numpy loads; a value the user set wins.
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
+import contextlib  # noqa: E402
 import importlib  # noqa: E402
 import importlib.util  # noqa: E402
+import signal  # noqa: E402
 import sys  # noqa: E402
+import warnings  # noqa: E402
+from typing import Any, Iterator  # noqa: E402
 
 import click  # noqa: E402
 
 from ..foundation.errors import SoftwaveError  # noqa: E402
+from ..foundation.files import os_reason, short  # noqa: E402
 
 # subcommand name -> module under softwave_cad.cli exposing a click command named `command`
 COMMANDS = {
@@ -30,6 +35,7 @@ COMMANDS = {
     "analyze": "analyze",
     "calibrate": "calibrate",
     "bench": "bench",
+    "schema": "schema",
 }
 
 
@@ -44,6 +50,15 @@ class _LazyGroup(click.Group):
             return None
         return importlib.import_module(f"{__name__}.{mod}").command
 
+    def invoke(self, ctx: click.Context) -> object:
+        """Run the subcommand; an error of the tool becomes one line on stderr and its exit code
+        (also under click's CliRunner, which tests use in-process)."""
+        try:
+            return super().invoke(ctx)
+        except SoftwaveError as exc:
+            click.echo(f"error: {exc}", err=True)
+            raise click.exceptions.Exit(exc.exit_code) from None
+
 
 @click.group(cls=_LazyGroup)
 @click.version_option(package_name="softwave-cad")
@@ -51,19 +66,73 @@ def cli() -> None:
     """Design, fabricate and drive fluid-driven traveling-wave soft robots."""
 
 
-def main(argv: list[str] | None = None) -> None:
-    """Entry point: one-line errors on stderr, exit code from the error class."""
+class Interrupted(BaseException):
+    """SIGINT or SIGTERM arrived: unwinds like KeyboardInterrupt (every ``finally`` and
+    ``except BaseException`` cleanup runs), then exits 128 + signal number."""
+
+    def __init__(self, signum: int):
+        self.signum = signum
+        super().__init__(signal.Signals(signum).name)
+
+
+def _raise_interrupted(signum: int, frame: Any) -> None:
+    raise Interrupted(signum)
+
+
+@contextlib.contextmanager
+def _signals_raise() -> Iterator[None]:
+    """SIGINT and SIGTERM raise :class:`Interrupted` (main thread only), restored after."""
+    old: dict[int, Any] = {}
     try:
-        cli.main(args=argv, prog_name="softwave-cad", standalone_mode=False)
-    except SoftwaveError as exc:
-        click.echo(f"error: {exc}", err=True)
-        sys.exit(exc.exit_code)
-    except click.exceptions.Abort:
-        click.echo("aborted", err=True)
-        sys.exit(130)
-    except click.exceptions.Exit as exc:
-        sys.exit(exc.exit_code)
-    except click.ClickException as exc:
-        exc.show()
-        sys.exit(2)
-    sys.exit(0)
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            old[sig] = signal.signal(sig, _raise_interrupted)
+    except ValueError:  # not the main thread: leave the handlers alone
+        pass
+    try:
+        yield
+    finally:
+        for sig, handler in old.items():
+            signal.signal(sig, handler)
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Entry point: one-line errors on stderr, exit code from the error class; SIGINT and
+    SIGTERM clean up and exit 130 / 143; warnings are not printed (a refusal is one line)."""
+    code = 0
+    with _signals_raise(), warnings.catch_warnings():
+        if not sys.warnoptions:
+            warnings.simplefilter("ignore")
+        try:
+            # non-standalone click returns the code of a click Exit (our errors become one)
+            ret = cli.main(args=argv, prog_name="softwave-cad", standalone_mode=False)
+            code = ret if isinstance(ret, int) else 0
+        except SoftwaveError as exc:
+            click.echo(f"error: {exc}", err=True)
+            code = exc.exit_code
+        except Interrupted as exc:
+            click.echo(f"error: interrupted by {exc}; temporary files removed", err=True)
+            code = 128 + exc.signum
+        except click.exceptions.Abort:
+            click.echo("error: aborted", err=True)
+            code = 130
+        except click.exceptions.Exit as exc:
+            code = exc.exit_code
+        except click.ClickException as exc:
+            hint = ""
+            ctx = getattr(exc, "ctx", None)
+            if ctx is not None:
+                hint = f" (see {ctx.command_path} --help)"
+            click.echo(f"error: {exc.format_message()}{hint}".replace("\n", " "), err=True)
+            code = 2
+        except OSError as exc:  # the file system refused (full, read-only, ...)
+            where = f"{short(exc.filename)}: " if exc.filename else ""
+            click.echo(f"error: {where}{os_reason(exc)}", err=True)
+            code = 2
+        except MemoryError:
+            click.echo("error: out of memory (lower the design's size or "
+                       "fabrication.limits)", err=True)
+            code = 1
+        except RecursionError:
+            click.echo("error: input nested too deeply", err=True)
+            code = 2
+    sys.exit(code)
