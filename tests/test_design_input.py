@@ -19,8 +19,8 @@ def _variant(tmp_path, old: str, new: str, name: str = "d.toml"):
 
 CASES = [
     # (old text, new text, field named, words in the bound)
-    ("height_mm = 9.0", "height_mm = -9.0", "body.height_mm", "> 0"),
-    ("width_mm = 70.0", "width_mm = 0.0", "body.width_mm", "> 0"),
+    ("height_mm = 9.0", "height_mm = -9.0", "body.height_mm", ">= 0.001"),
+    ("width_mm = 70.0", "width_mm = 0.0", "body.width_mm", ">= 0.001"),
     ("amplitude_mm = 2.0", "amplitude_mm = nan", "wave.amplitude_mm", "finite"),
     ("wavelength_mm = 140.0", "wavelength_mm = inf", "wave.wavelength_mm", "finite"),
     ("radius_mm = 1.0", 'radius_mm = "one"', "channels.radius_mm", "type"),
@@ -103,5 +103,5 @@ def test_check_template_passes_and_prints_layout():
     """End to end: the console entry point in a subprocess."""
     r = run_cli_subprocess("check", str(TEMPLATES / "precurved.toml"))
     assert r.returncode == 0, r.stdout + r.stderr
-    assert "all checks pass" in r.stdout
+    assert r.stdout.startswith("precurved: all ") and " checks pass\n" in r.stdout
     assert re.search(r"min centre spacing 4\.000 mm", r.stdout)

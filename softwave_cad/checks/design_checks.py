@@ -13,9 +13,9 @@ from ..foundation.results import CheckResult, check
 from ..foundation.tolerances import TOL
 from ..layout.strain_pattern import layer_sign
 from ..layout.types import Layout
+from ..predict.discrete import design_schedule
 from ..wave.body_curve import body_curve
 from ..wave.density import wavenumber
-from ..wave.schedule_of import schedule_of
 
 
 def _fmt_x(x: float) -> str:
@@ -116,8 +116,8 @@ def precurve_cusp(design: Design) -> CheckResult:
 
 
 def controller_limits(design: Design, layout: Layout) -> list[CheckResult]:
-    """Schedule extremes within the controller range."""
-    sched = schedule_of(design, layout)
+    """Extremes of the written schedule (:func:`design_schedule`) within the controller range."""
+    sched = design_schedule(design, layout)
     lo, hi = sched.extremes()
     a = design.actuation
     return [

@@ -10,6 +10,7 @@ from ..foundation.results import CheckResult
 from ..layout.rules import make_layout
 from ..layout.types import Layout
 from ..predict.checks import prediction_checks
+from .budget import budget_checks
 from .design_checks import layout_checks
 from .fabrication import fabrication_checks
 
@@ -39,8 +40,14 @@ def _extra_checks(design: Design, layout: Layout) -> list[CheckResult]:
 
 
 def run_checks(design: Design, with_extras: bool = True) -> CheckReport:
-    """Make the layout and run every check; a layout that cannot be made is a failed check."""
+    """Make the layout and run every check; a layout that cannot be made is a failed check.
+
+    The bounded-work checks (``budget``) come first: a design over its limits is refused
+    before any layout or routing work, so `check` stays fast for every accepted file."""
     rep = CheckReport()
+    rep.results += budget_checks(design)
+    if not rep.passed:
+        return rep
     try:
         layout = make_layout(design)
     except DesignCheckError as exc:

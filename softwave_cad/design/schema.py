@@ -12,28 +12,34 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from ..foundation.errors import FieldError
 
+MIN_LENGTH_MM = 1e-3  # a micrometre: no length of a body, channel, mold or sheet is shorter
+
 
 class _Strict(BaseModel):
+    """Strict types: a string or a bool is not a number, a number is not a bool (issue 13)."""
+
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False, frozen=True,
-                              validate_default=True)
+                              validate_default=True, strict=True)
 
 
 class Body(_Strict):
     """The silicone body: a slender beam, x along the length, y up, z across."""
 
-    length_mm: float = Field(gt=0, le=5000, description="body length l along x, mm")
-    height_mm: float = Field(gt=0, le=200, description="body height h (thickness), mm")
-    width_mm: float = Field(gt=0, le=1000, description="body width w across z, mm")
-    youngs_modulus_mpa: float = Field(gt=0, le=100, description="Young's modulus E, MPa")
+    length_mm: float = Field(ge=MIN_LENGTH_MM, le=5000, description="body length l along x, mm")
+    height_mm: float = Field(ge=MIN_LENGTH_MM, le=200, description="body height h (thickness), mm")
+    width_mm: float = Field(ge=MIN_LENGTH_MM, le=1000, description="body width w across z, mm")
+    youngs_modulus_mpa: float = Field(ge=0.01, le=100,
+                                      description="Young's modulus E, MPa (real elastomers: "
+                                      "0.01 MPa gels to 100 MPa stiff rubbers)")
     density_kg_m3: float = Field(gt=100, le=5000, description="silicone density, kg/m^3")
 
 
 class Wave(_Strict):
     """The target wave y(x,t) = A cos(omega t - k x)."""
 
-    amplitude_mm: float = Field(gt=0, le=100, description="wave amplitude A, mm")
-    wavelength_mm: float = Field(gt=0, le=5000, description="wavelength lambda, mm")
-    frequency_hz: float = Field(gt=0, le=50, description="actuation frequency f, Hz")
+    amplitude_mm: float = Field(ge=MIN_LENGTH_MM, le=100, description="wave amplitude A, mm")
+    wavelength_mm: float = Field(ge=MIN_LENGTH_MM, le=5000, description="wavelength lambda, mm")
+    frequency_hz: float = Field(ge=1e-3, le=50, description="actuation frequency f, Hz")
     direction: Literal["forward", "backward"] = Field(
         "forward", description="forward = towards +x; backward flips the sign of theta")
 
@@ -41,7 +47,7 @@ class Wave(_Strict):
 class Channels(_Strict):
     """Embedded channel networks (circular cross-section, on the mid-surface)."""
 
-    radius_mm: float = Field(gt=0, le=20, description="channel radius r, mm")
+    radius_mm: float = Field(ge=MIN_LENGTH_MM, le=20, description="channel radius r, mm")
     min_gap_mm: float = Field(ge=0, le=50, description="minimal wall between channels, mm")
     count_per_network: int = Field(ge=1, le=5000,
                                    description="channels per network of the paper's rule")
@@ -64,7 +70,7 @@ class Actuation(_Strict):
     mode: Literal["straight", "auxiliary", "precurved"] = Field(
         description="straight: +/- gauge pressure; auxiliary: positive + third channel; "
         "precurved: positive pressures on a pre-curved body")
-    gamma: float = Field(gt=0, le=10, description="gamma+ = d(psi)/d(p/E), rad per unit p/E")
+    gamma: float = Field(ge=1e-3, le=10, description="gamma+ = d(psi)/d(p/E), rad per unit p/E")
     gamma_ratio: float = Field(1.0, ge=1, le=5,
                                description="gamma+/gamma- for negative gauge pressure")
     p1_hat_mbar: float | None = Field(None, gt=0, le=1e5,
@@ -79,6 +85,12 @@ class Actuation(_Strict):
                                        description="highest pressure the controller gives, mbar")
     samples_per_cycle: int = Field(100, ge=4, le=100000, description="schedule rows per cycle")
     cycles: int = Field(1, ge=1, le=10000, description="cycles written to the schedule")
+    ramp_in_cycles: int = Field(
+        1, ge=0, le=1000, description="cycles of pressure_ramp_in.csv, played once before "
+        "the looped schedule: every inlet ramps smoothly from 0 mbar; 0 writes no ramp")
+    working_point: Literal["discrete", "continuous"] = Field(
+        "discrete", description="default p_hat: discrete = where the built layout makes the "
+        "designed wave (amplitude A straight, least D pre-curved); continuous = p0")
     max_predicted_twr: float = Field(1.0, ge=0, le=1,
                                      description="check fails if predicted TWR exceeds this")
 
@@ -96,43 +108,64 @@ class Core(_Strict):
 
     profile: Literal["circle", "teardrop"] = Field(
         "circle", description="tube cross-section; teardrop prints flat without support")
-    bend_radius_mm: float = Field(gt=0, le=200,
+    bend_radius_mm: float = Field(ge=MIN_LENGTH_MM, le=200,
                                   description="centreline radius of lane-to-crossing turns, mm")
-    stub_length_mm: float = Field(gt=0, le=500,
+    stub_length_mm: float = Field(ge=MIN_LENGTH_MM, le=500,
                                   description="length of each port stub outside the body, mm")
-    chordal_tolerance_mm: float = Field(0.02, gt=0, le=1,
+    chordal_tolerance_mm: float = Field(0.02, ge=0.001, le=1,
                                         description="max chord error of mesh tessellation, mm")
 
 
 class Mold(_Strict):
     """PLA casting mold settings."""
 
-    wall_mm: float = Field(gt=0, le=100, description="mold wall and floor thickness, mm")
+    wall_mm: float = Field(ge=MIN_LENGTH_MM, le=100,
+                           description="mold wall and floor thickness, mm")
     seat_clearance_mm: float = Field(ge=0, le=2, description="radial clearance of stub seats")
-    pin_diameter_mm: float = Field(gt=0, le=50, description="registration pin diameter, mm")
+    pin_diameter_mm: float = Field(ge=MIN_LENGTH_MM, le=50,
+                                   description="registration pin diameter, mm")
     pin_clearance_mm: float = Field(ge=0, le=2, description="radial clearance of pin holes")
-    pour_diameter_mm: float = Field(gt=0, le=50, description="pour opening diameter, mm")
-    vent_diameter_mm: float = Field(gt=0, le=20, description="vent diameter, mm")
+    pour_diameter_mm: float = Field(ge=MIN_LENGTH_MM, le=50,
+                                    description="pour opening diameter, mm")
+    vent_diameter_mm: float = Field(ge=MIN_LENGTH_MM, le=20, description="vent diameter, mm")
     split: bool = Field(True, description="split halves along x into sections fitting the bed")
 
 
 class Printer(_Strict):
     """FDM printer bed."""
 
-    bed_x_mm: float = Field(gt=0, le=2000, description="bed size along its x, mm")
-    bed_y_mm: float = Field(gt=0, le=2000, description="bed size along its y, mm")
-    max_height_mm: float = Field(gt=0, le=2000, description="max print height, mm")
+    bed_x_mm: float = Field(ge=MIN_LENGTH_MM, le=2000, description="bed size along its x, mm")
+    bed_y_mm: float = Field(ge=MIN_LENGTH_MM, le=2000, description="bed size along its y, mm")
+    max_height_mm: float = Field(ge=MIN_LENGTH_MM, le=2000, description="max print height, mm")
+    nozzle_mm: float = Field(0.4, ge=0.1, le=2, description="nozzle diameter; a printable "
+                             "wall is at least two extrusion lines, mm")
+    resolution_mm: float = Field(0.01, ge=0.001, le=1,
+                                 description="smallest feature step the printer resolves, mm")
 
 
 class StrainLayer(_Strict):
     """Laser-cut limited-strain layer settings."""
 
-    width_mm: float | None = Field(None, gt=0, le=1000,
+    width_mm: float | None = Field(None, ge=MIN_LENGTH_MM, le=1000,
                                    description="strip width; default the body width, mm")
-    sheet_x_mm: float = Field(gt=0, le=5000, description="sheet size along x, mm")
-    sheet_y_mm: float = Field(gt=0, le=5000, description="sheet size along y, mm")
+    sheet_x_mm: float = Field(ge=MIN_LENGTH_MM, le=5000, description="sheet size along x, mm")
+    sheet_y_mm: float = Field(ge=MIN_LENGTH_MM, le=5000, description="sheet size along y, mm")
     kerf_mm: float = Field(ge=0, le=10, description="spacing between nested strips, mm")
     margin_mm: float = Field(5.0, ge=0, le=100, description="sheet margin, mm")
+
+
+class Limits(_Strict):
+    """What one build may cost; `check` refuses by name a design whose estimate exceeds them
+    (checks/budget.py). The bounds keep a limit from being switched off."""
+
+    max_triangles: int = Field(5_000_000, ge=1000, le=50_000_000,
+                               description="triangles of all solids written by a build")
+    max_memory_mb: float = Field(1024.0, ge=64, le=16384,
+                                 description="estimated peak memory of a build, MB")
+    max_schedule_samples: int = Field(1_000_000, ge=100, le=10_000_000,
+                                      description="rows of pressure_schedule.csv")
+    max_channels_per_network: int = Field(256, ge=1, le=1000,
+                                          description="channels per network `check` accepts")
 
 
 class Fabrication(_Strict):
@@ -141,14 +174,17 @@ class Fabrication(_Strict):
     printer: Printer
     strain_layer: StrainLayer
     formats: tuple[Literal["stl", "step", "3mf"], ...] = Field(
-        ("stl",), description="solid file formats written by build (STL always)")
+        ("stl",), max_length=3, strict=False,
+        description="solid file formats written by build (STL always)")
+    limits: Limits = Field(default_factory=Limits, description="bounded work of one build")
 
 
 class Design(_Strict):
     """A whole design file."""
 
-    name: str = Field(min_length=1, max_length=80, pattern=r"^[A-Za-z0-9_.-]+$",
-                      description="output folder name")
+    name: str = Field(min_length=1, max_length=80, pattern=r"^[A-Za-z0-9_][A-Za-z0-9_.-]*$",
+                      description="output folder name (letters, digits, _ . -; not starting "
+                      "with a dot: no hidden folder, no `.` or `..`)")
     body: Body
     wave: Wave
     channels: Channels

@@ -1,7 +1,8 @@
 """Build stage: PLA mold halves (or bed-sized sections) around body and cores.
 
 Writes ``mold_*.stl`` placed for printing (``.3mf`` / ``.step`` when asked) and
-``assembly.3mf`` (every core and mold part in design coordinates, one named object each),
+``assembly.3mf`` (every core and mold part in design coordinates turned z-up, one named object
+each with its material),
 reads every file back (trimesh, a fresh OCC import for STEP) and proves it, runs the assembly
 proof, and records cavity volume vs exact, silicone mass, part sizes on the bed and each
 part's design -> print transform. A failed mold check raises DesignCheckError, a failed proof
@@ -14,7 +15,7 @@ import time
 
 import numpy as np
 
-from ..export.mesh_files import write_3mf, write_stl
+from ..export.mesh_files import Y_UP_TO_Z_UP, write_3mf, write_stl
 from ..foundation.errors import DesignCheckError, ProofError
 from ..foundation.results import ProofResult
 from ..kernels.mesh import build_mesh
@@ -95,7 +96,8 @@ def run(ctx: BuildContext) -> None:
         ctx.add_file(stl, "mold", "PLA", solid=part.name, proof=proofs["stl"].as_dict(),
                      kernel="mesh")
         if "3mf" in ctx.formats:
-            f3 = write_3mf(ctx.out_dir / f"{part.name}.3mf", [(part.name, mesh, m)])
+            f3 = write_3mf(ctx.out_dir / f"{part.name}.3mf",
+                           [(part.name, mesh, m, part.material, part.role)])
             proofs["3mf"] = prove_file_of_mesh(f3, printed.volume, printed.bbox, genus)
             ctx.add_file(f3, "mold", "PLA", solid=part.name, proof=proofs["3mf"].as_dict(),
                          kernel="mesh")
@@ -127,9 +129,15 @@ def run(ctx: BuildContext) -> None:
             for c in proof.failed()))
 
     objects = {**{k: core_meshes[k] for k in sorted(core_meshes)}, **meshes}
-    asm = write_3mf(ctx.out_dir / ASSEMBLY, [(k, v, None) for k, v in objects.items()])
-    asm_proof = prove_assembly_file(asm, objects)
-    ctx.add_file(asm, "assembly (design coordinates)", None, proof=asm_proof.as_dict(),
+    cores = required(ctx.outputs.core_parts, "core_parts")
+    roles = {p.name: (p.material, p.role) for p in [*cores, *parts]}
+    asm = write_3mf(ctx.out_dir / ASSEMBLY,
+                    [(k, v, None, *roles.get(k, (None, None))) for k, v in objects.items()],
+                    orientation=Y_UP_TO_Z_UP)
+    asm_proof = prove_assembly_file(asm, objects, Y_UP_TO_Z_UP)
+    ctx.add_file(asm, "assembly (design coordinates turned z-up)", None, proof=asm_proof.as_dict(),
+                 transform_design_to_file=Y_UP_TO_Z_UP.tolist(),
+                 materials={k: roles.get(k, (None, None))[0] for k in objects},
                  transforms_design_to_print={p.name: [list(r) for r in p.print_transform]
                                              for p in parts})
     f = proof.figures

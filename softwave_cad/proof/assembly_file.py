@@ -27,19 +27,24 @@ class AssemblyFileProof:
         return asdict(self)
 
 
-def prove_assembly_file(path: FsPath, objects: dict[str, MeshData]) -> AssemblyFileProof:
+def prove_assembly_file(path: FsPath, objects: dict[str, MeshData],
+                        orientation: np.ndarray | None = None) -> AssemblyFileProof:
     """Read assembly.3mf back with trimesh: the same named objects, each watertight with the
-    volume and bounding box of its mesh (to float32 rounding). Raises ProofError."""
+    volume and bounding box of its mesh turned by ``orientation`` (design -> file, 4x4), to
+    float32 rounding. Raises ProofError."""
     scene = cast(trimesh.Scene, trimesh.load(str(path), force="scene"))
     got = set(scene.geometry)
     if got != set(objects):
         raise ProofError(f"{path.name}: objects {sorted(got)} read back, expected "
                          f"{sorted(objects)}.")
+    placed = {scene.graph[n][1]: scene.graph[n][0] for n in scene.graph.nodes_geometry}
+    orient = np.eye(4) if orientation is None else np.asarray(orientation, float)
     worst_v, worst_b = 0.0, 0.0
     for name, mesh in objects.items():
         tm = scene.geometry[name].copy()
-        tm.apply_transform(scene.graph.get(name)[0] if name in scene.graph.nodes else np.eye(4))
+        tm.apply_transform(placed.get(name, np.eye(4)))
         tm.merge_vertices()
+        mesh = mesh.transformed(orient)  # noqa: PLW2901  (the object as the file holds it)
         if not tm.is_watertight:
             raise ProofError(f"{path.name}: object {name} is not watertight.")
         dv = abs(float(tm.volume) - mesh.volume) / mesh.volume

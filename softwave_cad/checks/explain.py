@@ -1,0 +1,239 @@
+"""Plain-language meaning of every check name the tool can report.
+
+``meaning("undefined_side")`` gives one or two sentences a user can act on. Names built from
+a pattern (``path_length_net2``, ``core_net1_fits_bed``, ``mold_section_3_pins``) are matched by
+:data:`PATTERNS`. A name the tool does not know raises ``KeyError`` naming the closest known one.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+import re
+
+from ..foundation.results import CheckResult
+from ..foundation.tolerances import TOL
+
+# exact check name -> meaning
+MEANINGS: dict[str, str] = {
+    # layout (issue 2)
+    "network_counts": "Each of the two channel networks holds at least one channel.",
+    "channel_spacing": "Neighbouring channels are at least two radii plus the minimum gap apart, "
+                       "centre to centre, so their tubes do not touch.",
+    "undefined_side": "No channel sits on a zero of its network's curvature density, where the "
+                      "strain layer would not know which face to stiffen; the figure is the "
+                      "closest distance to such a zero.",
+    "sign_conflict": "Every channel lies under a strain-layer strip of its own sign (none "
+                     "straddles a strip edge).",
+    "end_clearance": "The first and last channels leave at least the end wall of silicone to "
+                     "the end faces of the body.",
+    "parity": "Every serpentine group holds an even number of crossings, so it is entered and "
+              "left from the same side lane (else use channels.topology = \"comb\").",
+    "layout_feasible": "The channels fit their placement windows at the required spacing "
+                       "(fewer channels, a smaller radius or a smaller gap make room).",
+    # body
+    "body_thickness": "Silicone above and below a channel on the mid-plane, (h - 2r)/2, is at "
+                      "least the face wall.",
+    "body_width": "The body is wide enough for two side lanes, their turns and the gaps "
+                  "between them.",
+    "precurve_cusp": "The pre-curve is never bent tighter than half the body height, so the "
+                     "inner face does not fold into a cusp.",
+    # actuation
+    "pressure_max": "The highest inlet pressure of the schedule is within the controller's "
+                    "maximum.",
+    "pressure_min": "The lowest inlet pressure of the schedule is within the controller's "
+                    "minimum.",
+    # routing
+    "networks": "Only networks 1 and 2 can be routed in one layer with two side lanes.",
+    "comb_profile": "The comb topology is built with circular cores only.",
+    "crossing_length": "Each crossing has room between the fillets or U-turns at its ends "
+                       "(a smaller bend radius or spacing, or a wider body, makes room).",
+    "lane_room": "Each fillet from a side lane into a channel starts after the previous one "
+                 "ends and inside the body.",
+    "bend_radius": "The tightest bend of a core centreline is wider than the tube radius, so "
+                   "the swept tube does not fold onto itself.",
+    "tube_clearance": "Any two core tubes, anywhere along their paths, are at least the "
+                      "minimum gap apart.",
+    "face_wall": "Every core keeps at least the face wall of silicone to the top and bottom "
+                 "faces of the body.",
+    "side_wall": "Every core keeps at least the side wall of silicone to the side faces.",
+    "end_wall": "Every channel tube keeps at least the end wall of silicone to the end faces.",
+    "fillet_end_wall": "A side lane turns off its axis far enough from the end face to keep "
+                       "the end wall.",
+    "midsurface_deviation": "The channel pieces stay close enough to the curved mid-surface "
+                            "that the face walls hold.",
+    "comb_step": "STEP output of comb cores on a pre-curved body is not offered (the OCC fuse "
+                 "of their T-junctions fails); write STL/3MF instead.",
+    "teardrop_step": "STEP output of a teardrop core needs a tip frame that does not twist "
+                     "along the path; write STL/3MF or use a circular profile.",
+    "g1_joint_gap": "Consecutive segments of each core path meet exactly (no gap).",
+    "g1_joint_angle": "Consecutive segments of each core path meet with the same direction "
+                      "(no kink).",
+    "stub_seat": "Each core ends in a straight stub along the mid-surface, so it can rest in a "
+                 "half-round seat of the mold.",
+    # strain layers
+    "strain_strips": "The strain-layer strips can be cut from the given sheet settings.",
+    "strain_strips_fit_sheet": "The longest strain-layer strip fits the laser cutter's sheet.",
+    # molds
+    "mold_sections_fit": "The mold can be split into sections that each fit the printer bed.",
+    "mold_fits_bed": "The longest mold section fits the printer bed.",
+    "mold_print_height": "The tallest mold part fits under the printer's maximum print "
+                         "height.",
+    "mold_min_wall": "The thinnest mold wall is at least the configured mold wall.",
+    "mold_pin_engagement": "The alignment pins reach at least half their diameter into the "
+                           "opposite mold half.",
+    "mold_openings_inside_cavity": "The pour and vent openings are narrower than the cavity "
+                                   "they open into.",
+    "mold_seat_clearance": "The half-round seats are at least as wide as the core stubs they "
+                           "hold.",
+    "mold_parts_disjoint": "No two mold parts overlap when the mold is closed.",
+    "cores_do_not_enter_mold": "No core pierces a mold part when the mold is closed.",
+    "cores_touch_mold_only_in_seats": "Cores leave the body only through their seats.",
+    "cores_keep_silicone_walls": "Inside the body, no core comes closer to a face than the "
+                                 "silicone walls allow.",
+    "cavity_equals_body": "The empty space of the closed mold has the body's exact volume, "
+                          "within the meshing error bound.",
+    "cavity_closed_by_halves": "The closed mold leaves no gap or overlap between its parts "
+                               "(cavity volume equals the body mesh volume).",
+    # prediction
+    "predicted_twr": "The predicted traveling-wave ratio (0 = pure traveling wave, 1 = "
+                     "standing wave) is at most actuation.max_predicted_twr.",
+    "predicted_direction": "The predicted wave travels in the direction the design asks for.",
+    # bounded work and printability (issue 13)
+    "channel_count": "Each network holds no more channels than fabrication.limits allows, so "
+                     "`check` and `build` stay fast.",
+    "mold_wall_printable": "The mold wall is at least two extrusion lines of the printer's "
+                           "nozzle wide, so the slicer prints it as a wall.",
+    "chordal_tolerance_printable": "The mesh chord error is not finer than a tenth of what the "
+                                   "printer resolves (a finer mesh only grows the files).",
+    "chordal_tolerance_radius": "The mesh chord error is at most a quarter of the channel "
+                                "radius, so a channel's cross-section stays round.",
+    "schedule_samples": "The pressure schedule has no more rows than "
+                        "fabrication.limits.max_schedule_samples.",
+    "schedule_time_step": "Schedule samples are far enough apart that their written times "
+                          "(microseconds) stay distinct.",
+    "triangle_budget": "The estimated triangles of all solids stay within "
+                       "fabrication.limits.max_triangles (raise the chordal tolerance if not).",
+    "memory_budget": "The estimated peak memory of a build stays within "
+                     "fabrication.limits.max_memory_mb.",
+    # a refusal without a more specific name is reported by its stage
+    "layout": "A channel layout could be made for this design.",
+    "routing": "The cores of both networks could be routed.",
+    "cores": "The PVA cores could be described and placed on the printer bed.",
+    "mold": "The casting mold could be planned.",
+    "strain_layers": "The strain layers could be laid out.",
+}
+
+_ENDS = {"start": "the x = 0 end", "end": "the far end"}
+_WALLS = {"face_wall_mm": "top and bottom faces", "side_wall_mm": "side faces",
+          "end_wall_mm": "end faces"}
+
+# (regular expression over the whole name, function of its match -> meaning)
+PATTERNS: list[tuple[re.Pattern[str], object]] = [
+    (re.compile(r"stub_clearance_(start|end)"),
+     lambda m: f"The two inlet stubs at {_ENDS[m[1]]} are at least the minimum gap apart."),
+    (re.compile(r"stub_exit_(start|end)"),
+     lambda m: f"Each inlet stub at {_ENDS[m[1]]} reaches fully beyond the end face, so the "
+               "core can be pulled out and tubing attached."),
+    (re.compile(r"path_length_net(\d+)"),
+     lambda m: f"The core path of network {m[1]} is at least as long as the body plus its "
+               "two stubs."),
+    (re.compile(r"core_net(\d+)_fits_bed"),
+     lambda m: f"The PVA core of network {m[1]} fits the printer bed (at its best in-plane "
+               "rotation)."),
+    (re.compile(r"core_net(\d+)_print_height"),
+     lambda m: f"The PVA core of network {m[1]} fits under the printer's maximum print "
+               "height."),
+    (re.compile(r"mold_section_(\d+)_pins"),
+     lambda m: f"Mold section {m[1]} has room for its alignment pins."),
+    (re.compile(r"(mold_\w+?)_on_bed"),
+     lambda m: f"Mold part {m[1]} fits the printer bed in its print pose."),
+    (re.compile(r"core_min_(face_wall_mm|side_wall_mm|end_wall_mm)"),
+     lambda m: f"Measured on the meshes, every core vertex keeps the silicone wall to the "
+               f"{_WALLS[m[1]]} of the body."),
+]
+
+
+def meaning(name: str) -> str:
+    """Plain-language meaning of check ``name``.
+
+    Raises:
+        KeyError: ``name`` is no check the tool reports (the message names the closest).
+    """
+    if name in MEANINGS:
+        return MEANINGS[name]
+    for rx, fn in PATTERNS:
+        m = rx.fullmatch(name)
+        if m:
+            return fn(m)  # type: ignore[operator]
+    near = closest(name)
+    raise KeyError(f"no check named {name!r}" + (f" (closest: {near})" if near else ""))
+
+
+def closest(name: str) -> str | None:
+    """The known check name (or pattern example) nearest to ``name``, or None."""
+    examples = ["stub_clearance_start", "stub_exit_start", "path_length_net1",
+                "core_net1_fits_bed", "core_net1_print_height", "mold_section_1_pins",
+                "mold_bottom_1_on_bed", "core_min_face_wall_mm"]
+    hit = difflib.get_close_matches(name, list(MEANINGS) + examples, n=1, cutoff=0.5)
+    return hit[0] if hit else None
+
+
+def _num(v: object) -> float | None:
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        return None
+    return float(v)
+
+
+def margin(result: CheckResult) -> float | None:
+    """How far the figure is from its bound on the passing side (negative: failed by that
+    much), in the check's unit; None when figure or bound is not a number."""
+    f, b = _num(result.figure), _num(result.bound)
+    if f is None or b is None:
+        return None
+    if result.relation in (">=", ">"):
+        return f - b
+    if result.relation in ("<=", "<"):
+        return b - f
+    if result.relation == "==":
+        return -abs(f - b)
+    return None
+
+
+def closeness(result: CheckResult) -> float | None:
+    """Margin relative to the size of the bound or figure (0: on the bound); None for a check
+    without a numeric margin or an exact (``==``) check."""
+    m = margin(result)
+    if m is None or result.relation == "==" or not math.isfinite(m):
+        return None
+    scale = max(abs(_num(result.bound) or 0.0), abs(_num(result.figure) or 0.0))
+    return m / scale if scale > 0 else 0.0
+
+
+def _g(v: float) -> str:
+    if abs(v) >= 1e4:
+        return f"{v:.0f}"
+    return f"{v:.1f}" if v == int(v) else f"{v:.3g}"
+
+
+def margin_text(result: CheckResult) -> str:
+    """The margin in words: ``0.5 mm left of 2.0 mm``, ``1.25 mm short of 2.0 mm``, ``3.0 mm
+    over 256.0 mm``; the figure and bound as they are when not numeric."""
+    u = f" {result.unit}" if result.unit else ""
+    m, f, b = margin(result), _num(result.figure), _num(result.bound)
+    if m is None or f is None or b is None:
+        if result.figure is None:
+            return "not measured"
+        if result.bound is None or result.relation == "":
+            return str(result.figure)
+        return f"{result.figure} (wanted {result.relation} {result.bound})"
+    counts = isinstance(result.figure, int) and isinstance(result.bound, int)
+    g = (lambda v: str(int(v))) if counts else _g
+    if result.relation == "==":
+        return f"{g(f)}{u}" + ("" if result.passed else f", must be {g(b)}")
+    if not math.isfinite(m):
+        return f"no limit reached (bound {g(b)}{u})"
+    if result.passed:  # a margin within the check's slack (check_abs) reads as zero
+        return f"{g(m if m > TOL.check_abs else 0.0)}{u} left of {g(b)}{u}"
+    word = "short of" if result.relation in (">=", ">") else "over"
+    return f"{g(-m)}{u} {word} {g(b)}{u}"
