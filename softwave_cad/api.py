@@ -93,15 +93,19 @@ class BuildResult:
 
 
 def build(design: Design | str | Path, out: str | Path = "output",
-          formats: tuple[str, ...] | None = None) -> BuildResult:
-    """Build ``design`` into ``out/<name>/`` (atomically; nothing is left on failure).
+          formats: tuple[str, ...] | None = None, force: bool = False) -> BuildResult:
+    """Build ``design`` (a Design or a design file) into ``out/<name>/`` atomically (nothing
+    is left on failure). An existing ``out/<name>/`` is replaced only when it is an earlier
+    build of the same design file (or of an in-memory design), or with ``force``.
 
     Raises:
         DesignCheckError: a design check failed (the message names it).
         ProofError: a written file failed its read-back proof.
-        InputError: e.g. STEP asked for without cadquery installed.
+        InputError: e.g. STEP asked for without cadquery installed, or ``out/<name>/`` is not
+            an earlier build of this design.
     """
-    folder = run_build(_design(design), Path(out), formats)
+    source = design if isinstance(design, (str, Path)) else None
+    folder = run_build(_design(design), Path(out), formats, source=source, force=force)
     return read_build(folder)
 
 

@@ -104,3 +104,12 @@ def test_build_refuses_a_failing_design_and_writes_nothing(tmp_path):
     with pytest.raises(sw.DesignCheckError, match="body_thickness"):
         sw.build(sw.template("precurved", {"body.height_mm": 3.5}), tmp_path / "o")
     assert not (tmp_path / "o").exists()
+
+
+def test_rebuild_replaces_the_earlier_build_only(result, tmp_path):
+    again = sw.build(sw.replace(sw.template("straight"), name="api_build"), result.folder.parent)
+    assert again.folder == result.folder and again.files == result.files
+    (result.folder / "notes.txt").write_text("mine")
+    with pytest.raises(sw.InputError, match="notes.txt"):
+        sw.build(sw.replace(sw.template("straight"), name="api_build"), result.folder.parent)
+    assert (result.folder / "notes.txt").read_text() == "mine"
