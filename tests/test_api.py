@@ -48,7 +48,7 @@ def test_replace_is_a_validated_copy():
     assert same.body.height_mm == 8.0
     with pytest.raises(sw.FieldError) as exc:
         sw.replace(d, {"body.height_mm": -1})
-    assert exc.value.field == "body.height_mm" and exc.value.bound == "must be > 0.0"
+    assert exc.value.field == "body.height_mm" and exc.value.bound == "must be >= 0.001"
     with pytest.raises(sw.FieldError) as exc:
         sw.replace(d, {"fabrication.core.profile": "square"})
     assert exc.value.field == "fabrication.core.profile"

@@ -75,7 +75,7 @@ def test_check_set_changes_the_figure_by_the_closed_form():
 
 @pytest.mark.parametrize("args, words", [
     (("--set", "body.heigth_mm=8"), ["body.heigth_mm", "closest: body.height_mm"]),
-    (("--set", "body.height_mm=-8"), ["body.height_mm", "-8", "must be > 0"]),
+    (("--set", "body.height_mm=-8"), ["body.height_mm", "-8", "must be >= 0.001"]),
     (("--set", "body.height_mm"), ["section.key=value"]),
 ])
 def test_bad_set_is_one_line_exit_2(args, words):

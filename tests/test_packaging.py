@@ -153,7 +153,7 @@ def test_templates_validate_against_the_written_schema(written_schema, name):
 
 
 @pytest.mark.parametrize("key, value, words", [
-    (("body", "height_mm"), -1.0, "exclusiveMinimum"),
+    (("body", "height_mm"), -1.0, "minimum"),
     (("body", "heigth_mm"), 9.0, "not allowed"),
     (("channels", "topology"), "spiral", "not in"),
     (("fabrication", "formats"), ["stl", "obj"], "not in"),
