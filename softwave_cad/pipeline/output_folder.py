@@ -95,7 +95,8 @@ def check_replaceable(final: Path, source: str | None, force: bool) -> None:
         raise _refuse(final, f"is a folder without a {TOOL} {MANIFEST}, not an earlier build")
     recorded = man.get("source")
     if not force and recorded != source:
-        raise _refuse(final, f"is a build of {short(recorded)}, not of {short(source)} "
+        what = f"of {short(recorded)}" if recorded else "without a recorded design file"
+        raise _refuse(final, f"is a build {what}, not of {short(source)} "
                       "(pass --force to replace it)")
     files = {f.get("path"): f for f in man.get("files", []) if isinstance(f, dict)}
     allowed_dirs = {str(Path(p).parent) for p in files if p} | {"."}
