@@ -7,8 +7,8 @@ import json
 
 import numpy as np
 import pytest
-
 from conftest import design_from
+
 from softwave_cad.export.mesh_files import Y_UP_TO_Z_UP, write_3mf
 from softwave_cad.foundation.errors import InputError
 from softwave_cad.kernels.meshdata import MeshData

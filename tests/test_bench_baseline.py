@@ -15,9 +15,17 @@ import trimesh
 
 from softwave_cad.bench import baseline
 from softwave_cad.bench.runner import key_figures
-from softwave_cad.geometry.path import Line, Path as GPath
+from softwave_cad.geometry.path import Line
+from softwave_cad.geometry.path import Path as GPath
 from softwave_cad.kernels.mesh import build_mesh
-from softwave_cad.parts.description import Box, Cylinder, Difference, Part, Sweep, Union_
+from softwave_cad.parts.description import (
+    Box,
+    Cylinder,
+    Difference,
+    Part,
+    Sweep,
+    Union_,
+)
 
 TOL = 0.02
 R = 3.0
@@ -79,7 +87,7 @@ def test_openscad_source_builds_the_same_solids(tmp_path):
         src.write_text(baseline.scad_text(s["solid"], spec["leaves"], p.print_transform))
         stl = tmp_path / f"{p.name}.stl"
         r = subprocess.run(["openscad", "-o", str(stl), str(src)], capture_output=True,
-                           text=True, timeout=300)
+                           text=True, timeout=300, check=False)
         assert r.returncode == 0, r.stderr[-500:]
         m = trimesh.load(stl)
         # clockwise faces as OpenSCAD wants: a correct solid, positive volume, no CGAL repair
@@ -112,8 +120,8 @@ def test_ratios_failures_and_table():
     run = baseline.run_case([[sys.executable, "-c", "import sys; sys.exit('boom on purpose')"]])
     assert run.exit_code == 1 and "boom on purpose" in run.error
     # CPU time of the children: a process that spins ~0.3 s of CPU reports at least that
-    spin = baseline.run_case([[sys.executable, "-c", "import time\nt = time.process_time()\n"
-                               "while time.process_time() - t < 0.3: pass"]])
+    spin_src = "import time\nt = time.process_time()\nwhile time.process_time() - t < 0.3: pass"
+    spin = baseline.run_case([[sys.executable, "-c", spin_src]])
     assert spin.exit_code == 0 and spin.cpu_s >= 0.3 and spin.wall_s >= spin.cpu_s * 0.5
     summary = {"benches": {"baseline": {"templates": {"straight": {
         "medians_s": {"full": 6.0, "bare": 1.5, "openscad": 30.0},

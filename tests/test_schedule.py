@@ -7,11 +7,15 @@ import json
 
 import numpy as np
 import pytest
-
 from conftest import design_from
+
 from softwave_cad.layout.rules import make_layout
 from softwave_cad.pipeline.pipeline import build
-from softwave_cad.predict.discrete import design_schedule, discrete_working_point, predict
+from softwave_cad.predict.discrete import (
+    design_schedule,
+    discrete_working_point,
+    predict,
+)
 from softwave_cad.wave.pressure import ramp_weight
 from softwave_cad.wave.schedule_of import nominal_pressure_of
 

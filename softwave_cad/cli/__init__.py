@@ -14,18 +14,19 @@ import os
 # 1.26 s -> 0.17 s). Set before numpy loads; a value the user set wins.
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-import contextlib  # noqa: E402
-import importlib  # noqa: E402
-import importlib.util  # noqa: E402
-import signal  # noqa: E402
-import sys  # noqa: E402
-import warnings  # noqa: E402
-from typing import Any, Iterator  # noqa: E402
+import contextlib
+import importlib
+import importlib.util
+import signal
+import sys
+import warnings
+from collections.abc import Iterator
+from typing import Any
 
-import click  # noqa: E402
+import click
 
-from ..foundation.errors import SoftwaveError  # noqa: E402
-from ..foundation.files import os_reason, short  # noqa: E402
+from ..foundation.errors import SoftwaveError
+from ..foundation.files import os_reason, short
 
 # subcommand name -> module under softwave_cad.cli exposing a click command named `command`
 COMMANDS = {

@@ -8,8 +8,8 @@ lib3mf's strict reader asks. Units mm.
 from __future__ import annotations
 
 import zipfile
+from collections.abc import Sequence
 from pathlib import Path as FsPath
-from typing import Sequence
 from xml.sax.saxutils import quoteattr
 
 import numpy as np

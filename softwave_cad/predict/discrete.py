@@ -160,7 +160,7 @@ class WorkingPoint:
     deviation_mm: float
 
 
-def first_harmonic(pr: "Prediction") -> NDArray[np.float64]:
+def first_harmonic(pr: Prediction) -> NDArray[np.float64]:
     """[Re U+, Im U+, Re U-, Im U-, d1^c, d1^s] of a prediction's identification, mm."""
     f = pr.fit
     return np.array([f.u_plus.real, f.u_plus.imag, f.u_minus.real, f.u_minus.imag,

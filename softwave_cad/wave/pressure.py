@@ -91,7 +91,7 @@ def schedule_table(schedule: InletSchedule, samples_per_cycle: int,
     i < n cycles, so a controller looping the table never plays one phase twice."""
     period = 1.0 / schedule.frequency_hz
     n = samples_per_cycle * cycles
-    t = np.arange(n) * (period / samples_per_cycle)
+    t: NDArray[np.float64] = np.arange(n, dtype=np.float64) * (period / samples_per_cycle)
     return t, schedule.pressures(t)
 
 
@@ -111,5 +111,6 @@ def ramp_in_table(schedule: InletSchedule, samples_per_cycle: int,
     if ramp_cycles < 1:
         raise InputError(f"Argument `ramp_cycles` has to be >= 1, not {ramp_cycles}.")
     period = 1.0 / schedule.frequency_hz
-    t = np.arange(samples_per_cycle * ramp_cycles) * (period / samples_per_cycle)
+    t: NDArray[np.float64] = (np.arange(samples_per_cycle * ramp_cycles, dtype=np.float64)
+                              * (period / samples_per_cycle))
     return t, ramp_weight(t, ramp_cycles * period)[:, None] * schedule.pressures(t)
