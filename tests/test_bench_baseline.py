@@ -18,7 +18,14 @@ from softwave_cad.bench.runner import key_figures
 from softwave_cad.geometry.path import Line
 from softwave_cad.geometry.path import Path as GPath
 from softwave_cad.kernels.mesh import build_mesh
-from softwave_cad.parts.description import Box, Cylinder, Difference, Part, Sweep, Union_
+from softwave_cad.parts.description import (
+    Box,
+    Cylinder,
+    Difference,
+    Part,
+    Sweep,
+    Union_,
+)
 
 TOL = 0.02
 R = 3.0
@@ -113,8 +120,8 @@ def test_ratios_failures_and_table():
     run = baseline.run_case([[sys.executable, "-c", "import sys; sys.exit('boom on purpose')"]])
     assert run.exit_code == 1 and "boom on purpose" in run.error
     # CPU time of the children: a process that spins ~0.3 s of CPU reports at least that
-    spin = baseline.run_case([[sys.executable, "-c", "import time\nt = time.process_time()\n"
-                               "while time.process_time() - t < 0.3: pass"]])
+    spin_src = "import time\nt = time.process_time()\nwhile time.process_time() - t < 0.3: pass"
+    spin = baseline.run_case([[sys.executable, "-c", spin_src]])
     assert spin.exit_code == 0 and spin.cpu_s >= 0.3 and spin.wall_s >= spin.cpu_s * 0.5
     summary = {"benches": {"baseline": {"templates": {"straight": {
         "medians_s": {"full": 6.0, "bare": 1.5, "openscad": 30.0},

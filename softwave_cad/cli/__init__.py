@@ -21,7 +21,7 @@ import signal  # noqa: E402
 import sys  # noqa: E402
 import warnings  # noqa: E402
 from collections.abc import Iterator  # noqa: E402
-from typing import Any
+from typing import Any  # noqa: E402
 
 import click  # noqa: E402
 
