@@ -10,7 +10,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..foundation.errors import InputError
+from ..foundation.errors import InternalError
 
 MBAR_PER_MPA = 1.0e4
 
@@ -109,7 +109,7 @@ def ramp_in_table(schedule: InletSchedule, samples_per_cycle: int,
     pressures (every inlet from 0 mbar, the body at rest, to full), over ramp_cycles whole
     periods, end point excluded: its next sample is the schedule's first row."""
     if ramp_cycles < 1:
-        raise InputError(f"Argument `ramp_cycles` has to be >= 1, not {ramp_cycles}.")
+        raise InternalError(f"Argument `ramp_cycles` has to be >= 1, not {ramp_cycles}.")
     period = 1.0 / schedule.frequency_hz
     t: NDArray[np.float64] = (np.arange(samples_per_cycle * ramp_cycles, dtype=np.float64)
                               * (period / samples_per_cycle))
