@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import trimesh
 from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
@@ -41,8 +42,6 @@ COLUMNS = ("part", "kernel", "tol_mm", "median_s", "triangles", "stl_bytes", "vo
 
 def stl_bytes(mesh: MeshData) -> int:
     """Size of the binary STL of the mesh, written by trimesh to memory (bytes)."""
-    import trimesh  # noqa: PLC0415
-
     tm = trimesh.Trimesh(mesh.vertices, mesh.faces, process=False)
     return len(trimesh.exchange.stl.export_stl(tm))
 
@@ -84,8 +83,6 @@ def point_mesh_distance(points: NDArray[np.float64], mesh: MeshData,
 
 
 def _min_pairs(best, pts, tri, pi, ti, chunk) -> None:
-    import trimesh  # noqa: PLC0415
-
     for s in range(0, len(pi), chunk):
         p, t = pi[s:s + chunk], ti[s:s + chunk]
         q = trimesh.triangles.closest_point(tri[t], pts[p])
@@ -95,8 +92,6 @@ def _min_pairs(best, pts, tri, pi, ti, chunk) -> None:
 def surface_samples(mesh: MeshData, count: int, seed: int) -> NDArray[np.float64]:
     """``count`` area-weighted random surface points, plus up to ``count`` face centroids and
     ``count`` vertices drawn at random (centroids are where a chordal error peaks)."""
-    import trimesh  # noqa: PLC0415
-
     rng = np.random.default_rng(seed)
     tm = trimesh.Trimesh(mesh.vertices, mesh.faces, process=False)
     rnd, _ = trimesh.sample.sample_surface(tm, count, seed=seed)

@@ -13,6 +13,8 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from ..foundation.errors import InputError
 from . import BENCHES
 from .designs import base_overrides
@@ -81,8 +83,6 @@ def _run_each(out_dir: Path, names: tuple[str, ...], quick: bool,
 
 
 def _default(o: Any) -> Any:
-    import numpy as np  # noqa: PLC0415
-
     if isinstance(o, (np.floating, np.integer, np.bool_)):
         return o.item()
     if isinstance(o, Path):

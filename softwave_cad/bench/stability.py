@@ -29,6 +29,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import trimesh
 
 from .. import occ as occ_kernel
 from ..checks.run import run_checks
@@ -330,8 +331,6 @@ def _exact_of(case: str, exact: float | None) -> float | None:
 
 
 def _mesh_validity(mesh) -> tuple[bool, str]:
-    import trimesh  # noqa: PLC0415
-
     tm = trimesh.Trimesh(mesh.vertices, mesh.faces, process=True)
     ok = bool(tm.is_watertight and tm.is_winding_consistent and tm.volume > 0)
     return ok, f"watertight={tm.is_watertight} winding={tm.is_winding_consistent} " \

@@ -13,6 +13,8 @@ from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from .. import __version__
 from ..checks.run import run_checks
 from ..design.schema import Design
@@ -147,8 +149,6 @@ def _write_manifest(ctx: BuildContext, rep: Any, source: str | None = None,
 
 
 def _json_default(o: Any) -> Any:
-    import numpy as np  # noqa: PLC0415
-
     if isinstance(o, (np.floating, np.integer)):
         return o.item()
     if isinstance(o, np.ndarray):

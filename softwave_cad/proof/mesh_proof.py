@@ -9,6 +9,7 @@ from pathlib import Path as FsPath
 from typing import Any
 
 import numpy as np
+import trimesh
 
 from ..foundation.errors import InternalError, ProofError
 from ..foundation.results import ProofCheck, ProofResult
@@ -58,8 +59,6 @@ class MeshDiagnosis:
 
 def diagnose_file(path: str | FsPath) -> MeshDiagnosis:
     """Load an STL or 3MF file with trimesh and measure it."""
-    import trimesh  # noqa: PLC0415
-
     p = FsPath(path)
     try:
         loaded = trimesh.load(str(p), force=None)
