@@ -35,6 +35,8 @@ from fuzzkit import (
     tree_digest,
 )
 
+pytestmark = pytest.mark.slow
+
 SEED = int(os.environ.get("SOFTWAVE_FUZZ_SEED", "13"))
 CHECK_BOUND_S = 60.0    # generous: an accepted check takes about a second
 BUILD_BOUND_S = 300.0   # generous: a template build takes about 5 s

@@ -176,7 +176,7 @@ class Fabrication(_Strict):
     formats: tuple[Literal["stl", "step", "3mf"], ...] = Field(
         ("stl",), max_length=3, strict=False,
         description="solid file formats written by build (STL always)")
-    limits: Limits = Field(default_factory=Limits, description="bounded work of one build")
+    limits: Limits = Field(Limits.model_validate({}), description="bounded work of one build")
 
 
 class Design(_Strict):
