@@ -271,6 +271,16 @@ def test_unbounded_designs_refused_by_name_before_any_work(tmp_path, edits, code
     assert not (tmp_path / "o").exists()
 
 
+def test_formats_given_to_build_are_budgeted(tmp_path):
+    """--formats step costs the OCC kernel's memory: a limit that allows STL alone but not
+    STEP refuses `build --formats step` by name, before any work."""
+    src = _design_file(tmp_path, **{"max_memory_mb = 1024.0": "max_memory_mb = 700.0"})
+    assert run_main("check", str(src)).code == 0
+    run = run_main("build", "-q", str(src), "-o", str(tmp_path / "o"), "--formats", "stl,step")
+    assert run.code == 1 and "memory_budget" in run.err, run.text[-800:]
+    assert not (tmp_path / "o").exists()
+
+
 def _written_triangles(folder: Path) -> int:
     import trimesh
 

@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Any, Callable, Mapping
 
 from .. import __version__
+from ..checks.budget import budget_checks
 from ..checks.run import run_checks
 from ..design.schema import Design
 from ..foundation.errors import DesignCheckError, InputError, InternalError, SoftwaveError
@@ -65,6 +66,10 @@ def build(design: Design, out_root: Path, formats: tuple[str, ...] | None = None
     final = out_root / design.name
     output_folder.check_replaceable(final, src, force)   # before any work
     rep = run_checks(design)
+    if rep.passed and set(fmts) != set(("stl",) + tuple(design.fabrication.formats)):
+        # formats given to build (--formats) cost what the design's would: budget them too
+        fab = design.fabrication.model_copy(update={"formats": fmts})
+        rep.results += budget_checks(design.model_copy(update={"fabrication": fab}))
     if not rep.passed:
         names = list(dict.fromkeys(r.name for r in rep.failed))
         first = rep.failed[0]
