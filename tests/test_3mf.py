@@ -7,8 +7,8 @@ import json
 
 import numpy as np
 import pytest
+from support import design_from
 
-from conftest import design_from
 from softwave_cad.export.mesh_files import Y_UP_TO_Z_UP, write_3mf
 from softwave_cad.foundation.errors import InputError
 from softwave_cad.kernels.meshdata import MeshData
@@ -93,7 +93,7 @@ def test_assembly_is_z_up(tmp_path, template):
     assert set(objs) == set(solids)
     rec = {f["path"]: f for f in man["files"]}["assembly.3mf"]
     assert np.allclose(rec["transform_design_to_file"], Y_UP_TO_Z_UP)
-    for name, (mat, role, v) in objs.items():
+    for name, (mat, _role, v) in objs.items():
         assert mat == ("PVA" if name.startswith("core_") else "PLA") == rec["materials"][name]
         # (x, y, z) design -> (x, -z, y): x kept, design height becomes z
         lo, hi = np.array(solids[name]["bbox_design_mm"])

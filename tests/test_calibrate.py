@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 import tomllib
+from pathlib import Path
 
 import numpy as np
 import pytest
 from click.testing import CliRunner
+from support import run_cli
 
 from softwave_cad.analysis.calibrate import calibrate, fit_through_origin, read_calibration_csv
 from softwave_cad.cli import cli
@@ -89,7 +89,8 @@ def test_bad_calibration_inputs(tmp_path):
 def _csv(path, p, angle, deg=False):
     col = "angle_deg" if deg else "angle_rad"
     vals = np.degrees(angle) if deg else angle
-    path.write_text(f"p_mbar,{col}\n" + "".join(f"{float(a)!r},{float(b)!r}\n" for a, b in zip(p, vals)))
+    rows = "".join(f"{float(a)!r},{float(b)!r}\n" for a, b in zip(p, vals))
+    path.write_text(f"p_mbar,{col}\n" + rows)
     return path
 
 
@@ -115,9 +116,8 @@ def test_cli_calibrate_bad_input_exit_2(tmp_path):
     (tmp_path / "hdr.csv").write_text("p,a\n1,2\n")
     bad.append((tmp_path / "hdr.csv", "header"))
     for path, words in bad:
-        proc = subprocess.run([sys.executable, "-c", "from softwave_cad.cli import main; main()",
-                               "calibrate", str(path), "--channels", "12",
-                               "--youngs-modulus-mpa", "0.97"], capture_output=True, text=True)
+        proc = run_cli("calibrate", str(path), "--channels", "12",
+                       "--youngs-modulus-mpa", "0.97")
         assert proc.returncode == 2, proc.stderr
         lines = proc.stderr.strip().splitlines()
         assert len(lines) == 1 and words in lines[0]
@@ -126,7 +126,7 @@ def test_cli_calibrate_bad_input_exit_2(tmp_path):
 # --- E from the design, --apply in place, the snippet in use (issue 10) ----------------------
 
 def _design_with_e(tmp_path, e_mpa: float):
-    text = open("templates/straight.toml", encoding="utf-8").read()
+    text = Path("templates/straight.toml").read_text(encoding="utf-8")
     import re
     new, n = re.subn(r"(?m)^(youngs_modulus_mpa\s*=\s*)[0-9.eE+-]+", rf"\g<1>{e_mpa}", text)
     assert n == 1
@@ -208,7 +208,7 @@ def test_snippet_pasted_into_the_actuation_table_is_taken(tmp_path):
     cal = calibrate(P_SI, _angles(0.9, 0.6), N, E)
     snippet = cal.toml_snippet()
     assert "[actuation]" not in snippet.replace("[actuation] table", "")
-    lines = open("templates/precurved.toml", encoding="utf-8").read().splitlines()
+    lines = Path("templates/precurved.toml").read_text(encoding="utf-8").splitlines()
     keys = {ln.split("=")[0].strip() for ln in snippet.splitlines()
             if ln and not ln.startswith("#")}
     i = lines.index("[actuation]")

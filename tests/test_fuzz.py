@@ -163,7 +163,7 @@ def _build_case(case: str, root: Path, design: Path, out: Path, name: str,
     after = tree_digest(root, skip=lambda p: p == final)
     changed = _diff(before, after) if run.code == 0 else _diff(whole, tree_digest(root))
     if run.code == 0:   # the parents -o created are the build's, not a change of the user's
-        changed = [c for c in changed if not (root / c) in final.parents]
+        changed = [c for c in changed if (root / c) not in final.parents]
     _assert_case(cls, case, run, BUILD_BOUND_S, changed, leftover_temporaries(root))
     if expect is not None:
         assert run.code == expect, f"{case}: {run.text[-800:]}"
@@ -296,7 +296,8 @@ def test_analyze_and_calibrate_inputs_mutated(tmp_path):
     out = tmp_path / "out"
     cases: list[tuple[str, bytes, list[str]]] = []
     base = _wave_csv(rng)
-    text = lambda rows: ("\n".join(",".join(r) for r in rows) + "\n").encode()
+    def text(rows):
+        return ("\n".join(",".join(r) for r in rows) + "\n").encode()
     cases.append(("clean", text(base), []))
     for i in range(24):
         rows = [list(r) for r in base]

@@ -13,7 +13,7 @@ from typing import Any
 
 import pytest
 from click.testing import CliRunner
-from conftest import ROOT, TEMPLATES, template_data
+from support import ROOT, TEMPLATES, template_data
 
 import softwave_cad
 from softwave_cad.cli import cli

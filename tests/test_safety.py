@@ -15,8 +15,8 @@ import time
 from pathlib import Path
 
 import pytest
-from conftest import ROOT, TEMPLATES, design_from, template_data
 from fuzzkit import leftover_temporaries, run_main, tree_digest
+from support import ROOT, TEMPLATES, design_from, template_data
 
 from softwave_cad.checks.budget import estimate
 from softwave_cad.design import parse_design
@@ -189,7 +189,8 @@ def test_interrupted_build_keeps_another_build_and_the_users_file(tmp_path):
     _wait_for_temporary(out, "b", proc)
     a = build(_named("a"), out, stages=TABLES_ONLY)
     (out / "notes.txt").write_text("mine")
-    b_tmp = lambda p: p.name.startswith(".b.tmp-")
+    def b_tmp(p):
+        return p.name.startswith(".b.tmp-")
     before = tree_digest(out, skip=b_tmp)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
@@ -244,7 +245,8 @@ def test_stale_temporary_of_a_killed_build_is_removed_by_the_next(tmp_path):
 
 
 @pytest.mark.parametrize("edits, code, needle", [
-    ({"samples_per_cycle = 100": "samples_per_cycle = 100000", "\ncycles = 1\n": "\ncycles = 10000\n"},
+    ({"samples_per_cycle = 100": "samples_per_cycle = 100000",
+      "\ncycles = 1\n": "\ncycles = 10000\n"},
      1, "schedule_samples"),
     ({"chordal_tolerance_mm = 0.02": "chordal_tolerance_mm = 1e-9"}, 2,
      "fabrication.core.chordal_tolerance_mm"),

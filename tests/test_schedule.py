@@ -7,11 +7,15 @@ import json
 
 import numpy as np
 import pytest
+from support import design_from
 
-from conftest import design_from
 from softwave_cad.layout.rules import make_layout
 from softwave_cad.pipeline.pipeline import build
-from softwave_cad.predict.discrete import design_schedule, discrete_working_point, predict
+from softwave_cad.predict.discrete import (
+    design_schedule,
+    discrete_working_point,
+    predict,
+)
 from softwave_cad.wave.pressure import ramp_weight
 from softwave_cad.wave.schedule_of import nominal_pressure_of
 
@@ -147,7 +151,7 @@ def test_continuous_working_point_and_explicit_p_hat():
 
 
 def test_bad_working_point_and_ramp_are_named_refusals(tmp_path):
-    from conftest import TEMPLATES, run_cli
+    from support import TEMPLATES, run_cli
 
     text = (TEMPLATES / "straight.toml").read_text()
     for old, new, field in (('working_point = "discrete"', 'working_point = "middle"',

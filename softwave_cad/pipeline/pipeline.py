@@ -9,8 +9,9 @@ import importlib
 import json
 import shutil
 import time
+from collections.abc import Callable, Mapping
 from pathlib import Path
-from typing import Any, Callable, Mapping
+from typing import Any
 
 from .. import __version__
 from ..checks.budget import budget_checks
@@ -74,8 +75,8 @@ def build(design: Design, out_root: Path, formats: tuple[str, ...] | None = None
         names = list(dict.fromkeys(r.name for r in rep.failed))
         first = rep.failed[0]
         raise DesignCheckError(
-            f"design check failed: {', '.join(names)} ({first.name}: {first.detail or first.figure})",
-            names)
+            f"design check failed: {', '.join(names)} "
+            f"({first.name}: {first.detail or first.figure})", names)
     if rep.layout is None:
         raise InternalError("run_checks passed without a layout")
     created = output_folder.make_root(out_root)

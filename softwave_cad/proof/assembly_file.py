@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass
 from pathlib import Path as FsPath
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 import trimesh
@@ -32,7 +32,7 @@ def prove_assembly_file(path: FsPath, objects: dict[str, MeshData],
     """Read assembly.3mf back with trimesh: the same named objects, each watertight with the
     volume and bounding box of its mesh turned by ``orientation`` (design -> file, 4x4), to
     float32 rounding. Raises ProofError."""
-    scene = trimesh.load(str(path), force="scene")
+    scene = cast(trimesh.Scene, trimesh.load(str(path), force="scene"))
     got = set(scene.geometry)
     if got != set(objects):
         raise ProofError(f"{path.name}: objects {sorted(got)} read back, expected "
@@ -44,7 +44,7 @@ def prove_assembly_file(path: FsPath, objects: dict[str, MeshData],
         tm = scene.geometry[name].copy()
         tm.apply_transform(placed.get(name, np.eye(4)))
         tm.merge_vertices()
-        mesh = mesh.transformed(orient)
+        mesh = mesh.transformed(orient)  # noqa: PLW2901  (the object as the file holds it)
         if not tm.is_watertight:
             raise ProofError(f"{path.name}: object {name} is not watertight.")
         dv = abs(float(tm.volume) - mesh.volume) / mesh.volume
