@@ -64,7 +64,9 @@ CASES = ("full", "bare", "cadquery", "openscad")
 RUNS = 5
 SLOW_S = 60.0          # a case slower than this is timed once
 TIMEOUT_S = 900.0      # per process
-PACKAGE_ROOT = Path(__file__).resolve().parents[2]
+# the folder softwave_cad is imported from (site-packages, or a checkout): the generated
+# scripts import the same package
+PACKAGE_ROOT = Path(__import__("softwave_cad").__file__).resolve().parent.parent
 COLUMNS = ("template", "case", "median_s", "cpu_median_s", "runs", "runs_s", "solids",
            "volume_rel_max",
            "exit_code", "error")
@@ -113,8 +115,7 @@ from pathlib import Path
 
 import cadquery as cq
 
-from softwave_cad.export.step_file import transformed
-from softwave_cad.kernels.occ import build_occ
+from softwave_cad.occ import build_occ, transformed
 
 spec = pickle.loads(Path(sys.argv[1]).read_bytes())
 out = Path(sys.argv[2])
