@@ -64,7 +64,9 @@ CASES = ("full", "bare", "cadquery", "openscad")
 RUNS = 5
 SLOW_S = 60.0          # a case slower than this is timed once
 TIMEOUT_S = 900.0      # per process
-PACKAGE_ROOT = Path(__file__).resolve().parents[2]
+# the folder holding the imported softwave_cad (site-packages or a source tree), put on the
+# subprocesses' PYTHONPATH so the generated CadQuery script and the build import this copy
+PACKAGE_ROOT = Path(__file__).resolve().parent.parent.parent
 COLUMNS = ("template", "case", "median_s", "cpu_median_s", "runs", "runs_s", "solids",
            "volume_rel_max",
            "exit_code", "error")
