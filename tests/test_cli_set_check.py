@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
-from conftest import TEMPLATES, template_data
+from support import TEMPLATES, template_data
 
 from softwave_cad.bench.designs import base_overrides, design_data
 from softwave_cad.checks.explain import margin, margin_text, meaning
@@ -75,7 +75,7 @@ def test_check_set_changes_the_figure_by_the_closed_form():
 
 @pytest.mark.parametrize("args, words", [
     (("--set", "body.heigth_mm=8"), ["body.heigth_mm", "closest: body.height_mm"]),
-    (("--set", "body.height_mm=-8"), ["body.height_mm", "-8", "must be > 0"]),
+    (("--set", "body.height_mm=-8"), ["body.height_mm", "-8", "must be >= 0.001"]),
     (("--set", "body.height_mm"), ["section.key=value"]),
 ])
 def test_bad_set_is_one_line_exit_2(args, words):
@@ -185,7 +185,8 @@ def test_json_is_unchanged_in_shape():
 
 def test_explain():
     res = run("check", "--explain", "undefined_side")
-    assert res.exit_code == 0 and res.stdout.strip() == f"undefined_side: {meaning('undefined_side')}"
+    want = f"undefined_side: {meaning('undefined_side')}"
+    assert res.exit_code == 0 and res.stdout.strip() == want
     res = run("check", PRE, "--explain", "face_wall")
     assert "face_wall:" in res.stdout and "ok: " in res.stdout and " left of 2.0 mm" in res.stdout
     bad = run("check", "--explain", "face_walls")

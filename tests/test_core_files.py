@@ -7,16 +7,15 @@ import zipfile
 
 import numpy as np
 import pytest
-from conftest import design_from
-from test_routing import TWO, hand_layout
+from support import TWO, design_from, hand_layout
 
-from softwave_cad.pipeline import stage_cores
-from softwave_cad.pipeline.context import BuildContext
-from softwave_cad.foundation.errors import DesignCheckError, ProofError
 from softwave_cad.export.mesh_files import write_stl
+from softwave_cad.foundation.errors import DesignCheckError, ProofError
 from softwave_cad.kernels.meshdata import MeshData
 from softwave_cad.layout.rules import make_layout
 from softwave_cad.parts.cores import bed_fit, core_parts, exact_bbox
+from softwave_cad.pipeline import stage_cores
+from softwave_cad.pipeline.context import BuildContext
 from softwave_cad.proof.mesh_proof import diagnose_file, proof_checks, require, volume_bound
 from softwave_cad.routing import route_networks
 from softwave_cad.routing.lanes import routing_frame
@@ -43,18 +42,18 @@ def read_binary_stl(path) -> np.ndarray:
 def test_every_format_written_read_back_and_proved(tmp_path):
     d = design_from("straight")
     ctx = run_stage(tmp_path, d, formats=("stl", "3mf", "step"))
-    from softwave_cad.proof.step_proof import diagnose_step
+    from softwave_cad.occ import diagnose_step
 
     tol = d.fabrication.core.chordal_tolerance_mm
     names = sorted(f["path"] for f in ctx.files)
     assert names == sorted(f"core_net{n}.{e}" for n in (1, 2) for e in ("stl", "3mf", "step"))
     solids = {s["name"]: s for s in ctx.solids}
-    for part in ctx.artifacts["core_parts"]:
+    for part in ctx.outputs.core_parts:
         rec = solids[part.name]
         exact = np.pi * d.channels.radius_mm ** 2 * part.solid.path.length
         assert rec["exact_volume_mm3"] == pytest.approx(exact, rel=1e-12)
         m = np.asarray(rec["transform_design_to_print"])
-        design_mesh = ctx.artifacts["core_meshes"][part.name]
+        design_mesh = ctx.outputs.core_meshes[part.name]
         # STL: our own parse gives the design mesh moved by the recorded transform
         tris = read_binary_stl(tmp_path / f"{part.name}.stl")
         assert len(tris) == rec["triangles"] == design_mesh.triangles
@@ -82,7 +81,7 @@ def test_every_format_written_read_back_and_proved(tmp_path):
         assert np.allclose(sd.bbox, rec["bbox_mm"], atol=tol + 1e-3)  # mesh within tol
         assert all(all(v.values()) for v in rec["checks"].values())
     # design-coordinate meshes for the mold stage, routing figures for the manifest
-    assert set(ctx.artifacts["core_paths"]) == {1, 2}
+    assert set(ctx.outputs.core_paths) == {1, 2}
     assert {c["name"] for c in ctx.figures["routing_checks"]} >= {"tube_clearance",
                                                                   "bend_radius"}
 
@@ -109,7 +108,7 @@ def test_bed_placement_flat_rotated_and_overhang():
     lo, hi = exact_bbox(part.solid, m)
     assert np.allclose(m[:3, :3], [[1, 0, 0], [0, 0, -1], [0, 1, 0]])   # no rotation needed
     assert lo[2] == pytest.approx(0.0, abs=1e-12) and hi[2] == pytest.approx(2.0, abs=1e-9)
-    assert 0 <= lo[0] and hi[0] <= 400 and 0 <= lo[1] and hi[1] <= 400
+    assert lo[0] >= 0 and hi[0] <= 400 and lo[1] >= 0 and hi[1] <= 400
     # a long narrow bed across: fits only turned by 90 degrees
     d2 = design_from("straight", fabrication__printer__bed_x_mm=70.0,
                      fabrication__printer__bed_y_mm=330.0)
@@ -117,7 +116,7 @@ def test_bed_placement_flat_rotated_and_overhang():
     m2 = np.asarray(part2.print_transform)
     lo2, hi2 = exact_bbox(part2.solid, m2)
     assert abs(m2[0, 0]) < 1e-12 and abs(abs(m2[1, 0]) - 1) < 1e-12
-    assert -1e-9 <= lo2[0] and hi2[0] <= 70 + 1e-9 and -1e-9 <= lo2[1] and hi2[1] <= 330 + 1e-9
+    assert lo2[0] >= -1e-9 and hi2[0] <= 70 + 1e-9 and lo2[1] >= -1e-9 and hi2[1] <= 330 + 1e-9
     # a 220 mm bed: best at 45 degrees, overhang = bbox of the rotated core
     d3 = design_from("straight", fabrication__printer__bed_x_mm=220.0,
                      fabrication__printer__bed_y_mm=220.0)
@@ -144,7 +143,7 @@ def test_corrupt_file_fails_its_proof(tmp_path, straight):
     p = write_stl(tmp_path / "core_net1.stl", bad)
     proof = proof_checks(diagnose_file(p), part.exact_volume_mm3, volume_bound(part, 0.02),
                          exact_bbox(part.solid), 0.05)
-    assert not proof["passed"] and not proof["checks"]["watertight"]["passed"]
+    assert not proof.passed and not proof.check("watertight").passed
     with pytest.raises(ProofError, match="core_net1.stl.*watertight"):
         require(proof, p.name)
 
@@ -212,8 +211,8 @@ def test_comb_cores_both_kernels_and_steinmetz_volume(tmp_path):
     ctx = run_stage(tmp_path, d, lay, formats=("stl", "step"))
     r = d.channels.radius_mm
     for rec, n_f in zip(sorted(ctx.solids, key=lambda s: s["name"]), (3, 2)):
-        lanes = ctx.artifacts["core_paths"]
-        fingers = ctx.artifacts["core_fingers"]
+        lanes = ctx.outputs.core_paths
+        fingers = ctx.outputs.core_fingers
         n = int(rec["name"][-1])
         assert len(fingers[n]) == n_f
         total = lanes[n].length + sum(f.length for f in fingers[n])
@@ -242,7 +241,7 @@ def test_precurved_teardrop_mesh_tip_up_step_refused(tmp_path, monkeypatch):
     ctx = run_stage(tmp_path / "a", d)
     assert all(all(v.values()) for rec in ctx.solids for v in rec["checks"].values())
     # every ring's tip points up (design +y): the stub ends stay tip-up for the mold seats
-    for part in ctx.artifacts["core_parts"]:
+    for part in ctx.outputs.core_parts:
         for seg in (part.solid.path.segments[0], part.solid.path.segments[-1]):
             t = seg.tangent(0.5)
             from softwave_cad.geometry.sweep import tip_frames

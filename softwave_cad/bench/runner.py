@@ -7,10 +7,11 @@ import json
 import os
 import platform
 import time
-from datetime import datetime, timezone
+from collections.abc import Callable, Mapping
+from datetime import UTC, datetime
 from importlib import metadata
 from pathlib import Path
-from typing import Any, Callable, Mapping
+from typing import Any
 
 from ..foundation.errors import InputError
 from . import BENCHES
@@ -34,7 +35,7 @@ def machine() -> dict[str, Any]:
                 mem = int(line.split()[1]) * 1024
     except OSError:
         pass
-    libs = {}
+    libs: dict[str, str | None] = {}
     for lib in ("numpy", "scipy", "manifold3d", "trimesh", "cadquery", "cadquery-ocp"):
         try:
             libs[lib] = metadata.version(lib)
@@ -58,7 +59,7 @@ def run_benches(out_dir: Path, names: tuple[str, ...] = BENCHES, quick: bool = F
     except OSError as exc:
         raise InputError(f"{out_dir}: cannot create output folder ({exc.strerror})") from None
     summary: dict[str, Any] = {"machine": machine(), "quick": quick,
-                               "started": datetime.now(timezone.utc).isoformat(
+                               "started": datetime.now(UTC).isoformat(
                                    timespec="seconds"), "benches": {}, "wall_s": {},
                                "overrides": dict(overrides or {})}
     with base_overrides(overrides):

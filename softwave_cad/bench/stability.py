@@ -20,8 +20,6 @@ solid is recorded as ``occ_broken`` on the point (the method breaking, not the b
 
 from __future__ import annotations
 
-import csv
-import hashlib
 import json
 import math
 import tempfile
@@ -32,18 +30,20 @@ from typing import Any
 
 import numpy as np
 
-from ..foundation.errors import DesignCheckError, InputError, ProofError
-from .designs import design_data
-from .timing import write_csv
-from ..pipeline.pipeline import build
-from ..design.load import parse_design
-from .geometry import template_cores
+from .. import occ as occ_kernel
 from ..checks.run import run_checks
-from ..geometry.path import Arc, Line, Path as GPath
-from ..parts.description import Box, Cylinder, Difference, Sweep, Union_
+from ..design.load import parse_design
+from ..foundation.errors import DesignCheckError, InputError, InternalError, ProofError
+from ..geometry.path import Arc, Line
+from ..geometry.path import Path as GPath
 from ..geometry.sweep import circle_segments
 from ..kernels.mesh import build_mesh
-from .geometry import angular_tol, occ_available
+from ..parts.description import Box, Cylinder, Difference, Sweep, Union_
+from ..pipeline.pipeline import build
+from ..proof.output_folder import reread_output
+from .designs import design_data
+from .geometry import angular_tol, occ_available, template_cores
+from .timing import write_csv
 
 # group -> template, {field: (low, high, "lin"|"log"|"int")}
 GROUPS: dict[str, tuple[str, dict[str, tuple[float, float, str]]]] = {
@@ -116,53 +116,12 @@ def reproduce(template: str, overrides: dict[str, Any], out_root: Path | None = 
     return build(d, Path(out_root or tempfile.mkdtemp(prefix="swrepro-")), ("stl",))
 
 
-def validate_output(folder: Path) -> list[str]:
-    """Problems found re-reading every file a build recorded (empty when all are valid)."""
-    import ezdxf  # noqa: PLC0415
-    import trimesh  # noqa: PLC0415
-
-    problems = []
-    man = json.loads((folder / "manifest.json").read_text())
-    for rec in man["files"]:
-        p = folder / rec["path"]
-        if not p.is_file():
-            problems.append(f"{rec['path']}: missing")
-            continue
-        data = p.read_bytes()
-        if len(data) != rec["size_bytes"] or hashlib.sha256(data).hexdigest() != rec["sha256"]:
-            problems.append(f"{rec['path']}: size/sha256 differ from the manifest")
-        fmt = rec["format"]
-        try:
-            if fmt == "stl":
-                m = trimesh.load(str(p), force="mesh")
-                m.merge_vertices()
-                if not (m.is_watertight and m.is_winding_consistent and m.volume > 0):
-                    problems.append(f"{rec['path']}: watertight={m.is_watertight} winding="
-                                    f"{m.is_winding_consistent} volume={m.volume:.4g}")
-            elif fmt == "dxf":
-                doc = ezdxf.readfile(str(p))
-                if len(doc.modelspace()) == 0:
-                    problems.append(f"{rec['path']}: empty modelspace")
-            elif fmt == "csv":
-                with p.open(newline="") as fh:
-                    rows = list(csv.reader(fh))
-                if len(rows) < 2 or any(len(r) != len(rows[0]) for r in rows):
-                    problems.append(f"{rec['path']}: ragged or empty table")
-            elif fmt == "json":
-                json.loads(data)
-        except Exception as exc:  # noqa: BLE001 - a file that cannot be read is the finding
-            problems.append(f"{rec['path']}: cannot be read ({type(exc).__name__}: {exc})")
-    return problems
-
-
 def occ_check(design: Any) -> str:
     """Sweep both cores in OCC; '' when valid, else what broke."""
-    from ..kernels import occ  # noqa: PLC0415
-
     out = []
     for part in template_cores(design):
         try:
-            shape = occ.build_occ(part.solid)
+            shape = occ_kernel.build_occ(part.solid)
             if len(shape.Solids()) != 1:
                 out.append(f"{part.name}: {len(shape.Solids())} solids")
         except Exception as exc:  # noqa: BLE001 - OCC failing is what is recorded
@@ -209,7 +168,7 @@ def classify(pt: Point, build_all: bool = True, occ: bool = False) -> Point:
             pt.outcome, pt.stage = "crash", stage["name"]
             pt.detail = f"{type(exc).__name__}: {exc} | {traceback.format_exc(limit=-2)}"[:600]
             return pt
-        problems = validate_output(out)
+        problems = reread_output(out)
     if problems:
         pt.outcome, pt.stage, pt.detail = "invalid_file", "read-back", "; ".join(problems)[:600]
         return pt
@@ -380,7 +339,7 @@ def _mesh_validity(mesh) -> tuple[bool, str]:
 
 
 def kernel_edges(tol: float = 0.02, occ: bool = True) -> list[dict[str, Any]]:
-    """Each edge case on each kernel: ``refused`` (a clear InputError), ``valid`` (a closed,
+    """Each edge case on each kernel: ``refused`` (a clear InternalError), ``valid`` (a closed,
     consistently wound mesh; volume error against the exact volume -- for cylinders the
     inscribed polygon's volume is the mesh kernel's target, so its error is reported against
     the exact solid), ``invalid`` (a mesh that is not closed) or ``broken`` (any other
@@ -388,19 +347,18 @@ def kernel_edges(tol: float = 0.02, occ: bool = True) -> list[dict[str, Any]]:
 
     kernels: dict[str, Any] = {"mesh": lambda node: build_mesh(node, tol)}
     if occ and occ_available():
-        from ..kernels import occ as occk  # noqa: PLC0415
 
-        kernels["occ"] = lambda node: occk.tessellate(
-            occk.build_occ(node), tol, angular_tol(tol, node, 1.0), relative=False)
+        kernels["occ"] = lambda node: occ_kernel.tessellate(
+            occ_kernel.build_occ(node), tol, angular_tol(tol, node, 1.0), relative=False)
     rows = []
-    for case, param, node, exact in edge_cases():
-        exact = _exact_of(case, exact)
+    for case, param, node, given in edge_cases():
+        exact = _exact_of(case, given)
         for kname, fn in kernels.items():
             row: dict[str, Any] = dict(case=case, parameter=param, kernel=kname,
                                        exact_volume_mm3=exact, volume_rel_error=None, detail="")
             try:
                 mesh = fn(node)
-            except InputError as exc:
+            except (InputError, InternalError) as exc:
                 row.update(outcome="refused", detail=str(exc)[:200])
             except Exception as exc:  # noqa: BLE001 - a kernel failing is the finding
                 row.update(outcome="broken", detail=f"{type(exc).__name__}: {exc}"[:200])

@@ -6,12 +6,12 @@ refuses the design outright raises DesignCheckError, reported as its named faile
 
 from __future__ import annotations
 
-from typing import Callable
+from collections.abc import Callable
 
 from ..design.schema import Design
 from ..foundation.errors import DesignCheckError
-from ..layout.types import Layout
 from ..foundation.results import CheckResult
+from ..layout.types import Layout
 from ..parts.cores import core_fit_checks, core_parts
 from ..parts.molds import mold_checks
 from ..routing.checks import routing_checks
@@ -49,7 +49,7 @@ def _contributors() -> list[tuple[str, Contributor, bool]]:
 
 def _refusal(exc: DesignCheckError, group: str) -> CheckResult:
     name = exc.checks[0] if exc.checks else group
-    return CheckResult(name, False, None, None, "", "", str(exc).split(": ", 1)[-1], group)
+    return CheckResult(name, False, None, None, "", "", exc.detail, group)
 
 
 def fabrication_checks(design: Design, layout: Layout) -> list[CheckResult]:

@@ -6,13 +6,13 @@ from dataclasses import dataclass, field
 
 from ..design.schema import Design
 from ..foundation.errors import DesignCheckError
-from ..layout.types import Layout
+from ..foundation.results import CheckResult
 from ..layout.rules import make_layout
+from ..layout.types import Layout
+from ..predict.checks import prediction_checks
 from .budget import budget_checks
 from .design_checks import layout_checks
-from ..predict.checks import prediction_checks
 from .fabrication import fabrication_checks
-from ..foundation.results import CheckResult
 
 
 @dataclass
@@ -52,8 +52,7 @@ def run_checks(design: Design, with_extras: bool = True) -> CheckReport:
         layout = make_layout(design)
     except DesignCheckError as exc:
         name = exc.checks[0] if exc.checks else "layout"
-        msg = str(exc).split(": ", 1)[-1]
-        rep.results.append(CheckResult(name, False, None, None, "", "", msg))
+        rep.results.append(CheckResult(name, False, None, None, "", "", exc.detail))
         return rep
     rep.layout = layout
     rep.results += layout_checks(design, layout)

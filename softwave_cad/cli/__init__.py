@@ -14,19 +14,19 @@ import os
 # 1.26 s -> 0.17 s). Set before numpy loads; a value the user set wins.
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-import contextlib
-import importlib
-import importlib.util
-import signal
-import sys
-import warnings
-from collections.abc import Iterator
-from typing import Any
+import contextlib  # noqa: E402
+import importlib  # noqa: E402
+import importlib.util  # noqa: E402
+import signal  # noqa: E402
+import sys  # noqa: E402
+import warnings  # noqa: E402
+from collections.abc import Iterator  # noqa: E402
+from typing import Any  # noqa: E402
 
-import click
+import click  # noqa: E402
 
-from ..foundation.errors import SoftwaveError
-from ..foundation.files import os_reason, short
+from ..foundation.errors import SoftwaveError  # noqa: E402
+from ..foundation.files import os_reason, short  # noqa: E402
 
 # subcommand name -> module under softwave_cad.cli exposing a click command named `command`
 COMMANDS = {
@@ -85,8 +85,8 @@ def _signals_raise() -> Iterator[None]:
     """SIGINT and SIGTERM raise :class:`Interrupted` (main thread only), restored after."""
     old: dict[int, Any] = {}
     try:
-        for sig in (signal.SIGINT, signal.SIGTERM):
-            old[sig] = signal.signal(sig, _raise_interrupted)
+        for sig_name in (signal.SIGINT, signal.SIGTERM):
+            old[sig_name] = signal.signal(sig_name, _raise_interrupted)
     except ValueError:  # not the main thread: leave the handlers alone
         pass
     try:

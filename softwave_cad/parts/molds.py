@@ -23,16 +23,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..foundation.results import CheckResult, check
 from ..design.schema import Design
 from ..foundation.errors import DesignCheckError, FieldError
-from ..geometry.path import Line, Path
+from ..foundation.results import CheckResult, check
+from ..geometry.path import Line, Path, vec3
 from ..geometry.profile import OffsetCurve2D, Polyline2D, Profile2D
-from ..wave.precurve import PreCurve
 from ..wave.body_curve import body_curve
+from ..wave.precurve import PreCurve
 from .body import body_part, check_no_cusp
-from .description import (Box, Cylinder, Difference, Intersection, Node, Part, Prism, Sweep,
-                          Union_)
+from .description import Box, Cylinder, Difference, Intersection, Node, Part, Prism, Sweep, Union_
 
 GROUP = "mold"
 OVERLAP_MM = 0.5      # tools reach this far past a face they open, never end on it
@@ -153,10 +152,9 @@ def stub_lines(core_paths: dict[int, Path]) -> list[tuple[int, Line, bool]]:
     for n, p in sorted(core_paths.items()):
         for seg, start in ((p.segments[0], True), (p.segments[-1], False)):
             if not isinstance(seg, Line):
-                raise DesignCheckError(f"Check `stub_seat` failed: network {n} core path "
+                raise DesignCheckError.check_failed("stub_seat", f"network {n} core path "
                                        f"{'starts' if start else 'ends'} with a "
-                                       f"{type(seg).__name__}, not a straight stub.",
-                                       ["stub_seat"])
+                                       f"{type(seg).__name__}, not a straight stub.")
             out.append((n, seg, start))
     return out
 
@@ -192,10 +190,9 @@ def _seats(design: Design, core_paths: dict[int, Path], plan_x: tuple[float, flo
         tang = np.array([1.0, float(curve.dy(end_x)), 0.0])
         tang /= np.linalg.norm(tang)
         if abs(abs(float(u @ tang)) - 1.0) > 1e-9 or abs(float(p_body[1] - curve.y(end_x))) > 1e-6:
-            raise DesignCheckError(f"Check `stub_seat` failed: network {n} stub at x = {end_x:g} "
+            raise DesignCheckError.check_failed("stub_seat", f"network {n} stub at x = {end_x:g} "
                                    f"does not leave along the mid-surface tangent, so it cannot "
-                                   f"sit in a half-round seat on the parting surface.",
-                                   ["stub_seat"])
+                                   f"sit in a half-round seat on the parting surface.")
         face = x_lo if start else x_hi
         # distance along the stub from its body end to the plane x = face
         to_face = abs(face - p_body[0]) / abs(u[0])
@@ -206,7 +203,7 @@ def _seats(design: Design, core_paths: dict[int, Path], plan_x: tuple[float, flo
             seat_len, through = to_face + (r_seat * abs(u[1]) + 1.0) / abs(u[0]), True
         p0 = p_body - OVERLAP_MM * u
         p1 = p_body + seat_len * u
-        seats.append(Seat(tuple(map(float, p0)), tuple(map(float, p1)), r_seat, bool(through),
+        seats.append(Seat(vec3(p0), vec3(p1), r_seat, bool(through),
                           design.fabrication.core.profile))
     return tuple(seats)
 
@@ -249,7 +246,7 @@ def _sections(x_lo: float, x_hi: float, bed_len: float, t_len: float, min_len: f
         if foot - t_len < min_len:
             break
         cuts, prev, okay = [], x_lo, True
-        for i in range(1, n):
+        for _i in range(1, n):
             ideal = prev + (foot - t_len)
             lo = prev + min_len
             hi = prev + bed_len - t_len

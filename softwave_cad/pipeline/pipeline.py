@@ -9,8 +9,9 @@ import importlib
 import json
 import shutil
 import time
+from collections.abc import Callable, Mapping
 from pathlib import Path
-from typing import Any, Callable, Mapping
+from typing import Any
 
 from .. import __version__
 from ..checks.run import run_checks
@@ -27,7 +28,7 @@ STAGES: list[tuple[str, str]] = [
     ("tables", "stage_tables"),
     ("strain_layers", "stage_strain_layers"),
     ("cores", "stage_cores"),
-    ("molds", "stage_molds"),   # after cores: uses ctx.artifacts core_paths / core_meshes
+    ("molds", "stage_molds"),   # after cores: uses ctx.outputs core_paths / core_meshes
     ("prediction", "stage_prediction"),
     ("report", "stage_report"),
 ]
@@ -69,8 +70,8 @@ def build(design: Design, out_root: Path, formats: tuple[str, ...] | None = None
         names = list(dict.fromkeys(r.name for r in rep.failed))
         first = rep.failed[0]
         raise DesignCheckError(
-            f"design check failed: {', '.join(names)} ({first.name}: {first.detail or first.figure})",
-            names)
+            f"design check failed: {', '.join(names)} "
+            f"({first.name}: {first.detail or first.figure})", names)
     if rep.layout is None:
         raise InternalError("run_checks passed without a layout")
     created = output_folder.make_root(out_root)
@@ -79,7 +80,7 @@ def build(design: Design, out_root: Path, formats: tuple[str, ...] | None = None
         output_folder.remove_stale(out_root)
         tmp = output_folder.make_temp(out_root, design.name)
         ctx = BuildContext(design=design, layout=rep.layout, out_dir=tmp, formats=fmts)
-        ctx.artifacts["check_results"] = rep.results  # stages reuse them instead of re-checking
+        ctx.outputs.check_results = rep.results  # stages reuse them instead of re-checking
         ctx.timings_s["checks_and_layout"] = time.perf_counter() - t0
         for name, mod in (stages if stages is not None else STAGES):
             if progress:

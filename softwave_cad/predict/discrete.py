@@ -136,7 +136,7 @@ def schedule_for(design: Design, layout: Layout, p1_hat_mbar: float | None = Non
     p2_hat and theta; with both p_hat given, the continuous schedule is the base (p3 = p0)."""
     both = p1_hat_mbar is not None and p2_hat_mbar is not None
     s = schedule_of(design, layout) if both else design_schedule(design, layout)
-    upd: dict[str, float] = {}
+    upd: dict[str, Any] = {}
     if p1_hat_mbar is not None:
         upd["p1_hat_mbar"] = p1_hat_mbar
     if p2_hat_mbar is not None:
