@@ -10,7 +10,7 @@ import pytest
 from support import design_from
 
 from softwave_cad.export.mesh_files import Y_UP_TO_Z_UP, write_3mf
-from softwave_cad.foundation.errors import InputError
+from softwave_cad.foundation.errors import InternalError
 from softwave_cad.kernels.meshdata import MeshData
 from softwave_cad.pipeline.pipeline import build
 
@@ -136,8 +136,8 @@ def test_writer_transform_mirror_and_refusals(tmp_path):
         tm = scene.geometry[scene.graph[n][1]].copy()
         tm.apply_transform(scene.graph[n][0])
         assert tm.volume == pytest.approx(6000.0, rel=1e-9)   # mirror keeps outward normals
-    with pytest.raises(InputError, match="uniquely named"):
+    with pytest.raises(InternalError, match="uniquely named"):
         write_3mf(tmp_path / "u.3mf", [("a", mesh, None), ("a", mesh, None)])
-    with pytest.raises(InputError, match="has none"):
+    with pytest.raises(InternalError, match="has none"):
         write_3mf(tmp_path / "e.3mf", [("e", MeshData(np.zeros((0, 3)), np.zeros((0, 3))),
                                         None)])

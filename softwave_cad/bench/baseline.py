@@ -115,8 +115,7 @@ from pathlib import Path
 
 import cadquery as cq
 
-from softwave_cad.export.step_file import transformed
-from softwave_cad.kernels.occ import build_occ
+from softwave_cad.occ import build_occ, transformed
 
 spec = pickle.loads(Path(sys.argv[1]).read_bytes())
 out = Path(sys.argv[2])
