@@ -66,7 +66,7 @@ SLOW_S = 60.0          # a case slower than this is timed once
 TIMEOUT_S = 900.0      # per process
 # the folder softwave_cad is imported from (site-packages, or a checkout): the generated
 # scripts import the same package
-PACKAGE_ROOT = Path(__import__("softwave_cad").__file__).resolve().parent.parent
+PACKAGE_ROOT = Path(__file__).resolve().parent.parent.parent
 COLUMNS = ("template", "case", "median_s", "cpu_median_s", "runs", "runs_s", "solids",
            "volume_rel_max",
            "exit_code", "error")
