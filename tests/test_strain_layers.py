@@ -17,7 +17,9 @@ from softwave_cad.pipeline import stage_strain_layers
 from softwave_cad.foundation.errors import FieldError, ProofError
 from softwave_cad.layout.strain_pattern import strain_segments
 from softwave_cad.layout.types import Layout
-from softwave_cad.strain.dxf_writer import prove_strain_dxf, write_strain_dxf
+from softwave_cad.proof.cut_sheets import prove_sheet_svg, prove_strain_dxf, read_svg_sheet
+from softwave_cad.strain.dxf_writer import strip_key, write_strain_dxf
+from softwave_cad.strain.svg_writer import write_sheet_svgs
 from softwave_cad.strain.nesting import Item, nest, sheet_count
 from softwave_cad.strain.strips import strain_strips
 
@@ -92,9 +94,9 @@ def read_rectangles(path: Path, layer: str):
     return doc, rects
 
 
-@pytest.mark.parametrize("name", ["precurved", "straight"])
-def test_dxf_read_back_units_closed_lengths(tmp_path, name):
-    d = design(name)
+@pytest.mark.parametrize("name,labels", [("precurved", "outlines"), ("straight", "text")])
+def test_dxf_read_back_units_closed_lengths(tmp_path, name, labels):
+    d = design(name, fabrication__strain_layer__labels=labels)
     strips = strain_strips(d, layout_of(d))
     path = tmp_path / "strain_layers.dxf"
     plan = write_strain_dxf(path, d, strips)
@@ -108,15 +110,27 @@ def test_dxf_read_back_units_closed_lengths(tmp_path, name):
     want = sorted(sorted([s.length_mm, s.width_mm]) for s in strips)
     assert len(got) == len(want)
     assert np.max(np.abs(np.array(got) - np.array(want))) < 0.01
-    labels = [e.dxf.text for e in doc.modelspace().query('TEXT[layer=="ENGRAVE"]')]
-    for s in strips:
-        assert f"{s.side.upper()} S{s.segment}" in labels
-        assert f"x {s.x0_mm:.1f}->{s.x1_mm:.1f}" in labels
+    texts = [e.dxf.text for e in doc.modelspace().query('TEXT[layer=="ENGRAVE"]')]
+    glyphs = [np.array([(p[0], p[1]) for p in e.get_points("xy")])
+              for e in doc.modelspace().query('LWPOLYLINE[layer=="ENGRAVE"]')]
+    if labels == "text":
+        assert not glyphs
+        for s in strips:
+            assert f"{s.side.upper()} S{s.segment}" in texts
+            assert f"x {s.x0_mm:.1f} to {s.x1_mm:.1f} mm" in texts
+            assert f"length {s.length_mm:.2f} mm" in texts
+    else:  # no TEXT a laser front-end could skip; glyph outlines inside every strip
+        assert not texts and not list(doc.modelspace().query("TEXT[layer=='GUIDE_ENGRAVE']"))
+        for pts, _ in rects:
+            lo, hi = pts.min(axis=0), pts.max(axis=0)
+            inside = [g for g in glyphs if np.all(g >= lo) and np.all(g <= hi)]
+            assert len(inside) >= 10  # "TOP S2" alone has 6 glyphs with 7 contours
+    assert [ln for ln in doc.layout_names() if ln != "Model"] == ["sheet 1", "sheet 2"]
     sx, sy, m = 297.0, 210.0, 5.0
     for pts, _ in rects:  # the templates fit on one A4 sheet, inside the margin
         assert pts[:, 0].min() >= m - 1e-9 and pts[:, 0].max() <= sx - m + 1e-9
         assert pts[:, 1].min() >= m - 1e-9 and pts[:, 1].max() <= sy - m + 1e-9
-    proof = prove_strain_dxf(path, plan)
+    proof = prove_strain_dxf(path, plan.expected())
     assert proof["strip_length_max_error_mm"] < 0.01 and proof["strips_read_back"] == len(strips)
     # guide marks at the face arc lengths of the segment boundaries
     guides = list(doc.modelspace().query('LWPOLYLINE[layer=="GUIDE_CUT"]'))
@@ -145,7 +159,7 @@ def test_small_sheet_needs_several_sheets(tmp_path):
     # the top face over [0, l] = 2 wavelengths has the mid-curve length (t(l) = t(0))
     l_mid = numeric_face_length(d, 0.0, d.body.length_mm, "top")
     assert sum(g.length_mm for g in plan.guides if g.side == "top") == pytest.approx(l_mid)
-    proof = prove_strain_dxf(tmp_path / "s.dxf", plan)
+    proof = prove_strain_dxf(tmp_path / "s.dxf", plan.expected())
     assert proof["strip_sheets"] == 3
 
 
@@ -222,11 +236,11 @@ def test_proof_catches_a_tampered_file(tmp_path):
     e.set_points(pts, format="xy")
     doc.saveas(str(path))
     with pytest.raises(ProofError, match="expected"):
-        prove_strain_dxf(path, plan)
+        prove_strain_dxf(path, plan.expected())
     e.closed = False
     doc.saveas(str(path))
     with pytest.raises(ProofError, match="open polyline"):
-        prove_strain_dxf(path, plan)
+        prove_strain_dxf(path, plan.expected())
 
 
 def test_stage_records_file_and_figures(tmp_path):
@@ -270,3 +284,89 @@ def test_strip_reports_face_against_mid_surface_fiber_length():
     for s in strain_strips(d, make_layout(d))[1:-1]:
         assert s.face_minus_mid_mm == pytest.approx(d.body.height_mm * np.arctan(a), abs=1e-9)
         assert s.mid_length_mm == pytest.approx(70.28114239, abs=1e-6)
+
+
+@pytest.mark.parametrize("name", ["precurved", "straight"])
+def test_sheet_svgs_at_true_scale(tmp_path, name):
+    """One SVG per sheet, page = sheet in mm; the red rectangles read back from the XML have
+    the quadrature face lengths, the magenta guide pieces the whole face length."""
+    d = design(name)
+    strips = strain_strips(d, layout_of(d))
+    plan = write_strain_dxf(tmp_path / "s.dxf", d, strips)
+    paths = write_sheet_svgs(tmp_path / "s.dxf", plan, tmp_path)
+    assert [p.name for p in paths] == ["strain_sheet_1.svg", "strain_sheet_2.svg"]
+    w, h, by_color = read_svg_sheet(paths[0])
+    assert (w, h) == (297.0, 210.0)
+    got = sorted(sorted(np.ptp(p, axis=0)) for p in by_color["#ff0000"])
+    want = sorted(sorted([numeric_face_length(d, s.x0_mm, s.x1_mm, s.side), d.body.width_mm])
+                  for s in strips)
+    assert np.allclose(got, want, atol=0.01)
+    # labels are outlines on the engrave colour, inside the sheet; nothing of the frame layer
+    assert by_color["#0000ff"] and "#808080" not in by_color
+    _, _, guide = read_svg_sheet(paths[1])
+    faces = sorted(numeric_face_length(d, 0.0, d.body.length_mm, side)
+                   for side in ("top", "bottom"))
+    assert np.allclose(sorted(max(np.ptp(p, axis=0)) for p in guide["#ff00ff"]), faces,
+                       atol=0.01)
+    for j, p in enumerate(paths):
+        r = prove_sheet_svg(p, plan.expected(), j)
+        assert r["size_max_error_mm"] < 0.01
+
+
+def test_svg_proof_catches_a_tampered_sheet(tmp_path):
+    d = design("precurved")
+    strips = strain_strips(d, layout_of(d))
+    plan = write_strain_dxf(tmp_path / "s.dxf", d, strips)
+    (p1, _) = write_sheet_svgs(tmp_path / "s.dxf", plan, tmp_path)
+    text = p1.read_text()
+    p1.write_text(text.replace('width="297mm"', 'width="296mm"'))
+    with pytest.raises(ProofError, match="page is 296 x 210 mm|scales x and y differently"):
+        prove_sheet_svg(p1, plan.expected(), 0)
+    # one strip 0.5 mm longer (a rectangle still): both of its x runs grow
+    import re
+    vb_w = float(re.search(r'viewBox="0 0 (\d+) \d+"', text).group(1))
+    m = re.search(r'<path d="M \S+ \S+ l (\d+) 0 l 0 (-?\d+) l -(\d+) 0 l 0 -?\d+" '
+                  r'class="C1"', text)
+    assert m is not None and m.group(1) == m.group(3)
+    grown = f"{float(m.group(1)) + 0.5 * vb_w / 297.0:.0f}"
+    bad = text[:m.start(1)] + grown + text[m.end(1):m.start(3)] + grown + text[m.end(3):]
+    p1.write_text(bad)
+    with pytest.raises(ProofError, match="no strip outline of"):
+        prove_sheet_svg(p1, plan.expected(), 0)
+    p1.write_text(text)
+    assert prove_sheet_svg(p1, plan.expected(), 0)["strips"] == len(strips)
+
+
+def test_dxf_proof_needs_keys_and_labels(tmp_path):
+    d = design("precurved")
+    strips = strain_strips(d, layout_of(d))
+    path = tmp_path / "k.dxf"
+    plan = write_strain_dxf(path, d, strips)
+    doc = ezdxf.readfile(str(path))
+    cut = list(doc.modelspace().query('LWPOLYLINE[layer=="CUT"]'))
+    assert sorted(e.get_xdata("SOFTWAVE_CAD")[0][1] for e in cut) == \
+        sorted(strip_key(s) for s in strips)
+    for e in doc.modelspace().query('LWPOLYLINE[layer=="ENGRAVE"]'):
+        e.dxf.layer = "0"
+    doc.saveas(str(path))
+    with pytest.raises(ProofError, match="carries no label"):
+        prove_strain_dxf(path, plan.expected())
+    cut[0].discard_xdata("SOFTWAVE_CAD")
+    doc.saveas(str(path))
+    with pytest.raises(ProofError, match="carries key None"):
+        prove_strain_dxf(path, plan.expected())
+
+
+def test_text_outlines_are_closed_and_placed():
+    from softwave_cad.strain.text_outlines import text_outlines, text_width_mm
+
+    polys = text_outlines("TOP S2", 3.0, (10.0, 20.0))
+    assert len(polys) == 7  # T O(2) P(2) S 2
+    pts = np.vstack(polys)
+    assert all(np.allclose(p[0], p[-1]) for p in polys)
+    assert pts[:, 1].min() == pytest.approx(18.5, abs=0.1)  # capital height 3 about y = 20
+    assert pts[:, 1].max() == pytest.approx(21.5, abs=0.1)
+    assert 0.5 * (pts[:, 0].min() + pts[:, 0].max()) == pytest.approx(10.0, abs=1e-9)
+    assert np.ptp(pts[:, 0]) == pytest.approx(text_width_mm("TOP S2", 3.0), rel=1e-9)
+    turned = np.vstack(text_outlines("TOP S2", 3.0, (0.0, 0.0), rotation_deg=90.0))
+    assert np.ptp(turned[:, 1]) == pytest.approx(np.ptp(pts[:, 0]), rel=1e-9)

@@ -132,6 +132,9 @@ class StrainLayer(_Strict):
     sheet_y_mm: float = Field(gt=0, le=5000, description="sheet size along y, mm")
     kerf_mm: float = Field(ge=0, le=10, description="spacing between nested strips, mm")
     margin_mm: float = Field(5.0, ge=0, le=100, description="sheet margin, mm")
+    labels: Literal["outlines", "text"] = Field(
+        "outlines", description="engraved labels as glyph outlines (every laser front-end "
+                                "shows them) or as DXF TEXT entities (editable)")
 
 
 class Fabrication(_Strict):

@@ -1,11 +1,13 @@
 """Build stage: ``strain_layers.dxf`` (strips nested on sheets, placement guides), proved by
-reading it back; strip lengths and sheet counts go to ``ctx.figures``."""
+reading it back; strip lengths and sheet counts go to ``ctx.figures``, the plan to
+``ctx.artifacts["strain_plan"]`` (the report stage renders and proves one SVG per sheet)."""
 
 from __future__ import annotations
 
 import time
 
-from ..strain.dxf_writer import prove_strain_dxf, write_strain_dxf
+from ..proof.cut_sheets import prove_strain_dxf
+from ..strain.dxf_writer import write_strain_dxf
 from ..strain.strips import strain_strips
 from .context import BuildContext
 
@@ -23,10 +25,11 @@ def run(ctx: BuildContext) -> None:
     strips = strain_strips(ctx.design, ctx.layout)
     path = ctx.out_dir / FILE_NAME
     plan = write_strain_dxf(path, ctx.design, strips)
-    proof = prove_strain_dxf(path, plan)
+    proof = prove_strain_dxf(path, plan.expected())
     ctx.add_file(path, role="strain layers (cut + engrave + placement guides)",
                  material="limited-strain sheet", units="mm", sheets=plan.sheets,
                  proof={"insunits": 4, "audit_clean": True, "outlines_closed": True, **proof})
+    ctx.artifacts["strain_plan"] = plan  # the report renders one SVG per sheet from the DXF
     ctx.figures["strain_strips"] = [
         {"segment": s.segment, "side": s.side, "x0_mm": s.x0_mm, "x1_mm": s.x1_mm,
          "length_mm": round(s.length_mm, 4), "width_mm": s.width_mm,

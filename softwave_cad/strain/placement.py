@@ -51,7 +51,10 @@ class GuidePiece:
 
     @property
     def label(self) -> str:
-        return f"{self.key} s {self.s0_mm:.1f}-{self.s1_mm:.1f} START at x=0 end"
+        start = "lay this end at the x = 0 end" if self.piece == 1 else \
+            f"lay this end where piece {self.piece - 1} ends"
+        return (f"{self.key}: {self.s0_mm:.1f} to {self.s1_mm:.1f} mm along the "
+                f"{self.side} face; {start}")
 
 
 def placement_guides(design: Design, strips: list[Strip], max_piece_mm: float,
@@ -76,11 +79,12 @@ def placement_guides(design: Design, strips: list[Strip], max_piece_mm: float,
         total = face_length_mm(curve, 0.0, l, d)
         marks: dict[float, GuideMark] = {}
         for s in mine:
-            for x, sv, tag in ((s.x0_mm, s.face_s0_mm, "["), (s.x1_mm, s.face_s1_mm, "]")):
+            for x, sv, tag in ((s.x0_mm, s.face_s0_mm, "start"), (s.x1_mm, s.face_s1_mm, "end")):
                 key = round(x, 6)
                 old = marks.get(key)
-                text = f"{tag}S{s.segment} x{x:.1f}"
-                marks[key] = GuideMark(sv, x, text if old is None else old.text + " " + text)
+                text = f"S{s.segment} {tag}"
+                marks[key] = GuideMark(sv, x, (f"x = {x:.1f}: {text}" if old is None
+                                               else f"{old.text}, {text}"))
         n = int(np.ceil(total / max_piece_mm - 1e-12))
         cuts = np.linspace(0.0, total, n + 1)
         for i in range(n):

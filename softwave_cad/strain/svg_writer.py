@@ -1,0 +1,57 @@
+"""One SVG per cut sheet, rendered from the written DXF with ezdxf's drawing add-on.
+
+Each SVG page is the sheet (width/height in mm, 1:1, y up from the sheet's lower-left corner
+as in the DXF); the SHEET frame layer is left out (the page edge is the sheet edge). Layer
+colours follow the DXF (CUT red, ENGRAVE blue, GUIDE_CUT magenta, GUIDE_ENGRAVE green), strokes
+are 0.1 mm hairlines, so a laser front-end can map colours to cut and engrave. Lengths in mm.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import ezdxf
+from ezdxf.addons.drawing import Frontend, RenderContext, config, layout, svg
+from ezdxf.math import BoundingBox2d
+
+from .dxf_writer import StrainDxfPlan
+
+#: stroke width of every outline in the SVG, mm
+STROKE_MM = 0.1
+
+
+def _first_x(e) -> float:
+    t = e.dxftype()
+    if t == "LWPOLYLINE":
+        return float(next(iter(e.get_points("xy")))[0])
+    if t == "LINE":
+        return float(e.dxf.start.x)
+    return float(e.dxf.insert.x)
+
+
+def write_sheet_svgs(dxf_path: str | Path, plan: StrainDxfPlan, out_dir: str | Path,
+                     stem: str = "strain_sheet") -> list[Path]:
+    """Render sheet j of ``dxf_path`` into ``out_dir/{stem}_{j+1}.svg``; returns the paths."""
+    doc = ezdxf.readfile(str(dxf_path))
+    msp = doc.modelspace()
+    sheet_of = {e.dxf.handle: int(_first_x(e) // plan.pitch_mm) for e in msp
+                if e.dxf.layer != "SHEET"}
+    cfg = config.Configuration(background_policy=config.BackgroundPolicy.WHITE,
+                               color_policy=config.ColorPolicy.COLOR,
+                               lineweight_policy=config.LineweightPolicy.ABSOLUTE)
+    settings = layout.Settings(fit_page=False, scale=1.0, min_stroke_width=STROKE_MM,
+                               max_stroke_width=STROKE_MM, fixed_stroke_width=STROKE_MM)
+    out = []
+    ctx = RenderContext(doc)
+    for j in range(plan.sheets):
+        backend = svg.SVGBackend()
+        Frontend(ctx, backend, config=cfg).draw_layout(
+            msp, filter_func=lambda e, j=j: sheet_of.get(e.dxf.handle) == j)
+        o = plan.origin(j)
+        box = BoundingBox2d([(o[0], o[1]), (o[0] + plan.sheet_x_mm, o[1] + plan.sheet_y_mm)])
+        page = layout.Page(plan.sheet_x_mm, plan.sheet_y_mm, layout.Units.mm)
+        text = backend.get_string(page, settings=settings, render_box=box)
+        path = Path(out_dir) / f"{stem}_{j + 1}.svg"
+        path.write_text(text, encoding="utf-8")
+        out.append(path)
+    return out
