@@ -5,7 +5,7 @@ from __future__ import annotations
 import hashlib
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 from ..design.schema import Design
 from ..layout.types import Layout
@@ -18,7 +18,8 @@ class BuildContext:
     Stages write files under ``out_dir`` (a temporary folder renamed into place only when the
     whole build succeeded) and record them with :meth:`add_file`; solids with :meth:`add_solid`;
     scalar results (predicted TWR, silicone mass, ...) in ``figures``; stage times in
-    ``timings_s``. ``artifacts`` passes objects between stages (e.g. core paths, meshes).
+    ``timings_s``. ``artifacts`` passes objects between stages (e.g. core paths, meshes);
+    ``cleanups`` stop background work (the figure worker) when the build fails.
     """
 
     design: Design
@@ -31,6 +32,7 @@ class BuildContext:
     timings_s: dict[str, float] = field(default_factory=dict)
     artifacts: dict[str, Any] = field(default_factory=dict)
     messages: list[str] = field(default_factory=list)
+    cleanups: list[Callable[[], None]] = field(default_factory=list)  # run when a build fails
 
     def add_file(self, path: Path, role: str, material: str | None = None,
                  **extra: Any) -> dict[str, Any]:

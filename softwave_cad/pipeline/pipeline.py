@@ -23,10 +23,11 @@ from .context import BuildContext
 STAGES: list[tuple[str, str]] = [
     ("tables", "stage_tables"),
     ("strain_layers", "stage_strain_layers"),
+    ("prediction", "stage_prediction"),
+    ("figures", "stage_figures"),  # starts a worker drawing the report's figures meanwhile
     ("cores", "stage_cores"),
     ("molds", "stage_molds"),   # after cores: uses ctx.artifacts core_paths / core_meshes
-    ("prediction", "stage_prediction"),
-    ("report", "stage_report"),
+    ("report", "stage_report"),  # collects the figures, renders the parts read back
 ]
 
 
@@ -83,6 +84,8 @@ def build(design: Design, out_root: Path, formats: tuple[str, ...] | None = None
             shutil.rmtree(old, ignore_errors=True)
         return final
     except BaseException:
+        for stop in ctx.cleanups:
+            stop()
         shutil.rmtree(tmp, ignore_errors=True)
         if created_root:
             shutil.rmtree(out_root, ignore_errors=True)

@@ -1,40 +1,70 @@
-"""Build stage: PNG plots under ``plots/`` and ``report.html`` beside the files; every file is
-read back (PNG decodes at the right size; the HTML references only files that exist)."""
+"""Build stage: ``report.html`` with pictures of the parts (rendered from the STL files read
+back), the cut sheets (one SVG per sheet beside the DXF), the paper's figures (SVG + PNG under
+``plots/``), every check, file, the print list, the silicone and the casting steps.
+
+The figures and the sheet SVGs come from the worker the figures stage started (drawn while the
+kernels ran); without it they are drawn here. Every file is read back: PNGs decode at their
+size and are not blank, SVGs parse with a size, sheet SVGs pass the cut-sheet proof, and the
+HTML references only files that exist in the output folder.
+"""
 
 from __future__ import annotations
 
+import time
+import xml.etree.ElementTree as ET
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from ..foundation.errors import ProofError
+from ..foundation.results import CheckResult
 from ..predict.checks import prediction_checks
 from ..predict.discrete import predict
 from ..predict.maps import phase_sweep, pressure_map
-from ..report import plots
-from ..report.html import referenced_files, write_report
+from ..proof.cut_sheets import prove_sheet_svg
+from ..report import figure_job, plots, scenes
+from ..report.html import Picture, ReportContent, referenced_files, write_report
 from .context import BuildContext
+from .stage_strain_layers import FILE_NAME as STRAIN_DXF
 
 
-def _check_png(path: Path) -> None:
-    from matplotlib.image import imread
+def check_png(path: Path, size_px: tuple[int, int] | None = None) -> None:
+    """Raise ProofError unless ``path`` decodes as a PNG (of ``size_px`` = (w, h) when given)
+    that is not blank."""
+    from matplotlib.image import imread  # noqa: PLC0415 - heavy optional
 
     try:
         img = imread(path)
     except Exception as exc:  # noqa: BLE001 - any decode failure is a proof failure
         raise ProofError(f"{path.name}: PNG does not decode ({exc})") from None
-    if img.shape[:2] != (plots.HEIGHT_PX, plots.WIDTH_PX):
+    if size_px is not None and img.shape[:2] != (size_px[1], size_px[0]):
         raise ProofError(f"{path.name}: PNG is {img.shape[1]} x {img.shape[0]} px, expected "
-                         f"{plots.WIDTH_PX} x {plots.HEIGHT_PX}")
+                         f"{size_px[0]} x {size_px[1]}")
     if float(np.ptp(img[..., :3])) == 0.0:
         raise ProofError(f"{path.name}: PNG is blank")
+
+
+_check_png = check_png  # the name the tests used before
+
+
+def check_svg(path: Path) -> None:
+    """Raise ProofError unless ``path`` parses as an SVG with a width, height and content."""
+    try:
+        root = ET.parse(path).getroot()
+    except (OSError, ET.ParseError) as exc:
+        raise ProofError(f"{path.name}: SVG does not parse ({exc})") from None
+    if not root.tag.endswith("svg") or not root.get("width") or not root.get("height"):
+        raise ProofError(f"{path.name}: not an SVG with a width and height")
+    if len(list(root.iter())) < 10:
+        raise ProofError(f"{path.name}: SVG has almost nothing drawn")
 
 
 def check_html(path: Path) -> list[str]:
     """Targets of report.html; raises ProofError unless each is a relative file that exists."""
     refs = referenced_files(path)
     for ref in refs:
-        if "://" in ref or ref.startswith("/") or ".." in Path(ref).parts:
+        if "://" in ref or ref.startswith(("/", "//")) or ".." in Path(ref).parts:
             raise ProofError(f"{path.name}: reference {ref!r} is not a relative path inside "
                              f"the output folder")
         if not (path.parent / ref).is_file():
@@ -42,49 +72,127 @@ def check_html(path: Path) -> list[str]:
     return refs
 
 
+def _all_checks(ctx: BuildContext, pr: Any) -> list[CheckResult]:
+    """Every check the build ran (design, routing, printer, mold, strain, prediction), once."""
+    checks = list(ctx.artifacts.get("check_results") or [])
+    if not checks:
+        from ..checks.design_checks import layout_checks  # noqa: PLC0415
+
+        checks = layout_checks(ctx.design, ctx.layout) + list(
+            prediction_checks(ctx.design, ctx.layout, pr))
+    seen: set[str] = set()
+    out = []
+    for c in checks:
+        if c.name not in seen:
+            seen.add(c.name)
+            out.append(c)
+    return out
+
+
+def _meanings(checks: list[CheckResult]) -> dict[str, str]:
+    """One line per check saying what it guards (checks/explain.py)."""
+    from ..checks.explain import meaning  # noqa: PLC0415
+
+    return {c.name: meaning(c.name) for c in checks}
+
+
+def _write_pictures(ctx: BuildContext, out: Path) -> tuple[list[Picture], list[Any]]:
+    """Render the parts read back from their STL files into plots/parts_*.png (sections also
+    as SVG) and return the pictures and the section figures."""
+    parts = scenes.load_parts(ctx.out_dir, ctx.files, ctx.solids)
+    if not parts:
+        return [], []
+    d = ctx.design
+    sec_fig, measured = scenes.picture_sections(parts, d, ctx.layout)
+    items = [
+        ("parts_cores_in_mold", scenes.picture_cores_in_mold(parts),
+         "The cores lying in the bottom mold (rendered from the STL files)"),
+        ("parts_exploded", scenes.picture_exploded(parts, d),
+         "Exploded mold: bottom halves, cores, top halves"),
+        ("parts_print_beds", scenes.picture_beds(parts, d.fabrication.printer),
+         "Every print bed with its part, as placed in the STL"),
+        ("parts_sections", sec_fig,
+         "Sections through the closed mold at three x: channels, walls and body, measured"),
+    ]
+    pics = []
+    for name, fig, caption in items:
+        png = out / f"{name}.png"
+        fig.savefig(png, dpi=scenes.DPI, format="png")
+        w, h = fig.get_size_inches() * scenes.DPI
+        check_png(png, (int(round(w)), int(round(h))))
+        ctx.add_file(png, role="picture of the parts", material=None, caption=caption)
+        links: tuple[tuple[str, str], ...] = ()
+        if name == "parts_sections":
+            svg = out / f"{name}.svg"
+            fig.savefig(svg, format="svg", metadata={"Date": None})
+            check_svg(svg)
+            ctx.add_file(svg, role="picture of the parts (vector)", material=None)
+            links = (("SVG", f"plots/{svg.name}"),)
+        pics.append(Picture(f"plots/{png.name}", caption, links))
+    return pics, measured
+
+
+def _collect(ctx: BuildContext, pr: Any, pmap: Any, sweep: Any) -> figure_job.FigureWork:
+    job = ctx.artifacts.pop("figure_job", None)
+    if job is not None:
+        return job.result()
+    plan = ctx.artifacts.get("strain_plan")
+    dxf = ctx.out_dir / STRAIN_DXF
+    return figure_job._work(ctx.design, ctx.layout, pr, pmap, sweep, ctx.figures,
+                            dxf if plan is not None and dxf.is_file() else None, plan)
+
+
 def run(ctx: BuildContext) -> None:
+    t0 = time.perf_counter()
     d, lay = ctx.design, ctx.layout
-    pr = ctx.artifacts.get("prediction") or predict(d, lay)
-    pmap = ctx.artifacts.get("pressure_map") or pressure_map(d, lay)
-    sweep = ctx.artifacts.get("phase_sweep") or phase_sweep(d, lay)
+    a = ctx.artifacts
+    pr = a.get("prediction") or predict(d, lay)
+    pmap = a.get("pressure_map") or pressure_map(d, lay)
+    sweep = a.get("phase_sweep") or phase_sweep(d, lay)
     figures = ctx.figures or pr.figures()
-    # the map is affine in (p1_hat, p2_hat): a fine grid for the contour costs nothing more
-    fine = pressure_map(d, lay, n=45, theta_rad=pmap.theta_rad)
     out = ctx.out_dir / "plots"
     out.mkdir(exist_ok=True)
-    items = [
-        ("densities.png", lambda p: plots.plot_densities(d, lay, p),
-         "Channel densities phi1, phi2 with the channel positions (markers: layer side) and "
-         "the strain-layer pattern"),
-        ("precurve.png", lambda p: plots.plot_precurve(d, lay, p),
-         "Body side view: mid-surface, faces, channels and strain layers"),
-        ("pressure_schedule.png", lambda p: plots.plot_schedule(d, pr.schedule, p),
-         "Inlet pressure schedules over two cycles with the controller range"),
-        ("predicted_wave.png", lambda p: plots.plot_wave_map(pr, p),
-         "Predicted y(x,t) of the discrete layout (rigid-body terms removed)"),
-        ("snapshots.png", lambda p: plots.plot_snapshots(pr, p),
-         "Predicted shapes over a quarter-cycle sequence against the target wave"),
-        ("twr_map.png", lambda p: plots.plot_pressure_map(fine, p, grid=pmap),
-         "Predicted TWR and deviation D over p1_hat, p2_hat at theta = pi/2"),
-        ("crawling.png", lambda p: plots.plot_crawling(pr, p),
-         "Crawling kinematics: contact point and a lower-face point over three cycles"),
-        ("twr_theta.png", lambda p: plots.plot_phase_sweep(sweep, p),
-         "Predicted TWR over theta with the analytic curve, and the crawling distance"),
-    ]
-    images = []
-    for name, draw, caption in items:
-        path = draw(out / name)
-        _check_png(path)
-        ctx.add_file(path, role="plot", material=None, caption=caption)
-        images.append((f"plots/{name}", caption))
-    checks = list(prediction_checks(d, lay, pr))
-    try:
-        from ..checks.design_checks import layout_checks
-        checks = layout_checks(d, lay) + checks
-    except ImportError:  # pragma: no cover - layout checks live in another module
-        pass
-    html_path = write_report(ctx.out_dir / "report.html", d, lay, figures, images, checks)
+    part_pics, sections = _write_pictures(ctx, out)
+    t1 = time.perf_counter()
+    work = _collect(ctx, pr, pmap, sweep)
+    t2 = time.perf_counter()
+    plot_pics = []
+    for f in work.figures:
+        png, svg = out / f"{f.name}.png", out / f"{f.name}.svg"
+        png.write_bytes(f.png)
+        svg.write_bytes(f.svg)
+        check_png(png, (plots.WIDTH_PX, plots.HEIGHT_PX))
+        check_svg(svg)
+        ctx.add_file(svg, role="plot", material=None, caption=f.caption)
+        ctx.add_file(png, role="plot (PNG)", material=None, dpi=plots.DPI)
+        plot_pics.append(Picture(f"plots/{svg.name}", f.caption,
+                                 (("PNG", f"plots/{png.name}"),)))
+    sheet_pics = []
+    plan = a.get("strain_plan")
+    for j, (name, text) in enumerate(work.sheets):
+        path = ctx.out_dir / name
+        path.write_text(text, encoding="utf-8")
+        proof = prove_sheet_svg(path, plan.expected(), j)
+        kind = plan.sheet_kind(j)
+        ctx.add_file(path, role=f"strain layers, sheet {j + 1} of {plan.sheets}: {kind} "
+                     f"(SVG for lasers, mm)", material="limited-strain sheet", units="mm",
+                     proof=proof)
+        sheet_pics.append(Picture(name, f"Sheet {j + 1} of {plan.sheets}: {kind}, "
+                                  f"{plan.sheet_x_mm:g} x {plan.sheet_y_mm:g} mm",
+                                  (("DXF (all sheets)", STRAIN_DXF),),
+                                  width_css=f"{plan.sheet_x_mm:g}mm"))
+    checks = _all_checks(ctx, pr)
+    casting = ctx.figures.get("casting") if isinstance(ctx.figures.get("casting"), dict) \
+        else None
+    content = ReportContent(d, lay, figures, checks, _meanings(checks), list(ctx.files),
+                            ctx.solids, part_pics, sections, sheet_pics, plot_pics, casting)
+    html_path = write_report(ctx.out_dir / "report.html", content)
     refs = check_html(html_path)
-    if sorted(refs) != sorted(i[0] for i in images):
-        raise ProofError("report.html: image references differ from the plots written")
+    want = {p.src for p in (*part_pics, *sheet_pics, *plot_pics)}
+    if not want <= set(refs):
+        raise ProofError(f"report.html: does not show {sorted(want - set(refs))}")
     ctx.add_file(html_path, role="report", material=None)
+    ctx.figures["report_sections"] = [s.__dict__ for s in sections]
+    ctx.timings_s.update(report_parts=t1 - t0, report_wait_for_figures=t2 - t1,
+                         report_figure_worker=work.worker_s,
+                         report_write=time.perf_counter() - t2)

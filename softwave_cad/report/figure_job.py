@@ -1,0 +1,132 @@
+"""The report's figures drawn off the critical path: one worker process, started as soon as
+the prediction exists, draws the paper's figures and renders the cut sheets while the mesh
+kernels run in the main process; the report stage collects the bytes and writes them.
+
+The worker writes no file (it returns PNG/SVG bytes), so a build that fails meanwhile leaves
+nothing of it behind. Lengths mm, pressures mbar, time s.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import sys
+from concurrent.futures import Future, ProcessPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from ..design.schema import Design
+from ..layout.types import Layout
+from ..predict.discrete import Prediction
+from ..predict.maps import PhaseSweep, PressureMap, pressure_map
+from ..strain.dxf_writer import StrainDxfPlan
+from . import plots
+
+#: points per side of the fine TWR / D map drawn in the report (the map is affine in p_hat)
+FINE_MAP_POINTS = 45
+
+
+@dataclass(frozen=True)
+class DrawnFigure:
+    """One figure: file stem, caption, PNG bytes (plots.DPI) and SVG bytes."""
+
+    name: str
+    caption: str
+    png: bytes
+    svg: bytes
+
+
+@dataclass(frozen=True)
+class FigureWork:
+    """What the worker returns: the paper's figures and one SVG text per cut sheet."""
+
+    figures: list[DrawnFigure]
+    sheets: list[tuple[str, str]]  # (file name, SVG text)
+    worker_s: float
+
+
+def draw_figures(design: Design, layout: Layout, pred: Prediction, pmap: PressureMap,
+                 sweep: PhaseSweep, figures: dict[str, Any]) -> list[DrawnFigure]:
+    """Every paper figure of the design, encoded."""
+    sch = pred.schedule
+    fine = pressure_map(design, layout, n=FINE_MAP_POINTS, theta_rad=pmap.theta_rad)
+    items = [
+        ("densities", "Channel densities of the two networks with every channel (marker: the "
+         "strain-layer side it sits on) and the strain-layer pattern",
+         lambda: plots.plot_densities(design, layout)),
+        ("precurve", "Side view of the body: mid-surface, faces, channels and strain layers "
+         "(height stretched)", lambda: plots.plot_precurve(design, layout)),
+        ("pressure_schedule", "Inlet pressures over two cycles inside the controller's limits",
+         lambda: plots.plot_schedule(design, sch)),
+        ("predicted_wave", "Predicted height y(x, t) of the layout over one cycle "
+         "(rigid-body motion removed)", lambda: plots.plot_wave_map(pred)),
+        ("snapshots", "Predicted shapes at four instants against the target wave",
+         lambda: plots.plot_snapshots(pred)),
+        ("twr_map", "Travelling-wave ratio and deviation D over the two inlet amplitudes at "
+         "a phase of 90 deg, with the working point of the schedule",
+         lambda: plots.plot_pressure_map(fine, (sch.p1_hat_mbar, sch.p2_hat_mbar), pmap,
+                                         figures.get("p_hat_min_deviation_mbar"))),
+        ("twr_theta", "Travelling-wave ratio over the phase between the inlets, predicted "
+         "and analytic", lambda: plots.plot_twr_theta(sweep, sch.signed_theta)),
+        ("speed_theta", "Predicted crawling distance per cycle and speed over the phase",
+         lambda: plots.plot_speed_theta(sweep, sch.signed_theta, sch.frequency_hz)),
+        ("crawling", "Crawling kinematics over three cycles: contact point and the floor "
+         "position of the body's end", lambda: plots.plot_crawling(pred)),
+    ]
+    out = []
+    for name, caption, draw in items:
+        png, svg = plots.encode(draw())
+        out.append(DrawnFigure(name, caption, png, svg))
+    return out
+
+
+def render_sheets(dxf_path: Path, plan: StrainDxfPlan) -> list[tuple[str, str]]:
+    """(file name, SVG text) of every cut sheet, rendered from the written DXF."""
+    import tempfile  # noqa: PLC0415
+
+    from ..strain.svg_writer import write_sheet_svgs  # noqa: PLC0415 - ezdxf drawing add-on
+
+    with tempfile.TemporaryDirectory(prefix="softwave-sheets-") as tmp:
+        paths = write_sheet_svgs(dxf_path, plan, Path(tmp))
+        return [(p.name, p.read_text(encoding="utf-8")) for p in paths]
+
+
+def _work(design: Design, layout: Layout, pred: Prediction, pmap: PressureMap,
+          sweep: PhaseSweep, figures: dict[str, Any], dxf_path: Path | None,
+          plan: StrainDxfPlan | None) -> FigureWork:
+    import time  # noqa: PLC0415
+
+    t0 = time.perf_counter()
+    drawn = draw_figures(design, layout, pred, pmap, sweep, figures)
+    sheets = render_sheets(dxf_path, plan) if dxf_path is not None and plan is not None else []
+    return FigureWork(drawn, sheets, time.perf_counter() - t0)
+
+
+class FigureJob:
+    """The figures being drawn in a worker process; :meth:`result` waits for them."""
+
+    def __init__(self, future: Future, pool: ProcessPoolExecutor):
+        self._future = future
+        self._pool = pool
+
+    def result(self) -> FigureWork:
+        try:
+            return self._future.result()
+        finally:
+            self._pool.shutdown(wait=False)
+
+    def cancel(self) -> None:
+        """Stop waiting (a failed build): the worker ends after its current figure."""
+        self._future.cancel()
+        self._pool.shutdown(wait=False, cancel_futures=True)
+
+
+def start(design: Design, layout: Layout, pred: Prediction, pmap: PressureMap,
+          sweep: PhaseSweep, figures: dict[str, Any], dxf_path: Path | None = None,
+          plan: StrainDxfPlan | None = None) -> FigureJob:
+    """Start drawing in one worker process (fork on Linux: the parent's imports are reused;
+    spawn elsewhere)."""
+    method = "fork" if sys.platform.startswith("linux") else "spawn"
+    pool = ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context(method))
+    fut = pool.submit(_work, design, layout, pred, pmap, sweep, dict(figures), dxf_path, plan)
+    return FigureJob(fut, pool)

@@ -1,0 +1,290 @@
+"""Pictures of the written parts, read back from their STL files: the cores lying in the
+bottom mold, the exploded mold, every print bed with its part, and sections through the cast
+body at a few x with the channel and wall dimensions measured in the section.
+
+Each STL is in its print pose; the manifest's ``transform_design_to_print`` of its solid
+brings it back to design coordinates (x along the body, y up through the thickness, z across
+the width). Lengths mm.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.collections import PolyCollection
+from matplotlib.figure import Figure
+from matplotlib.path import Path as MplPath
+from matplotlib.patches import PathPatch
+
+from .render import Part, camera, cluster, draw_parts, extent_mm, section_loops
+
+DPI = 150
+COLOR = {"PLA": (0.62, 0.71, 0.86), "PVA": (0.96, 0.62, 0.22)}
+SILICONE = (0.80, 0.92, 0.80)
+#: triangles of a part picture are merged to cells of about this many pixels
+CELL_PX = 2.0
+
+
+@dataclass(frozen=True)
+class LoadedPart:
+    """A part read back from its file: print pose and design pose."""
+
+    name: str
+    role: str
+    material: str
+    path: str
+    size_bytes: int
+    printed: Part
+    design: Part
+
+
+def load_parts(out_dir: Path, files: list[dict[str, Any]], solids: list[dict[str, Any]]
+               ) -> list[LoadedPart]:
+    """Every core and mold STL of the build, read back with trimesh."""
+    import trimesh  # noqa: PLC0415 - heavy optional
+
+    by_name = {s["name"]: s for s in solids}
+    out = []
+    for rec in files:
+        if rec.get("format") != "stl" or rec.get("solid") not in by_name:
+            continue
+        sol = by_name[rec["solid"]]
+        mesh = trimesh.load(Path(out_dir) / rec["path"], file_type="stl", process=False)
+        mat = rec.get("material") or sol.get("material") or "PLA"
+        printed = Part(sol["name"], np.asarray(mesh.vertices, float),
+                       np.asarray(mesh.faces, np.int64), COLOR.get(mat, (0.7, 0.7, 0.7)))
+        to_print = np.asarray(sol["transform_design_to_print"], float)
+        out.append(LoadedPart(sol["name"], str(sol.get("role", rec["role"])), mat, rec["path"],
+                              int(rec["size_bytes"]), printed,
+                              printed.transformed(np.linalg.inv(to_print))))
+    return out
+
+
+def _is_top(p: LoadedPart) -> bool:
+    return p.material != "PVA" and "top" in p.name
+
+
+def _is_core(p: LoadedPart) -> bool:
+    return p.material == "PVA"
+
+
+def _canvas(w_in: float, h_in: float) -> Figure:
+    fig = Figure(figsize=(w_in, h_in), dpi=DPI)
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def _reduced(parts: list[Part], rot: np.ndarray, width_px: float) -> list[Part]:
+    w, _ = extent_mm(parts, rot)
+    cell = CELL_PX * w / width_px
+    return [cluster(p, cell) if len(p.faces) > 4000 else p for p in parts]
+
+
+def picture_cores_in_mold(parts: list[LoadedPart]) -> Figure:
+    """The cores lying in the bottom mold halves, seen from above at an angle."""
+    scene = [p.design for p in parts if not _is_top(p)]
+    rot = camera(-62.0, 48.0, up_axis=1)
+    fig = _canvas(9.0, 4.2)
+    ax = fig.add_axes((0, 0, 1, 0.93))
+    draw_parts(ax, _reduced(scene, rot, 9.0 * DPI), rot)
+    fig.suptitle("Cores (orange, PVA) lying in the bottom mold (blue, PLA) before the top "
+                 "is closed", fontsize=11)
+    return fig
+
+
+def picture_exploded(parts: list[LoadedPart], design) -> Figure:
+    """Bottom mold, cores and top mold pulled apart along y (top mold see-through)."""
+    h = design.body.height_mm
+    tops = [p for p in parts if _is_top(p)]
+    top_h = max((float(np.ptp(p.design.vertices[:, 1])) for p in tops), default=h)
+    scene = []
+    for p in parts:
+        if _is_top(p):
+            q = p.design.moved((0.0, 2.2 * top_h + 2.0 * h, 0.0))
+            scene.append(Part(q.name, q.vertices, q.faces, q.color, 0.55))
+        elif _is_core(p):
+            scene.append(p.design.moved((0.0, 1.2 * top_h, 0.0)))
+        else:
+            scene.append(p.design)
+    rot = camera(-70.0, 22.0, up_axis=1)
+    fig = _canvas(9.0, 5.0)
+    ax = fig.add_axes((0, 0, 1, 0.93))
+    draw_parts(ax, _reduced(scene, rot, 9.0 * DPI), rot)
+    fig.suptitle("Exploded mold: bottom halves, the cores, the top halves (see-through)",
+                 fontsize=11)
+    return fig
+
+
+def picture_beds(parts: list[LoadedPart], printer) -> Figure:
+    """One panel per STL: the part in its print pose on the printer's bed."""
+    n = len(parts)
+    cols = min(3, n)
+    rows = int(np.ceil(n / cols))
+    fig = _canvas(9.0, 2.45 * rows + 0.4)
+    rot = camera(-60.0, 35.0, up_axis=2)
+    bx, by = printer.bed_x_mm, printer.bed_y_mm
+    bed = np.array([[0, 0, 0], [bx, 0, 0], [bx, by, 0], [0, by, 0]], float) @ rot.T
+    for i, p in enumerate(parts):
+        ax = fig.add_subplot(rows, cols, i + 1)
+        ax.add_collection(PolyCollection([bed[:, :2]], facecolors=[(0.93, 0.93, 0.90)],
+                                         edgecolors=["0.5"], linewidths=0.8))
+        part = p.printed
+        draw_parts(ax, _reduced([part], rot, 3.0 * DPI), rot)
+        pts = np.vstack([bed[:, :2], (part.vertices @ rot.T)[:, :2]])
+        lo, hi = pts.min(axis=0), pts.max(axis=0)
+        ax.set_xlim(lo[0] - 5, hi[0] + 5)
+        ax.set_ylim(lo[1] - 5, hi[1] + 5)
+        (x0, y0, z0), (x1, y1, z1) = part.vertices.min(axis=0), part.vertices.max(axis=0)
+        ax.set_title(f"{p.path} ({p.material})\n{x1 - x0:.0f} x {y1 - y0:.0f} mm, "
+                     f"{z1 - z0:.1f} mm tall", fontsize=8)
+    fig.suptitle(f"Print beds ({bx:g} x {by:g} mm): one part per bed, as placed in its file",
+                 fontsize=11)
+    fig.subplots_adjust(left=0.01, right=0.99, bottom=0.01, top=0.9, wspace=0.05,
+                        hspace=0.25)
+    return fig
+
+
+def _crossings(loops: list[np.ndarray], axis: int, at: float) -> np.ndarray:
+    """Coordinates (along the other axis) where the loops cross the line coord[axis] = at."""
+    out = []
+    other = 1 - axis
+    for L in loops:
+        a, b = L[:-1], L[1:]
+        da, db = a[:, axis] - at, b[:, axis] - at
+        hit = (da * db) < 0
+        u = da[hit] / (da[hit] - db[hit])
+        out.append(a[hit, other] + u * (b[hit, other] - a[hit, other]))
+    return np.concatenate(out) if out else np.zeros(0)
+
+
+@dataclass(frozen=True)
+class SectionFigures:
+    """Dimensions measured in one section x = x_mm (in the section plane), mm."""
+
+    x_mm: float
+    body_height_mm: float
+    body_width_mm: float
+    channel_height_mm: float
+    top_wall_mm: float
+    bottom_wall_mm: float
+    side_walls_mm: tuple[float, float]
+    channels: int
+
+
+def measure_section(mold: list[np.ndarray], cores: list[np.ndarray], x_mm: float
+                    ) -> SectionFigures | None:
+    """Body height / width, channel height and the walls around the channels, from the
+    section loops (mold material and cores); None when no core is cut."""
+    if not cores or not mold:
+        return None
+    allc = np.vstack(cores)
+    main = max(cores, key=lambda L: np.ptp(L[:, 0]) + np.ptp(L[:, 1]))
+    zc = float(0.5 * (main[:, 0].min() + main[:, 0].max()))
+    c_lo, c_hi = float(main[:, 1].min()), float(main[:, 1].max())
+    ys = _crossings(mold, 0, zc)
+    below, above = ys[ys < c_lo], ys[ys > c_hi]
+    if not len(below) or not len(above):
+        return None
+    bottom, top = float(below.max()), float(above.min())
+    ym = 0.5 * (bottom + top)
+    zs = _crossings(mold, 1, ym)
+    z_lo, z_hi = float(allc[:, 0].min()), float(allc[:, 0].max())
+    left, right = zs[zs < z_lo], zs[zs > z_hi]
+    if not len(left) or not len(right):
+        return None
+    zl, zr = float(left.max()), float(right.min())
+    return SectionFigures(x_mm, top - bottom, zr - zl, c_hi - c_lo, top - c_hi, c_lo - bottom,
+                          (z_lo - zl, zr - z_hi), len(cores))
+
+
+def _fill(ax, loops: list[np.ndarray], color, edge="0.15", z: int = 1) -> None:
+    if not loops:
+        return
+    verts = np.vstack([np.vstack([L, L[:1]]) for L in loops])
+    codes = np.concatenate([[MplPath.MOVETO] + [MplPath.LINETO] * (len(L) - 1)
+                            + [MplPath.CLOSEPOLY] for L in loops])
+    ax.add_patch(PathPatch(MplPath(verts, codes), facecolor=color, edgecolor=edge, lw=0.6,
+                           zorder=z))
+
+
+def _dim(ax, a: tuple[float, float], b: tuple[float, float], text: str, side: str) -> None:
+    ax.annotate("", xy=a, xytext=b, arrowprops=dict(arrowstyle="<->", lw=0.8, color="k",
+                                                    shrinkA=0, shrinkB=0), zorder=5)
+    mid = (0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]))
+    off = {"left": (-4, 0), "right": (4, 0), "up": (0, 3), "down": (0, -3)}[side]
+    ha = {"left": "right", "right": "left", "up": "center", "down": "center"}[side]
+    va = {"left": "center", "right": "center", "up": "bottom", "down": "top"}[side]
+    ax.annotate(text, mid, xytext=off, textcoords="offset points", ha=ha, va=va, fontsize=7,
+                zorder=6, bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="none",
+                                    alpha=0.85))
+
+
+def section_positions(design, layout) -> list[float]:
+    """Section x: through a channel of network 1 and of network 2 near the middle of the
+    body, and half-way between them."""
+    mid = 0.5 * design.body.length_mm
+    xs = []
+    for n in (1, 2):
+        cs = [c.x_mm for c in layout.channels if c.network == n]
+        if cs:
+            xs.append(min(cs, key=lambda x: abs(x - mid)))
+    if len(xs) == 2:
+        xs.insert(1, 0.5 * (xs[0] + xs[1]))
+    return sorted(xs) or [mid]
+
+
+def picture_sections(parts: list[LoadedPart], design, layout
+                     ) -> tuple[Figure, list[SectionFigures]]:
+    """Sections x = const through molds (blue), cast silicone (green) and cores (orange),
+    with the body, channel and wall dimensions measured in each."""
+    xs = section_positions(design, layout)
+    fig = _canvas(9.0, 2.5 * len(xs) + 0.4)
+    measured = []
+    for i, x in enumerate(xs):
+        ax = fig.add_subplot(len(xs), 1, i + 1)
+        mold = [L for p in parts if not _is_core(p) for L in section_loops(p.design, x)]
+        cores = [L for p in parts if _is_core(p) for L in section_loops(p.design, x)]
+        if mold:
+            allm = np.vstack(mold)
+            lo, hi = allm.min(axis=0), allm.max(axis=0)
+            ax.add_patch(PathPatch(MplPath([(lo[0], lo[1]), (hi[0], lo[1]), (hi[0], hi[1]),
+                                            (lo[0], hi[1]), (lo[0], lo[1])]),
+                                   facecolor=SILICONE, edgecolor="none", zorder=0))
+        _fill(ax, mold, COLOR["PLA"])
+        _fill(ax, cores, COLOR["PVA"], z=2)
+        m = measure_section(mold, cores, x)
+        if m is not None:
+            measured.append(m)
+            main = max(cores, key=lambda L: np.ptp(L[:, 0]) + np.ptp(L[:, 1]))
+            zc = float(0.5 * (main[:, 0].min() + main[:, 0].max()))
+            c_lo, c_hi = float(main[:, 1].min()), float(main[:, 1].max())
+            bottom, top = c_lo - m.bottom_wall_mm, c_hi + m.top_wall_mm
+            allc = np.vstack(cores)
+            z_lo, z_hi = float(allc[:, 0].min()), float(allc[:, 0].max())
+            zl, zr = z_lo - m.side_walls_mm[0], z_hi + m.side_walls_mm[1]
+            _dim(ax, (zl - 3.0, bottom), (zl - 3.0, top), f"body {m.body_height_mm:.2f}",
+                 "left")
+            _dim(ax, (zl, top + 1.5), (zr, top + 1.5), f"body width {m.body_width_mm:.2f}",
+                 "up")
+            _dim(ax, (zc, c_hi), (zc, top), f"top wall {m.top_wall_mm:.2f}", "right")
+            _dim(ax, (zc, bottom), (zc, c_lo), f"bottom wall {m.bottom_wall_mm:.2f}", "right")
+            for (za, zb), wall in zip(((zl, z_lo), (z_hi, zr)), m.side_walls_mm):
+                if wall < 0.25 * m.body_width_mm:  # a wall, not a stretch without channels
+                    _dim(ax, (za, bottom - 1.2), (zb, bottom - 1.2), f"side wall {wall:.2f}",
+                         "down")
+            _dim(ax, (zc + 4.0, c_lo), (zc + 4.0, c_hi), f"channel {m.channel_height_mm:.2f}",
+                 "right")
+        ax.set_aspect("equal")
+        ax.autoscale_view()
+        ax.set_xlabel("across the width z (mm)", fontsize=8)
+        ax.set_ylabel("height y (mm)", fontsize=8)
+        ax.tick_params(labelsize=7)
+        ax.set_title(f"Section at x = {x:.1f} mm: {len(cores)} core cut(s)", fontsize=9)
+    fig.suptitle("Sections through the closed mold: PLA mold (blue), cast silicone (green), "
+                 "PVA cores = channels (orange); dimensions in mm", fontsize=10)
+    fig.set_layout_engine("constrained")
+    return fig, measured
