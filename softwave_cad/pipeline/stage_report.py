@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from ..checks.design_checks import layout_checks
 from ..foundation.errors import ProofError
 from ..foundation.results import CheckResult
 from ..predict.checks import prediction_checks
@@ -76,8 +77,6 @@ def _all_checks(ctx: BuildContext, pr: Any) -> list[CheckResult]:
     """Every check the build ran (design, routing, printer, mold, strain, prediction), once."""
     checks = list(ctx.artifacts.get("check_results") or [])
     if not checks:
-        from ..checks.design_checks import layout_checks  # noqa: PLC0415
-
         checks = layout_checks(ctx.design, ctx.layout) + list(
             prediction_checks(ctx.design, ctx.layout, pr))
     seen: set[str] = set()
@@ -87,13 +86,6 @@ def _all_checks(ctx: BuildContext, pr: Any) -> list[CheckResult]:
             seen.add(c.name)
             out.append(c)
     return out
-
-
-def _meanings(checks: list[CheckResult]) -> dict[str, str]:
-    """One line per check saying what it guards (checks/explain.py)."""
-    from ..checks.explain import meaning  # noqa: PLC0415
-
-    return {c.name: meaning(c.name) for c in checks}
 
 
 def _write_pictures(ctx: BuildContext, out: Path) -> tuple[list[Picture], list[Any]]:
@@ -184,7 +176,7 @@ def run(ctx: BuildContext) -> None:
     checks = _all_checks(ctx, pr)
     casting = ctx.figures.get("casting") if isinstance(ctx.figures.get("casting"), dict) \
         else None
-    content = ReportContent(d, lay, figures, checks, _meanings(checks), list(ctx.files),
+    content = ReportContent(d, lay, figures, checks, {}, list(ctx.files),
                             ctx.solids, part_pics, sections, sheet_pics, plot_pics, casting)
     html_path = write_report(ctx.out_dir / "report.html", content)
     refs = check_html(html_path)

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import multiprocessing
 import sys
+import tempfile
+import time
 from concurrent.futures import Future, ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
@@ -20,6 +22,7 @@ from ..layout.types import Layout
 from ..predict.discrete import Prediction
 from ..predict.maps import PhaseSweep, PressureMap, pressure_map
 from ..strain.dxf_writer import StrainDxfPlan
+from ..strain.svg_writer import write_sheet_svgs
 from . import plots
 
 #: points per side of the fine TWR / D map drawn in the report (the map is affine in p_hat)
@@ -82,10 +85,6 @@ def draw_figures(design: Design, layout: Layout, pred: Prediction, pmap: Pressur
 
 def render_sheets(dxf_path: Path, plan: StrainDxfPlan) -> list[tuple[str, str]]:
     """(file name, SVG text) of every cut sheet, rendered from the written DXF."""
-    import tempfile  # noqa: PLC0415
-
-    from ..strain.svg_writer import write_sheet_svgs  # noqa: PLC0415 - ezdxf drawing add-on
-
     with tempfile.TemporaryDirectory(prefix="softwave-sheets-") as tmp:
         paths = write_sheet_svgs(dxf_path, plan, Path(tmp))
         return [(p.name, p.read_text(encoding="utf-8")) for p in paths]
@@ -94,8 +93,6 @@ def render_sheets(dxf_path: Path, plan: StrainDxfPlan) -> list[tuple[str, str]]:
 def _work(design: Design, layout: Layout, pred: Prediction, pmap: PressureMap,
           sweep: PhaseSweep, figures: dict[str, Any], dxf_path: Path | None,
           plan: StrainDxfPlan | None) -> FigureWork:
-    import time  # noqa: PLC0415
-
     t0 = time.perf_counter()
     drawn = draw_figures(design, layout, pred, pmap, sweep, figures)
     sheets = render_sheets(dxf_path, plan) if dxf_path is not None and plan is not None else []
