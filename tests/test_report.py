@@ -1,4 +1,5 @@
-"""Prediction and report build stages: every written file read back."""
+"""Prediction and report stages of a whole build: every written file read back, the pictures'
+measured sections against the design, the figure worker against drawing in-process."""
 
 from __future__ import annotations
 
@@ -7,39 +8,45 @@ import re
 
 import numpy as np
 import pytest
+from conftest import design_from
 from matplotlib.image import imread
+from PIL import Image
 
 from softwave_cad.analysis.data_io import read_csv
 from softwave_cad.analysis.identify import identify
-from softwave_cad.pipeline import stage_prediction, stage_report
-from softwave_cad.pipeline.context import BuildContext
-from softwave_cad.design.load import load_design
 from softwave_cad.foundation.errors import ProofError
 from softwave_cad.layout.rules import make_layout
-from softwave_cad.report import plots
+from softwave_cad.pipeline import stage_report
+from softwave_cad.pipeline.pipeline import build
+from softwave_cad.predict.discrete import predict
+from softwave_cad.predict.maps import phase_sweep, pressure_map
+from softwave_cad.report import figure_job, plots
 from softwave_cad.report.html import referenced_files
+from softwave_cad.wave.body_curve import body_curve
+
+PAPER_FIGURES = {"densities", "precurve", "pressure_schedule", "predicted_wave", "snapshots",
+                 "twr_map", "twr_theta", "speed_theta", "crawling"}
 
 
 @pytest.fixture(scope="module")
 def built(tmp_path_factory):
-    d = load_design("templates/precurved.toml")
-    out = tmp_path_factory.mktemp("build")
-    ctx = BuildContext(design=d, layout=make_layout(d), out_dir=out, formats=("stl",))
-    stage_prediction.run(ctx)
-    stage_report.run(ctx)
-    return ctx
+    """The pre-curved template built by the real pipeline; (design, output folder, manifest)."""
+    import json
+
+    d = design_from("precurved")
+    out = build(d, tmp_path_factory.mktemp("build"))
+    return d, out, json.loads((out / "manifest.json").read_text())
 
 
 def test_figures_for_the_manifest(built):
-    f = built.figures
+    d, out, man = built
+    f = man["figures"]
     for key in ("predicted_twr", "amplitude_mm", "speed_mm_per_cycle", "deviation_mm",
                 "u_plus_abs_mm", "u_minus_abs_mm", "map_best_twr", "p0_mbar"):
         assert isinstance(f[key], float), key
     assert 0.0 <= f["predicted_twr"] <= 1.0
     assert f["predicted_direction"] == "forward"
-    # amplitude and speed agree with the crawling formula of the equivalent mixed wave
-    d = built.design
-    pr = built.artifacts["prediction"]
+    pr = predict(d, make_layout(d))
     k = 2 * np.pi / d.wave.wavelength_mm
     th = pr.theta_equivalent_rad
     assert abs(th - np.pi / 2) < 0.1
@@ -48,63 +55,148 @@ def test_figures_for_the_manifest(built):
 
 
 def test_every_file_recorded_with_its_hash(built):
-    for rec in built.files:
-        data = (built.out_dir / rec["path"]).read_bytes()
+    _, out, man = built
+    for rec in man["files"]:
+        data = (out / rec["path"]).read_bytes()
         assert rec["size_bytes"] == len(data)
         assert rec["sha256"] == hashlib.sha256(data).hexdigest()
-    roles = sorted({r["role"] for r in built.files})
-    assert roles == ["plot", "predicted_wave", "report"]
+    roles = {r["role"] for r in man["files"]}
+    assert {"plot", "plot (PNG)", "picture of the parts", "report"} <= roles
 
 
-def test_pngs_decode_at_size(built):
-    pngs = [r for r in built.files if r["format"] == "png"]
-    assert len(pngs) == 8
-    for rec in pngs:
-        img = imread(built.out_dir / rec["path"])
-        assert img.shape[:2] == (plots.HEIGHT_PX, plots.WIDTH_PX)
+def test_paper_figures_svg_and_png_at_150_dpi(built):
+    _, out, man = built
+    pngs = {r["path"] for r in man["files"] if r["role"] == "plot (PNG)"}
+    svgs = {r["path"] for r in man["files"] if r["role"] == "plot"}
+    assert {f"plots/{n}.png" for n in PAPER_FIGURES} == pngs
+    assert {f"plots/{n}.svg" for n in PAPER_FIGURES} == svgs
+    for p in pngs:
+        img = imread(out / p)
+        assert img.shape[:2] == (plots.HEIGHT_PX, plots.WIDTH_PX) == (675, 1350)
         assert np.ptp(img[..., :3]) > 0.5  # drawn, not blank
+        dpi = Image.open(out / p).info["dpi"]
+        assert dpi[0] == pytest.approx(150, abs=0.1)
+    for p in svgs:
+        text = (out / p).read_text()
+        assert text.lstrip().startswith("<?xml") and "<svg" in text
+        assert re.search(r'width="648pt" height="324pt"', text)  # 9 x 4.5 in
 
 
-def test_html_references_existing_files_and_summary(built):
-    html_path = built.out_dir / "report.html"
+def test_html_shows_everything_and_links_only_existing_files(built):
+    d, out, man = built
+    html_path = out / "report.html"
     refs = referenced_files(html_path)
-    pngs = sorted(r["path"] for r in built.files if r["format"] == "png")
-    assert sorted(refs) == pngs
     for ref in refs:
-        assert (built.out_dir / ref).is_file()
+        assert (out / ref).is_file(), ref
     text = html_path.read_text()
-    assert f"{built.figures['predicted_twr']:.4g}" in text
-    assert f"{built.figures['speed_mm_per_cycle']:.4g}" in text
-    assert "predicted_twr" in text and "<table>" in text
     assert not re.search(r"https?://", text)  # self-contained
-    # one channel row per channel
-    assert text.count("<tr><td>1</td>") + text.count("<tr><td>2</td>") >= \
-        len(built.layout.channels)
+    # every file of the build linked (the manifest is written after the page)
+    listed = {r["path"] for r in man["files"]} - {"report.html"}
+    assert listed <= set(refs)
+    # every check of the build, once, with its result
+    for c in man["checks"]:
+        assert f"<td>{c['name']}</td><td class='pass'>pass</td>" in text, c["name"]
+    assert f"All {len(man['checks'])} checks pass." in text
+    assert len(man["checks"]) >= 42
+    # the silicone figure and the print list
+    assert f"{man['figures']['silicone_mass_g']:.4g}" in text
+    for s in man["solids"]:
+        assert f"<td>{s['name']}.stl</td>" in text
+    # one picture per sheet at true scale
+    sheets = [r for r in man["files"] if r["path"].startswith("strain_sheet_")]
+    assert len(sheets) == man["figures"]["strain_sheets"] + man["figures"]["strain_guide_sheets"]
+    for r in sheets:
+        assert f"<img src='{r['path']}' alt=" in text
+        assert r["proof"]["size_max_error_mm"] < 0.01
+    assert text.count("style='width:297mm'") == len(sheets)
+
+
+def test_sections_measured_against_the_design(built):
+    """The body, channel and walls measured in the sections of the STL files read back."""
+    d, _, man = built
+    secs = man["figures"]["report_sections"]
+    assert len(secs) == 3
+    curve = body_curve(d)
+    r = d.channels.radius_mm
+    tol = d.fabrication.core.chordal_tolerance_mm
+    for s in secs:
+        slope = float(curve.dy(s["x_mm"]))
+        # faces are offsets along the normal: the vertical height is h sqrt(1 + y0'^2)
+        assert s["body_height_mm"] == pytest.approx(d.body.height_mm * np.hypot(1.0, slope),
+                                                    rel=0.01)
+        assert s["body_width_mm"] == pytest.approx(d.body.width_mm, abs=0.01)
+        assert s["channel_height_mm"] == pytest.approx(2 * r, abs=2 * tol + 0.02)
+        assert s["top_wall_mm"] + s["channel_height_mm"] + s["bottom_wall_mm"] == \
+            pytest.approx(s["body_height_mm"], abs=1e-6)
+        assert min(s["side_walls_mm"]) >= d.channels.side_wall_mm - tol
+
+
+def test_part_pictures_read_back(built):
+    _, out, man = built
+    pics = [r for r in man["files"] if r["role"] == "picture of the parts"]
+    assert [p["path"] for p in pics] == ["plots/parts_cores_in_mold.png",
+                                         "plots/parts_exploded.png",
+                                         "plots/parts_print_beds.png",
+                                         "plots/parts_sections.png"]
+    for p in pics:
+        img = imread(out / p["path"])
+        rgb = img[..., :3]
+        # the parts cover a real share of the picture, in the parts' colours
+        not_white = np.mean(np.any(rgb < 0.97, axis=-1))
+        assert not_white > 0.05, p["path"]
+    cores = imread(out / "plots/parts_cores_in_mold.png")[..., :3]
+    orange = np.mean((cores[..., 0] > 0.7) & (cores[..., 2] < 0.4))
+    blue = np.mean((cores[..., 2] > 0.5) & (cores[..., 0] < 0.7))
+    assert orange > 0.01 and blue > 0.1  # cores and mold both visible
 
 
 def test_predicted_wave_csv_reidentifies_to_the_same_wave(built):
-    rec = read_csv(built.out_dir / "predicted_wave.csv")
-    pr = built.artifacts["prediction"]
-    assert np.array_equal(rec.y, pr.y_mm)
-    d = built.design
+    d, out, man = built
+    rec = read_csv(out / "predicted_wave.csv")
     fit = identify(rec.t, rec.x, rec.y, frequency_hz=d.wave.frequency_hz,
                    wavenumber_per_mm=2 * np.pi / d.wave.wavelength_mm)
-    assert fit.twr == pytest.approx(built.figures["predicted_twr"], abs=1e-9)
-    assert fit.amplitude_mm == pytest.approx(built.figures["amplitude_mm"], abs=1e-9)
-    # rigid-body terms were already removed from y_mm: nothing left to fit
+    assert fit.twr == pytest.approx(man["figures"]["predicted_twr"], abs=1e-9)
+    assert fit.amplitude_mm == pytest.approx(man["figures"]["amplitude_mm"], abs=1e-9)
     assert np.max(np.abs(fit.rigid_slope)) < 1e-9
 
 
-def test_html_and_png_proofs_fail_loudly(tmp_path):
+def test_report_timings_show_the_worker(built):
+    _, _, man = built
+    t = man["timings_s"]
+    assert t["report_figure_worker"] > 0.0
+    assert list(t).index("figures") < list(t).index("cores")  # started before the kernels
+
+
+def test_worker_draws_what_the_main_process_draws():
+    d = design_from("precurved")
+    lay = make_layout(d)
+    pr, pm, sw = predict(d, lay), pressure_map(d, lay), phase_sweep(d, lay)
+    job = figure_job.start(d, lay, pr, pm, sw, {})
+    here = figure_job.draw_figures(d, lay, pr, pm, sw, {})
+    there = job.result()
+    assert [f.name for f in there.figures] == [f.name for f in here]
+    assert {f.name for f in here} == PAPER_FIGURES
+    for a, b in zip(there.figures, here):
+        assert a.svg == b.svg and a.png == b.png, a.name  # the same drawing, byte for byte
+    assert there.sheets == []
+
+
+def test_html_png_svg_proofs_fail_loudly(tmp_path):
     (tmp_path / "a.png").write_bytes(b"not a png")
     with pytest.raises(ProofError, match="does not decode"):
-        stage_report._check_png(tmp_path / "a.png")
+        stage_report.check_png(tmp_path / "a.png")
     from matplotlib.figure import Figure
     fig = Figure(figsize=(2, 2), dpi=50)
     fig.add_subplot(1, 1, 1).plot([0, 1])
     fig.savefig(tmp_path / "small.png")
-    with pytest.raises(ProofError, match="expected 900 x 450"):
-        stage_report._check_png(tmp_path / "small.png")
+    with pytest.raises(ProofError, match="expected 1350 x 675"):
+        stage_report.check_png(tmp_path / "small.png", (plots.WIDTH_PX, plots.HEIGHT_PX))
+    Figure(figsize=(2, 2), dpi=50).savefig(tmp_path / "blank.png")
+    with pytest.raises(ProofError, match="blank"):
+        stage_report.check_png(tmp_path / "blank.png")
+    (tmp_path / "a.svg").write_text("<svg")
+    with pytest.raises(ProofError, match="does not parse"):
+        stage_report.check_svg(tmp_path / "a.svg")
     page = tmp_path / "r.html"
     page.write_text("<img src='plots/none.png'>")
     with pytest.raises(ProofError, match="missing file"):
@@ -112,5 +204,5 @@ def test_html_and_png_proofs_fail_loudly(tmp_path):
     page.write_text("<img src='https://example.org/x.png'>")
     with pytest.raises(ProofError, match="not a relative path"):
         stage_report.check_html(page)
-    page.write_text("<img src='small.png'>")
+    page.write_text("<a href='#checks'>x</a><img src='small.png'>")
     assert stage_report.check_html(page) == ["small.png"]

@@ -2,7 +2,7 @@
 
 Every ``plot_*`` function returns a :class:`~matplotlib.figure.Figure` of WIDTH_IN x HEIGHT_IN
 inches; :func:`encode` turns it into PNG bytes at DPI (WIDTH_PX x HEIGHT_PX pixels) and SVG
-text (colour maps rasterised inside the SVG). Lengths mm, pressures mbar, time s, angles rad.
+text (colour maps rasterised inside the SVG, ids reproducible). Lengths mm, pressures mbar, time s, angles rad.
 """
 
 from __future__ import annotations
@@ -10,6 +10,7 @@ from __future__ import annotations
 import io
 
 import numpy as np
+from matplotlib import rc_context
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator
@@ -40,7 +41,8 @@ def encode(fig: Figure) -> tuple[bytes, bytes]:
     """(PNG bytes at DPI, SVG bytes) of a figure."""
     png, svg = io.BytesIO(), io.BytesIO()
     fig.savefig(png, dpi=DPI, format="png")
-    fig.savefig(svg, format="svg", metadata={"Date": None})
+    with rc_context({"svg.hashsalt": "softwave-cad"}):  # the same figure, the same SVG ids
+        fig.savefig(svg, format="svg", metadata={"Date": None})
     return png.getvalue(), svg.getvalue()
 
 
@@ -183,8 +185,8 @@ def plot_pressure_map(pmap: PressureMap, working_point: tuple[float, float],
         ax.set_ylabel("inlet 1 amplitude p1_hat (mbar)")
         ax.set_aspect("equal")
         ax.legend(loc="lower right", fontsize=7, framealpha=0.8)
-    axes[0].set_title("Travelling-wave ratio (0 = pure travelling wave)", fontsize=10)
-    axes[1].set_title("Deviation from the cast shape", fontsize=10)
+    axes[0].set_title("Travelling-wave ratio (0: a pure travelling wave)", fontsize=9)
+    axes[1].set_title("Deviation D: mean shape left over the cycle", fontsize=9)
     fig.suptitle(f"Effect of the two inlet amplitudes at a phase of "
                  f"{np.degrees(pmap.theta_rad):.0f} deg", fontsize=_TITLE)
     return fig
