@@ -5,6 +5,7 @@ full-page screenshot and print to PDF. Used by the browser test of report.html."
 from __future__ import annotations
 
 import base64
+import fcntl
 import json
 import os
 import select
@@ -13,7 +14,7 @@ import subprocess
 import tempfile
 import time
 from pathlib import Path
-from typing import Any
+from typing import Any, Self
 
 CHROMIUM_ARGS = ("--headless", "--no-sandbox", "--disable-gpu",
                  "--disable-background-networking", "--disable-component-update",
@@ -42,11 +43,17 @@ class Browser:
     def __init__(self, executable: str, timeout_s: float = 60.0):
         self.timeout_s = timeout_s
         self._profile = tempfile.mkdtemp(prefix="swcad-chromium-")
-        to_child_r, self._to_child = os.pipe()
-        self._from_child, from_child_w = os.pipe()
-        # the child reads commands on fd 3 and writes replies on fd 4 (sh moves them there)
+        r, self._to_child = os.pipe()
+        self._from_child, w = os.pipe()
+        # the child's ends go above fd 9 first, so moving them to 3 and 4 clobbers nothing
+        to_child_r, from_child_w = (fcntl.fcntl(r, fcntl.F_DUPFD, 10),
+                                    fcntl.fcntl(w, fcntl.F_DUPFD, 10))
+        os.close(r)
+        os.close(w)
+        # the child reads commands on fd 3 and writes replies on fd 4 (bash moves them there;
+        # dash cannot redirect fds above 9)
         self.proc = subprocess.Popen(
-            ["/bin/sh", "-c", f'exec "$0" "$@" 3<&{to_child_r} 4>&{from_child_w}',
+            [shutil.which("bash") or "/bin/bash", "-c", f'exec "$0" "$@" 3<&{to_child_r} 4>&{from_child_w}',
              executable, *CHROMIUM_ARGS, "--remote-debugging-pipe",
              f"--user-data-dir={self._profile}", "about:blank"],
             stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
@@ -168,7 +175,7 @@ class Browser:
                 pass
         shutil.rmtree(self._profile, ignore_errors=True)
 
-    def __enter__(self) -> "Browser":
+    def __enter__(self) -> Self:
         return self
 
     def __exit__(self, *exc: object) -> None:

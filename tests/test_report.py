@@ -39,7 +39,7 @@ def built(tmp_path_factory):
 
 
 def test_figures_for_the_manifest(built):
-    d, out, man = built
+    d, _out, man = built
     f = man["figures"]
     for key in ("predicted_twr", "amplitude_mm", "speed_mm_per_cycle", "deviation_mm",
                 "u_plus_abs_mm", "u_minus_abs_mm", "map_best_twr", "p0_mbar"):
@@ -83,7 +83,7 @@ def test_paper_figures_svg_and_png_at_150_dpi(built):
 
 
 def test_html_shows_everything_and_links_only_existing_files(built):
-    d, out, man = built
+    _d, out, man = built
     html_path = out / "report.html"
     refs = referenced_files(html_path)
     for ref in refs:

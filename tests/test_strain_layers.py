@@ -12,16 +12,20 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.integrate import quad
 
-from softwave_cad.pipeline.context import BuildContext
-from softwave_cad.pipeline import stage_strain_layers
 from softwave_cad.foundation.errors import FieldError, ProofError
 from softwave_cad.layout.strain_pattern import strain_segments
 from softwave_cad.layout.types import Layout
-from softwave_cad.proof.cut_sheets import prove_sheet_svg, prove_strain_dxf, read_svg_sheet
+from softwave_cad.pipeline import stage_strain_layers
+from softwave_cad.pipeline.context import BuildContext
+from softwave_cad.proof.cut_sheets import (
+    prove_sheet_svg,
+    prove_strain_dxf,
+    read_svg_sheet,
+)
 from softwave_cad.strain.dxf_writer import strip_key, write_strain_dxf
-from softwave_cad.strain.svg_writer import write_sheet_svgs
 from softwave_cad.strain.nesting import Item, nest, sheet_count
 from softwave_cad.strain.strips import strain_strips
+from softwave_cad.strain.svg_writer import write_sheet_svgs
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -33,7 +33,7 @@ from .stage_strain_layers import FILE_NAME as STRAIN_DXF
 def check_png(path: Path, size_px: tuple[int, int] | None = None) -> None:
     """Raise ProofError unless ``path`` decodes as a PNG (of ``size_px`` = (w, h) when given)
     that is not blank."""
-    from matplotlib.image import imread  # noqa: PLC0415 - heavy optional
+    from matplotlib.image import imread
 
     try:
         img = imread(path)
@@ -111,7 +111,7 @@ def _write_pictures(ctx: BuildContext, out: Path) -> tuple[list[Picture], list[A
         png = out / f"{name}.png"
         fig.savefig(png, dpi=scenes.DPI, format="png")
         w, h = fig.get_size_inches() * scenes.DPI
-        check_png(png, (int(round(w)), int(round(h))))
+        check_png(png, (round(w), round(h)))
         ctx.add_file(png, role="picture of the parts", material=None, caption=caption)
         links: tuple[tuple[str, str], ...] = ()
         if name == "parts_sections":
@@ -162,6 +162,7 @@ def run(ctx: BuildContext) -> None:
     sheet_pics = []
     plan = a.get("strain_plan")
     for j, (name, text) in enumerate(work.sheets):
+        assert plan is not None  # sheets are rendered only from the strain stage's plan
         path = ctx.out_dir / name
         path.write_text(text, encoding="utf-8")
         proof = prove_sheet_svg(path, plan.expected(), j)

@@ -17,6 +17,7 @@ import re
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import ezdxf
 import numpy as np
@@ -90,6 +91,7 @@ def read_dxf(path: str | Path) -> DxfContents:
     aud = doc.audit()
     out = DxfContents(int(doc.header.get("$INSUNITS", 0)), len(aud.errors), len(aud.fixes),
                       layouts=[n for n in doc.layout_names() if n != "Model"])
+    e: Any
     for e in doc.modelspace():
         layer = e.dxf.layer
         t = e.dxftype()
@@ -285,7 +287,7 @@ def _path_polylines(d: str) -> list[np.ndarray]:
             if cmd in "Zz":
                 cur = start.copy()
                 if out:
-                    out[-1].append(tuple(cur))
+                    out[-1].append((float(cur[0]), float(cur[1])))
                 continue
         n = arity[cmd.upper()]
         args = [float(v) for v in toks[i:i + n]]
@@ -299,11 +301,11 @@ def _path_polylines(d: str) -> list[np.ndarray]:
         else:
             nxt = np.array(args[-2:]) + (cur if rel else 0.0)
         if up == "M":
-            out.append([tuple(nxt)])
+            out.append([(float(nxt[0]), float(nxt[1]))])
             start = nxt.copy()
             cmd = "l" if rel else "L"  # implicit line-to after a move-to
         else:
-            out[-1].append(tuple(nxt))
+            out[-1].append((float(nxt[0]), float(nxt[1])))
         cur = nxt
     return [np.array(p, float) for p in out]
 

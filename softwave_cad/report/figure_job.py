@@ -54,27 +54,27 @@ def draw_figures(design: Design, layout: Layout, pred: Prediction, pmap: Pressur
     sch = pred.schedule
     fine = pressure_map(design, layout, n=FINE_MAP_POINTS, theta_rad=pmap.theta_rad)
     items = [
-        ("densities", "Channel densities of the two networks with every channel (marker: the "
-         "strain-layer side it sits on) and the strain-layer pattern",
+        ("densities", ("Channel densities of the two networks with every channel (marker: the "
+         "strain-layer side it sits on) and the strain-layer pattern"),
          lambda: plots.plot_densities(design, layout)),
-        ("precurve", "Side view of the body: mid-surface, faces, channels and strain layers "
-         "(height stretched)", lambda: plots.plot_precurve(design, layout)),
+        ("precurve", ("Side view of the body: mid-surface, faces, channels and strain layers "
+         "(height stretched)"), lambda: plots.plot_precurve(design, layout)),
         ("pressure_schedule", "Inlet pressures over two cycles inside the controller's limits",
          lambda: plots.plot_schedule(design, sch)),
-        ("predicted_wave", "Predicted height y(x, t) of the layout over one cycle "
-         "(rigid-body motion removed)", lambda: plots.plot_wave_map(pred)),
+        ("predicted_wave", ("Predicted height y(x, t) of the layout over one cycle "
+         "(rigid-body motion removed)"), lambda: plots.plot_wave_map(pred)),
         ("snapshots", "Predicted shapes at four instants against the target wave",
          lambda: plots.plot_snapshots(pred)),
-        ("twr_map", "Travelling-wave ratio and deviation D over the two inlet amplitudes at "
-         "a phase of 90 deg, with the working point of the schedule",
+        ("twr_map", ("Travelling-wave ratio and deviation D over the two inlet amplitudes at "
+         "a phase of 90 deg, with the working point of the schedule"),
          lambda: plots.plot_pressure_map(fine, (sch.p1_hat_mbar, sch.p2_hat_mbar), pmap,
                                          figures.get("p_hat_min_deviation_mbar"))),
-        ("twr_theta", "Travelling-wave ratio over the phase between the inlets, predicted "
-         "and analytic", lambda: plots.plot_twr_theta(sweep, sch.signed_theta)),
+        ("twr_theta", ("Travelling-wave ratio over the phase between the inlets, predicted "
+         "and analytic"), lambda: plots.plot_twr_theta(sweep, sch.signed_theta)),
         ("speed_theta", "Predicted crawling distance per cycle and speed over the phase",
          lambda: plots.plot_speed_theta(sweep, sch.signed_theta, sch.frequency_hz)),
-        ("crawling", "Crawling kinematics over three cycles: contact point and the floor "
-         "position of the body's end", lambda: plots.plot_crawling(pred)),
+        ("crawling", ("Crawling kinematics over three cycles: contact point and the floor "
+         "position of the body's end"), lambda: plots.plot_crawling(pred)),
     ]
     out = []
     for name, caption, draw in items:

@@ -9,9 +9,10 @@ from __future__ import annotations
 
 import html
 import re
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Iterable, Sequence
+from typing import Any
 
 from ..design.schema import Design
 from ..foundation.results import CheckResult
@@ -101,10 +102,10 @@ def summary_rows(design: Design, layout: Layout, figures: dict[str, Any]) -> lis
     rows: list[tuple] = [
         ("design", d.name, ""),
         ("actuation mode", d.actuation.mode, ""),
-        ("body length x height x width", f"{d.body.length_mm:g} x {d.body.height_mm:g} x "
-         f"{d.body.width_mm:g}", "mm"),
-        ("target wave: amplitude, wavelength, frequency", f"{d.wave.amplitude_mm:g}, "
-         f"{d.wave.wavelength_mm:g}, {d.wave.frequency_hz:g}", "mm, mm, Hz"),
+        ("body length x height x width", (f"{d.body.length_mm:g} x {d.body.height_mm:g} x "
+         f"{d.body.width_mm:g}"), "mm"),
+        ("target wave: amplitude, wavelength, frequency", (f"{d.wave.amplitude_mm:g}, "
+         f"{d.wave.wavelength_mm:g}, {d.wave.frequency_hz:g}"), "mm, mm, Hz"),
         ("direction", d.wave.direction, ""),
         ("layout rule", layout.rule, ""),
         ("channels per network", ", ".join(f"{n}: {len(layout.network(n))}"

@@ -63,8 +63,8 @@ def plot_densities(design: Design, layout: Layout) -> Figure:
     for n in nets:
         ax.plot(x, phi0 * shape(n, k, x), color=NET_COLOR.get(n, "k"),
                 label=f"network {n} density")
-    marks = {1: ("^", "channel on the bottom-layer side"), -1: ("v", "channel on the top-"
-             "layer side"), 0: ("x", "channel with no side")}
+    marks = {1: ("^", "channel on the bottom-layer side"), -1: ("v", ("channel on the top-"
+             "layer side")), 0: ("x", "channel with no side")}
     shown: set = set()
     for c in layout.channels:
         sgn = int(np.sign(c.sign))
@@ -158,7 +158,7 @@ def _levels(data: np.ndarray, n: int = 10) -> np.ndarray:
     lo, hi = float(np.min(data)), float(np.max(data))
     if hi - lo < 1e-9:
         hi = lo + 1e-3
-    return MaxNLocator(n, steps=[1, 2, 2.5, 5, 10]).tick_values(lo, hi)
+    return np.asarray(MaxNLocator(n, steps=[1, 2, 2.5, 5, 10]).tick_values(lo, hi))
 
 
 def plot_pressure_map(pmap: PressureMap, working_point: tuple[float, float],

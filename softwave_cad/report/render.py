@@ -29,12 +29,12 @@ class Part:
     color: tuple[float, float, float]
     alpha: float = 1.0
 
-    def moved(self, offset: np.ndarray | tuple[float, float, float]) -> "Part":
+    def moved(self, offset: np.ndarray | tuple[float, float, float]) -> Part:
         """A copy translated by ``offset`` mm."""
         return Part(self.name, self.vertices + np.asarray(offset, float), self.faces,
                     self.color, self.alpha)
 
-    def transformed(self, matrix: np.ndarray) -> "Part":
+    def transformed(self, matrix: np.ndarray) -> Part:
         """A copy under the 4 x 4 affine ``matrix``."""
         m = np.asarray(matrix, float)
         return Part(self.name, self.vertices @ m[:3, :3].T + m[:3, 3], self.faces, self.color,
@@ -107,13 +107,13 @@ def draw_parts(ax, parts: list[Part], rot: np.ndarray, px_per_mm: float | None =
     """Fill the parts' triangles into ``ax`` (painter's order, equal aspect, no axes frame).
 
     ``px_per_mm``: the picture's scale; meshes are clustered to cells of ~2 px first."""
-    from matplotlib.collections import PolyCollection  # noqa: PLC0415 - heavy optional
+    from matplotlib.collections import PolyCollection
 
     if px_per_mm:
         parts = [cluster(p, 2.0 / px_per_mm) if len(p.faces) > 4000 else p for p in parts]
     tris, depth, colors = projected(parts, rot)
     order = np.argsort(depth, kind="stable")
-    ax.add_collection(PolyCollection(tris[order], facecolors=colors[order],
+    ax.add_collection(PolyCollection(list(tris[order]), facecolors=colors[order],
                                      edgecolors=colors[order], linewidths=0.15,
                                      antialiased=True))
     lo, hi = tris.reshape(-1, 2).min(axis=0), tris.reshape(-1, 2).max(axis=0)

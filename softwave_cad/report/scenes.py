@@ -17,8 +17,8 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.collections import PolyCollection
 from matplotlib.figure import Figure
-from matplotlib.path import Path as MplPath
 from matplotlib.patches import PathPatch
+from matplotlib.path import Path as MplPath
 
 from .render import Part, camera, cluster, draw_parts, extent_mm, section_loops
 
@@ -45,7 +45,7 @@ class LoadedPart:
 def load_parts(out_dir: Path, files: list[dict[str, Any]], solids: list[dict[str, Any]]
                ) -> list[LoadedPart]:
     """Every core and mold STL of the build, read back with trimesh."""
-    import trimesh  # noqa: PLC0415 - heavy optional
+    import trimesh
 
     by_name = {s["name"]: s for s in solids}
     out = []
@@ -53,7 +53,7 @@ def load_parts(out_dir: Path, files: list[dict[str, Any]], solids: list[dict[str
         if rec.get("format") != "stl" or rec.get("solid") not in by_name:
             continue
         sol = by_name[rec["solid"]]
-        mesh = trimesh.load(Path(out_dir) / rec["path"], file_type="stl", process=False)
+        mesh: Any = trimesh.load(Path(out_dir) / rec["path"], file_type="stl", process=False)
         mat = rec.get("material") or sol.get("material") or "PLA"
         printed = Part(sol["name"], np.asarray(mesh.vertices, float),
                        np.asarray(mesh.faces, np.int64), COLOR.get(mat, (0.7, 0.7, 0.7)))
@@ -212,15 +212,15 @@ def _fill(ax, loops: list[np.ndarray], color, edge="0.15", z: int = 1) -> None:
 
 
 def _dim(ax, a: tuple[float, float], b: tuple[float, float], text: str, side: str) -> None:
-    ax.annotate("", xy=a, xytext=b, arrowprops=dict(arrowstyle="<->", lw=0.8, color="k",
-                                                    shrinkA=0, shrinkB=0), zorder=5)
+    ax.annotate("", xy=a, xytext=b, arrowprops={"arrowstyle": "<->", "lw": 0.8, "color": "k",
+                                                    "shrinkA": 0, "shrinkB": 0}, zorder=5)
     mid = (0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]))
     off = {"left": (-4, 0), "right": (4, 0), "up": (0, 3), "down": (0, -3)}[side]
     ha = {"left": "right", "right": "left", "up": "center", "down": "center"}[side]
     va = {"left": "center", "right": "center", "up": "bottom", "down": "top"}[side]
     ax.annotate(text, mid, xytext=off, textcoords="offset points", ha=ha, va=va, fontsize=7,
-                zorder=6, bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="none",
-                                    alpha=0.85))
+                zorder=6, bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": "none",
+                                    "alpha": 0.85})
 
 
 def section_positions(design, layout) -> list[float]:

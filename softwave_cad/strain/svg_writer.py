@@ -9,6 +9,7 @@ are 0.1 mm hairlines, so a laser front-end can map colours to cut and engrave. L
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import ezdxf
 from ezdxf.addons.drawing import Frontend, RenderContext, config, layout, svg
@@ -45,8 +46,11 @@ def write_sheet_svgs(dxf_path: str | Path, plan: StrainDxfPlan, out_dir: str | P
     ctx = RenderContext(doc)
     for j in range(plan.sheets):
         backend = svg.SVGBackend()
-        Frontend(ctx, backend, config=cfg).draw_layout(
-            msp, filter_func=lambda e, j=j: sheet_of.get(e.dxf.handle) == j)
+
+        def on_sheet(e: Any, j: int = j) -> bool:
+            return sheet_of.get(e.dxf.handle) == j
+
+        Frontend(ctx, backend, config=cfg).draw_layout(msp, filter_func=on_sheet)
         o = plan.origin(j)
         box = BoundingBox2d([(o[0], o[1]), (o[0] + plan.sheet_x_mm, o[1] + plan.sheet_y_mm)])
         page = layout.Page(plan.sheet_x_mm, plan.sheet_y_mm, layout.Units.mm)

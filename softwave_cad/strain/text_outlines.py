@@ -17,11 +17,12 @@ _CAP_PER_SIZE = 0.729
 @lru_cache(maxsize=512)
 def _glyph_polygons(text: str) -> tuple[tuple[np.ndarray, ...], float, float]:
     """Closed contours of ``text`` at font size 1 and their x extent (x0, x1)."""
-    from matplotlib.font_manager import FontProperties  # noqa: PLC0415 - heavy optional
-    from matplotlib.textpath import TextPath  # noqa: PLC0415
+    from matplotlib.font_manager import FontProperties
+    from matplotlib.textpath import TextPath
 
     path = TextPath((0.0, 0.0), text, size=1.0, prop=FontProperties(family="DejaVu Sans"))
-    polys = tuple(np.asarray(p, float) for p in path.to_polygons(closed_only=True) if len(p) > 3)
+    contours = [np.asarray(p, float) for p in path.to_polygons(closed_only=True)]
+    polys = tuple(p for p in contours if len(p) > 3)
     if not polys:
         return (), 0.0, 0.0
     allp = np.vstack(polys)
