@@ -4,6 +4,7 @@ measured sections against the design, the figure worker against drawing in-proce
 from __future__ import annotations
 
 import hashlib
+import html
 import re
 
 import numpy as np
@@ -14,6 +15,7 @@ from PIL import Image
 
 from softwave_cad.analysis.data_io import read_csv
 from softwave_cad.analysis.identify import identify
+from softwave_cad.checks.explain import meaning
 from softwave_cad.foundation.errors import ProofError
 from softwave_cad.layout.rules import make_layout
 from softwave_cad.pipeline import stage_report
@@ -96,6 +98,7 @@ def test_html_shows_everything_and_links_only_existing_files(built):
     # every check of the build, once, with its result
     for c in man["checks"]:
         assert f"<td>{c['name']}</td><td class='pass'>pass</td>" in text, c["name"]
+        assert html.escape(meaning(c["name"])) in text, c["name"]
     assert f"All {len(man['checks'])} checks pass." in text
     assert len(man["checks"]) >= 42
     # the silicone figure and the print list

@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from ..checks.design_checks import layout_checks
+from ..checks.explain import meaning
 from ..foundation.errors import ProofError
 from ..foundation.results import CheckResult
 from ..predict.checks import prediction_checks
@@ -88,44 +89,47 @@ def _all_checks(ctx: BuildContext, pr: Any) -> list[CheckResult]:
     return out
 
 
-def _write_pictures(ctx: BuildContext, out: Path) -> tuple[list[Picture], list[Any]]:
+def _write_pictures(ctx: BuildContext, out: Path, job: figure_job.FigureJob | None
+                    ) -> tuple[list[Picture], list[Any]]:
     """Render the parts read back from their STL files into plots/parts_*.png (sections also
-    as SVG) and return the pictures and the section figures."""
+    as SVG) and return the pictures and the section figures. With a worker, it draws the
+    exploded mold and the beds while this process draws the rest."""
     parts = scenes.load_parts(ctx.out_dir, ctx.files, ctx.solids)
     if not parts:
         return [], []
     d = ctx.design
+    names = list(scenes.PICTURES)
+    remote = ["parts_exploded", "parts_print_beds"] if job is not None else []
+    future = job.submit(scenes.draw_pictures, parts, d, remote) if job is not None else None
+    drawn = scenes.draw_pictures(parts, d, [n for n in names if n not in remote])
     sec_fig, measured = scenes.picture_sections(parts, d, ctx.layout)
-    items = [
-        ("parts_cores_in_mold", scenes.picture_cores_in_mold(parts),
-         "The cores lying in the bottom mold (rendered from the STL files)"),
-        ("parts_exploded", scenes.picture_exploded(parts, d),
-         "Exploded mold: bottom halves, cores, top halves"),
-        ("parts_print_beds", scenes.picture_beds(parts, d.fabrication.printer),
-         "Every print bed with its part, as placed in the STL"),
-        ("parts_sections", sec_fig,
-         "Sections through the closed mold at three x: channels, walls and body, measured"),
-    ]
+    sec_png, sec_size = scenes.encode_png(sec_fig)
+    svg = out / "parts_sections.svg"
+    sec_fig.savefig(svg, format="svg", metadata={"Date": None})
+    check_svg(svg)
+    if future is not None:
+        drawn += future.result()
+    drawn.append(("parts_sections", sec_png, sec_size))
+    captions = {n: c for n, (c, _) in scenes.PICTURES.items()}
+    captions["parts_sections"] = ("Sections through the closed mold at three x: channels, walls "
+                                  "and body, measured")
     pics = []
-    for name, fig, caption in items:
+    for name in [*names, "parts_sections"]:
+        _, png_bytes, size = next(t for t in drawn if t[0] == name)
         png = out / f"{name}.png"
-        fig.savefig(png, dpi=scenes.DPI, format="png")
-        w, h = fig.get_size_inches() * scenes.DPI
-        check_png(png, (round(w), round(h)))
-        ctx.add_file(png, role="picture of the parts", material=None, caption=caption)
+        png.write_bytes(png_bytes)
+        check_png(png, size)
+        ctx.add_file(png, role="picture of the parts", material=None, caption=captions[name])
         links: tuple[tuple[str, str], ...] = ()
         if name == "parts_sections":
-            svg = out / f"{name}.svg"
-            fig.savefig(svg, format="svg", metadata={"Date": None})
-            check_svg(svg)
             ctx.add_file(svg, role="picture of the parts (vector)", material=None)
             links = (("SVG", f"plots/{svg.name}"),)
-        pics.append(Picture(f"plots/{png.name}", caption, links))
+        pics.append(Picture(f"plots/{png.name}", captions[name], links))
     return pics, measured
 
 
-def _collect(ctx: BuildContext, pr: Any, pmap: Any, sweep: Any) -> figure_job.FigureWork:
-    job = ctx.artifacts.pop("figure_job", None)
+def _collect(ctx: BuildContext, job: figure_job.FigureJob | None, pr: Any, pmap: Any,
+             sweep: Any) -> figure_job.FigureWork:
     if job is not None:
         return job.result()
     plan = ctx.artifacts.get("strain_plan")
@@ -144,9 +148,14 @@ def run(ctx: BuildContext) -> None:
     figures = ctx.figures or pr.figures()
     out = ctx.out_dir / "plots"
     out.mkdir(exist_ok=True)
-    part_pics, sections = _write_pictures(ctx, out)
-    t1 = time.perf_counter()
-    work = _collect(ctx, pr, pmap, sweep)
+    job = a.pop("figure_job", None)
+    try:
+        part_pics, sections = _write_pictures(ctx, out, job)
+        t1 = time.perf_counter()
+        work = _collect(ctx, job, pr, pmap, sweep)
+    finally:
+        if job is not None:
+            job.close()
     t2 = time.perf_counter()
     plot_pics = []
     for f in work.figures:
@@ -177,7 +186,8 @@ def run(ctx: BuildContext) -> None:
     checks = _all_checks(ctx, pr)
     casting = ctx.figures.get("casting") if isinstance(ctx.figures.get("casting"), dict) \
         else None
-    content = ReportContent(d, lay, figures, checks, {}, list(ctx.files),
+    meanings = {c.name: meaning(c.name) for c in checks}
+    content = ReportContent(d, lay, figures, checks, meanings, list(ctx.files),
                             ctx.solids, part_pics, sections, sheet_pics, plot_pics, casting)
     html_path = write_report(ctx.out_dir / "report.html", content)
     refs = check_html(html_path)

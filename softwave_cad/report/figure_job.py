@@ -15,7 +15,7 @@ import time
 from concurrent.futures import Future, ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 from ..design.schema import Design
 from ..layout.types import Layout
@@ -100,17 +100,22 @@ def _work(design: Design, layout: Layout, pred: Prediction, pmap: PressureMap,
 
 
 class FigureJob:
-    """The figures being drawn in a worker process; :meth:`result` waits for them."""
+    """The figures being drawn in a worker process; :meth:`result` waits for them,
+    :meth:`submit` gives the same worker more to draw, :meth:`close` lets it go."""
 
     def __init__(self, future: Future, pool: ProcessPoolExecutor):
         self._future = future
         self._pool = pool
 
     def result(self) -> FigureWork:
-        try:
-            return self._future.result()
-        finally:
-            self._pool.shutdown(wait=False)
+        return self._future.result()
+
+    def submit(self, fn: Callable[..., Any], *args: Any) -> Future:
+        """Run ``fn(*args)`` in the worker after what it is drawing now."""
+        return self._pool.submit(fn, *args)
+
+    def close(self) -> None:
+        self._pool.shutdown(wait=False)
 
     def cancel(self) -> None:
         """Stop waiting (a failed build): the worker ends after its current figure."""

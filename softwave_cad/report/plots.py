@@ -27,6 +27,8 @@ from ..wave.pressure import InletSchedule, schedule_table
 DPI = 150
 WIDTH_IN, HEIGHT_IN = 9.0, 4.5
 WIDTH_PX, HEIGHT_PX = int(WIDTH_IN * DPI), int(HEIGHT_IN * DPI)
+#: fast zlib level: a few % larger files, several times faster to write than the default 6
+PNG_OPTIONS = {"compress_level": 1}
 NET_COLOR = {1: "tab:blue", 2: "tab:red", 3: "tab:green"}
 _TITLE = 11
 
@@ -40,7 +42,7 @@ def _figure(ncols: int = 1) -> tuple[Figure, list]:
 def encode(fig: Figure) -> tuple[bytes, bytes]:
     """(PNG bytes at DPI, SVG bytes) of a figure."""
     png, svg = io.BytesIO(), io.BytesIO()
-    fig.savefig(png, dpi=DPI, format="png")
+    fig.savefig(png, dpi=DPI, format="png", pil_kwargs=PNG_OPTIONS)
     with rc_context({"svg.hashsalt": "softwave-cad"}):  # the same figure, the same SVG ids
         fig.savefig(svg, format="svg", metadata={"Date": None})
     return png.getvalue(), svg.getvalue()

@@ -113,7 +113,9 @@ def draw_parts(ax, parts: list[Part], rot: np.ndarray, px_per_mm: float | None =
         parts = [cluster(p, 2.0 / px_per_mm) if len(p.faces) > 4000 else p for p in parts]
     tris, depth, colors = projected(parts, rot)
     order = np.argsort(depth, kind="stable")
-    ax.add_collection(PolyCollection(list(tris[order]), facecolors=colors[order],
+    # an (n, 3, 2) array takes matplotlib's fast path (one Path template for all)
+    ax.add_collection(PolyCollection(tris[order],  # type: ignore[arg-type]
+                                     facecolors=colors[order],
                                      edgecolors=colors[order], linewidths=0.15,
                                      antialiased=True))
     lo, hi = tris.reshape(-1, 2).min(axis=0), tris.reshape(-1, 2).max(axis=0)

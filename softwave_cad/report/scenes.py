@@ -9,6 +9,7 @@ the width). Lengths mm.
 
 from __future__ import annotations
 
+import io
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -65,7 +66,8 @@ def load_parts(out_dir: Path, files: list[dict[str, Any]], solids: list[dict[str
 
 
 def _is_top(p: LoadedPart) -> bool:
-    return p.material != "PVA" and "top" in p.name
+    """Above the parting line: top halves and whatever sits on them (risers, clamps)."""
+    return not _is_core(p) and "bottom" not in p.role and "bottom" not in p.name
 
 
 def _is_core(p: LoadedPart) -> bool:
@@ -286,5 +288,32 @@ def picture_sections(parts: list[LoadedPart], design, layout
         ax.set_title(f"Section at x = {x:.1f} mm: {len(cores)} core cut(s)", fontsize=9)
     fig.suptitle("Sections through the closed mold: PLA mold (blue), cast silicone (green), "
                  "PVA cores = channels (orange); dimensions in mm", fontsize=10)
-    fig.set_layout_engine("constrained")
+    fig.subplots_adjust(left=0.07, right=0.99, bottom=0.06, top=0.93, hspace=0.45)
     return fig, measured
+
+
+#: the pictures of the parts: name -> (caption, drawing function of (parts, design))
+PICTURES: dict[str, tuple[str, Any]] = {
+    "parts_cores_in_mold": ("The cores lying in the bottom mold (rendered from the STL files)",
+                            lambda parts, design: picture_cores_in_mold(parts)),
+    "parts_exploded": ("Exploded mold: bottom halves, cores, top halves",
+                       picture_exploded),
+    "parts_print_beds": ("Every print bed with its part, as placed in the STL",
+                         lambda parts, design: picture_beds(parts, design.fabrication.printer)),
+}
+#: fast zlib level for the pictures (flat colours compress well at any level)
+PNG_OPTIONS = {"compress_level": 1}
+
+
+def encode_png(fig: Figure) -> tuple[bytes, tuple[int, int]]:
+    """PNG bytes of a picture at DPI and its size (w, h) in pixels."""
+    buf = io.BytesIO()
+    fig.savefig(buf, dpi=DPI, format="png", pil_kwargs=PNG_OPTIONS)
+    w, h = fig.get_size_inches() * DPI
+    return buf.getvalue(), (round(float(w)), round(float(h)))
+
+
+def draw_pictures(parts: list[LoadedPart], design, names: list[str]
+                  ) -> list[tuple[str, bytes, tuple[int, int]]]:
+    """(name, PNG bytes, size px) of the named pictures (runs in the main or the worker)."""
+    return [(n, *encode_png(PICTURES[n][1](parts, design))) for n in names]
