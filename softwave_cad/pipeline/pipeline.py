@@ -23,9 +23,9 @@ from .context import BuildContext
 # stage name -> module under softwave_cad.pipeline exposing run(ctx); run in this order
 STAGES: list[tuple[str, str]] = [
     ("tables", "stage_tables"),
-    ("strain_layers", "stage_strain_layers"),
     ("prediction", "stage_prediction"),
     ("figures", "stage_figures"),  # starts a worker drawing the report's figures meanwhile
+    ("strain_layers", "stage_strain_layers"),  # hands the cut sheets to that worker too
     ("cores", "stage_cores"),
     ("molds", "stage_molds"),   # after cores: uses ctx.artifacts core_paths / core_meshes
     ("report", "stage_report"),  # collects the figures, renders the parts read back

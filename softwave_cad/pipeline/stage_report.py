@@ -15,7 +15,7 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 from typing import Any
 
-import numpy as np
+from PIL import Image
 
 from ..checks.design_checks import layout_checks
 from ..checks.explain import meaning
@@ -33,17 +33,20 @@ from .stage_strain_layers import FILE_NAME as STRAIN_DXF
 
 def check_png(path: Path, size_px: tuple[int, int] | None = None) -> None:
     """Raise ProofError unless ``path`` decodes as a PNG (of ``size_px`` = (w, h) when given)
-    that is not blank."""
-    from matplotlib.image import imread
-
+    that is not blank (read back with Pillow, every pixel decoded)."""
     try:
-        img = imread(path)
+        with Image.open(path) as im:
+            im.load()
+            fmt, size = im.format, im.size
+            lo_hi: Any = im.convert("RGB").getextrema()  # ((lo, hi) per band)
     except Exception as exc:  # noqa: BLE001 - any decode failure is a proof failure
         raise ProofError(f"{path.name}: PNG does not decode ({exc})") from None
-    if size_px is not None and img.shape[:2] != (size_px[1], size_px[0]):
-        raise ProofError(f"{path.name}: PNG is {img.shape[1]} x {img.shape[0]} px, expected "
+    if fmt != "PNG":
+        raise ProofError(f"{path.name}: is {fmt}, not PNG")
+    if size_px is not None and size != tuple(size_px):
+        raise ProofError(f"{path.name}: PNG is {size[0]} x {size[1]} px, expected "
                          f"{size_px[0]} x {size_px[1]}")
-    if float(np.ptp(img[..., :3])) == 0.0:
+    if all(lo == hi for lo, hi in lo_hi):
         raise ProofError(f"{path.name}: PNG is blank")
 
 
@@ -99,8 +102,10 @@ def _write_pictures(ctx: BuildContext, out: Path, job: figure_job.FigureJob | No
         return [], []
     d = ctx.design
     names = list(scenes.PICTURES)
-    remote = ["parts_exploded", "parts_print_beds"] if job is not None else []
-    future = job.submit(scenes.draw_pictures, parts, d, remote) if job is not None else None
+    # the worker takes two pictures only when it has finished the figures (else it is the
+    # longer path already)
+    remote = ["parts_exploded", "parts_print_beds"] if job is not None and job.done() else []
+    future = job.submit(scenes.draw_pictures, parts, d, remote) if remote and job else None
     drawn = scenes.draw_pictures(parts, d, [n for n in names if n not in remote])
     sec_fig, measured = scenes.picture_sections(parts, d, ctx.layout)
     sec_png, sec_size = scenes.encode_png(sec_fig)

@@ -29,7 +29,10 @@ def run(ctx: BuildContext) -> None:
     ctx.add_file(path, role="strain layers (cut + engrave + placement guides)",
                  material="limited-strain sheet", units="mm", sheets=plan.sheets,
                  proof={"insunits": 4, "audit_clean": True, "outlines_closed": True, **proof})
-    ctx.artifacts["strain_plan"] = plan  # the report renders one SVG per sheet from the DXF
+    ctx.artifacts["strain_plan"] = plan  # the report shows one SVG per sheet of the DXF
+    job = ctx.artifacts.get("figure_job")
+    if job is not None:  # the figure worker renders the sheets from the file just proved
+        job.add_sheets(path, plan)
     ctx.figures["strain_strips"] = [
         {"segment": s.segment, "side": s.side, "x0_mm": s.x0_mm, "x1_mm": s.x1_mm,
          "length_mm": round(s.length_mm, 4), "width_mm": s.width_mm,

@@ -92,8 +92,9 @@ def render_sheets(dxf_path: Path, plan: StrainDxfPlan) -> list[tuple[str, str]]:
 
 
 def _work(design: Design, layout: Layout, pred: Prediction, pmap: PressureMap,
-          sweep: PhaseSweep, figures: dict[str, Any], dxf_path: Path | None,
-          plan: StrainDxfPlan | None) -> FigureWork:
+          sweep: PhaseSweep, figures: dict[str, Any], dxf_path: Path | None = None,
+          plan: StrainDxfPlan | None = None) -> FigureWork:
+    """The paper's figures (and the cut sheets when ``dxf_path`` and ``plan`` are given)."""
     t0 = time.perf_counter()
     drawn = draw_figures(design, layout, pred, pmap, sweep, figures)
     sheets = render_sheets(dxf_path, plan) if dxf_path is not None and plan is not None else []
@@ -101,15 +102,27 @@ def _work(design: Design, layout: Layout, pred: Prediction, pmap: PressureMap,
 
 
 class FigureJob:
-    """The figures being drawn in a worker process; :meth:`result` waits for them,
-    :meth:`submit` gives the same worker more to draw, :meth:`close` lets it go."""
+    """The figures being drawn in a worker process; :meth:`result` waits for them (and the
+    cut sheets handed over with :meth:`add_sheets`), :meth:`submit` gives the same worker more
+    to draw, :meth:`done` tells whether it is idle, :meth:`close` lets it go."""
 
     def __init__(self, future: Future, pool: ProcessPoolExecutor):
         self._future = future
         self._pool = pool
+        self._sheets: Future | None = None
+
+    def add_sheets(self, dxf_path: Path, plan: StrainDxfPlan) -> None:
+        """Render the cut sheets of the written DXF after the figures."""
+        self._sheets = self._pool.submit(render_sheets, dxf_path, plan)
+
+    def done(self) -> bool:
+        return self._future.done() and (self._sheets is None or self._sheets.done())
 
     def result(self) -> FigureWork:
-        return self._future.result()
+        work = self._future.result()
+        if self._sheets is None:
+            return work
+        return FigureWork(work.figures, self._sheets.result(), work.worker_s)
 
     def submit(self, fn: Callable[..., Any], *args: Any) -> Future:
         """Run ``fn(*args)`` in the worker after what it is drawing now."""
@@ -125,11 +138,10 @@ class FigureJob:
 
 
 def start(design: Design, layout: Layout, pred: Prediction, pmap: PressureMap,
-          sweep: PhaseSweep, figures: dict[str, Any], dxf_path: Path | None = None,
-          plan: StrainDxfPlan | None = None) -> FigureJob:
-    """Start drawing in one worker process (fork on Linux: the parent's imports are reused;
-    spawn elsewhere)."""
+          sweep: PhaseSweep, figures: dict[str, Any]) -> FigureJob:
+    """Start drawing the paper's figures in one worker process (fork on Linux: the parent's
+    imports are reused; spawn elsewhere)."""
     method = "fork" if sys.platform.startswith("linux") else "spawn"
     pool = ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context(method))
-    fut = pool.submit(_work, design, layout, pred, pmap, sweep, dict(figures), dxf_path, plan)
+    fut = pool.submit(_work, design, layout, pred, pmap, sweep, dict(figures))
     return FigureJob(fut, pool)
