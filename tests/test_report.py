@@ -209,3 +209,22 @@ def test_html_png_svg_proofs_fail_loudly(tmp_path):
         stage_report.check_html(page)
     page.write_text("<a href='#checks'>x</a><img src='small.png'>")
     assert stage_report.check_html(page) == ["small.png"]
+
+
+def test_straight_sections_are_the_closed_form(tmp_path):
+    """Straight body: every section shows h, w, 2r and walls (h - 2r) / 2 (the parting line
+    lies on the channels' mid-plane, which the measurement must step over)."""
+    import json
+
+    d = design_from("straight")
+    out = build(d, tmp_path)
+    secs = json.loads((out / "manifest.json").read_text())["figures"]["report_sections"]
+    assert len(secs) == 3
+    h, r, tol = d.body.height_mm, d.channels.radius_mm, d.fabrication.core.chordal_tolerance_mm
+    for s in secs:
+        assert s["body_height_mm"] == pytest.approx(h, abs=1e-3)
+        assert s["body_width_mm"] == pytest.approx(d.body.width_mm, abs=1e-3)
+        assert s["channel_height_mm"] == pytest.approx(2 * r, abs=tol)
+        assert s["top_wall_mm"] == pytest.approx((h - 2 * r) / 2, abs=tol)
+        assert s["bottom_wall_mm"] == pytest.approx((h - 2 * r) / 2, abs=tol)
+        assert min(s["side_walls_mm"]) == pytest.approx(d.channels.side_wall_mm, abs=tol)

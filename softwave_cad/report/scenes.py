@@ -192,7 +192,7 @@ def measure_section(mold: list[np.ndarray], cores: list[np.ndarray], x_mm: float
     if not len(below) or not len(above):
         return None
     bottom, top = float(below.max()), float(above.min())
-    ym = 0.5 * (bottom + top)
+    ym = bottom + 0.3 * (top - bottom)  # off the parting line, where the halves only touch
     zs = _crossings(mold, 1, ym)
     z_lo, z_hi = float(allc[:, 0].min()), float(allc[:, 0].max())
     left, right = zs[zs < z_lo], zs[zs > z_hi]
