@@ -228,3 +228,27 @@ def test_straight_sections_are_the_closed_form(tmp_path):
         assert s["top_wall_mm"] == pytest.approx((h - 2 * r) / 2, abs=tol)
         assert s["bottom_wall_mm"] == pytest.approx((h - 2 * r) / 2, abs=tol)
         assert min(s["side_walls_mm"]) == pytest.approx(d.channels.side_wall_mm, abs=tol)
+
+
+def test_a_dead_worker_means_drawing_here(tmp_path):
+    """The worker killed mid-build: the report stage draws the figures itself and says so."""
+    import os
+    import signal
+
+    from softwave_cad.pipeline import stage_prediction
+    from softwave_cad.pipeline.context import BuildContext
+
+    d = design_from("precurved")
+    ctx = BuildContext(design=d, layout=make_layout(d), out_dir=tmp_path, formats=("stl",))
+    stage_prediction.run(ctx)
+    a = ctx.artifacts
+    job = figure_job.start(d, ctx.layout, a["prediction"], a["pressure_map"], a["phase_sweep"],
+                           ctx.figures)
+    pids = list(job._pool._processes)
+    assert pids  # started with the job, busy for a second or more drawing nine figures
+    for pid in pids:
+        os.kill(pid, signal.SIGKILL)
+    work = stage_report._collect(ctx, job, a["prediction"], a["pressure_map"], a["phase_sweep"])
+    job.close()
+    assert {f.name for f in work.figures} == PAPER_FIGURES
+    assert any("figures drawn in the main process" in m for m in ctx.messages)

@@ -13,7 +13,11 @@ def run(ctx: BuildContext) -> None:
     """Start the worker; needs the prediction stage's artifacts (prediction, pressure_map,
     phase_sweep)."""
     a = ctx.artifacts
-    job = figure_job.start(ctx.design, ctx.layout, a["prediction"], a["pressure_map"],
-                           a["phase_sweep"], ctx.figures)
+    try:
+        job = figure_job.start(ctx.design, ctx.layout, a["prediction"], a["pressure_map"],
+                               a["phase_sweep"], ctx.figures)
+    except OSError as exc:  # no process or semaphore to be had: the report draws them itself
+        ctx.messages.append(f"figures drawn in the main process (no worker: {exc})")
+        return
     a["figure_job"] = job
     ctx.cleanups.append(job.cancel)

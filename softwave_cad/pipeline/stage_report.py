@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import time
 import xml.etree.ElementTree as ET
+from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 from typing import Any
 
@@ -113,7 +114,10 @@ def _write_pictures(ctx: BuildContext, out: Path, job: figure_job.FigureJob | No
     sec_fig.savefig(svg, format="svg", metadata={"Date": None})
     check_svg(svg)
     if future is not None:
-        drawn += future.result()
+        try:
+            drawn += future.result()
+        except BrokenProcessPool:
+            drawn += scenes.draw_pictures(parts, d, remote)
     drawn.append(("parts_sections", sec_png, sec_size))
     captions = {n: c for n, (c, _) in scenes.PICTURES.items()}
     captions["parts_sections"] = ("Sections through the closed mold at three x: channels, walls "
@@ -136,7 +140,10 @@ def _write_pictures(ctx: BuildContext, out: Path, job: figure_job.FigureJob | No
 def _collect(ctx: BuildContext, job: figure_job.FigureJob | None, pr: Any, pmap: Any,
              sweep: Any) -> figure_job.FigureWork:
     if job is not None:
-        return job.result()
+        try:
+            return job.result()
+        except BrokenProcessPool:  # the worker died (killed, out of memory): draw them here
+            ctx.messages.append("figure worker ended early; figures drawn in the main process")
     plan = ctx.artifacts.get("strain_plan")
     dxf = ctx.out_dir / STRAIN_DXF
     return figure_job._work(ctx.design, ctx.layout, pr, pmap, sweep, ctx.figures,
