@@ -241,14 +241,14 @@ def test_a_dead_worker_means_drawing_here(tmp_path):
     d = design_from("precurved")
     ctx = BuildContext(design=d, layout=make_layout(d), out_dir=tmp_path, formats=("stl",))
     stage_prediction.run(ctx)
-    a = ctx.artifacts
-    job = figure_job.start(d, ctx.layout, a["prediction"], a["pressure_map"], a["phase_sweep"],
+    o = ctx.outputs
+    job = figure_job.start(d, ctx.layout, o.prediction, o.pressure_map, o.phase_sweep,
                            ctx.figures)
     pids = list(job._pool._processes)
     assert pids  # started with the job, busy for a second or more drawing nine figures
     for pid in pids:
         os.kill(pid, signal.SIGKILL)
-    work = stage_report._collect(ctx, job, a["prediction"], a["pressure_map"], a["phase_sweep"])
+    work = stage_report._collect(ctx, job, o.prediction, o.pressure_map, o.phase_sweep)
     job.close()
     assert {f.name for f in work.figures} == PAPER_FIGURES
     assert any("figures drawn in the main process" in m for m in ctx.messages)

@@ -16,6 +16,7 @@ would fit equally well), then a bounded scalar refinement. Units: x mm, t s, y m
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -34,7 +35,7 @@ from .limits import (
     MIN_TIME_STEP_S,
     REL_RESOLUTION,
 )
-from .spectrum import harmonic_power, spatial_power
+from .spectrum import fast_step, harmonic_power, spatial_power
 
 COND_LIMIT = 1.0e6     # largest accepted condition number of a column-normalised model matrix
 _GRID_PER_PEAK = 8     # search grid points per resolution width (2 pi / extent)
@@ -190,8 +191,8 @@ def _gram(a: NDArray[np.float64], w: NDArray[np.float64]) -> NDArray[np.float64]
 _FEW_PATTERNS = 64  # up to this many distinct masks, frames are solved per mask
 
 
-def _apply_per_pattern(ginv_u: NDArray[np.float64], inverse: NDArray[np.intp],
-                       h: NDArray[np.float64]) -> NDArray[np.float64]:
+def _apply_per_pattern(ginv_u: NDArray[np.floating], inverse: NDArray[np.intp],
+                       h: NDArray[np.floating]) -> NDArray[np.floating]:
     """c[j] = ginv_u[inverse[j]] @ h[j]: per distinct mask when they are few, else batched."""
     if ginv_u.shape[0] == 1:
         return h @ ginv_u[0].T
@@ -216,12 +217,35 @@ def _batched_residual(a: NDArray[np.float64], y0: NDArray[np.float64],
                       w: NDArray[np.float64]) -> float:
     """Sum over rows of the weighted least-squares residual of y0[j] ~ a c_j (normal equations,
     pseudo-inverse: used only inside the searches). Rows sharing a mask share one Gram matrix."""
+    return _residual_of(y0, w)(a)
+
+
+def _residual_of(y0: NDArray[np.float64], w: NDArray[np.float64]
+                 ) -> Callable[[NDArray[np.float64]], float]:
+    """``a -> sum_j min_c |sqrt(w_j) (y0_j - a c)|^2`` with everything that does not depend on
+    the model matrix a computed once: with few distinct masks and short rows (many frames of
+    few positions) the per-mask second moments S_u = sum_j (w y)_j^T (w y)_j reduce each call
+    to O(masks x n^2), whatever the number of rows."""
     wy = w * y0
+    energy = float(np.sum(wy * y0))
     pats, inverse = _mask_patterns(w)
-    ginv = np.linalg.pinv(_gram(a, pats), rcond=1e-12, hermitian=True)
-    h = wy @ a
-    c = _apply_per_pattern(ginv, inverse, h)
-    return float(np.sum(wy * y0) - np.sum(c * h))
+    if pats.shape[0] <= _FEW_PATTERNS and pats.shape[0] * y0.shape[1] ** 2 < y0.size:
+        moments = np.stack([wy[inverse == u].T @ wy[inverse == u]
+                            for u in range(pats.shape[0])])   # (U, n, n)
+
+        def few(a: NDArray[np.float64]) -> float:
+            ginv = np.linalg.pinv(_gram(a, pats), rcond=1e-12, hermitian=True)
+            return energy - float(np.einsum("upq,np,nmu,mq->", ginv, a,
+                                            moments.transpose(1, 2, 0), a))
+
+        return few
+
+    def many(a: NDArray[np.float64]) -> float:
+        ginv = np.linalg.pinv(_gram(a, pats), rcond=1e-12, hermitian=True)
+        h = wy @ a
+        return energy - float(np.sum(_apply_per_pattern(ginv, inverse, h) * h))
+
+    return many
 
 
 _NORMAL_EQ_COND = 1.0e3  # below this, batched normal equations are as accurate as lstsq
@@ -288,22 +312,23 @@ def _x_frame(x: NDArray[np.float64]) -> tuple[float, float]:
 
 # ----------------------------------------------------------------------------- searches
 
-def _grid_range(lo: float, hi: float, step: float, what: str, max_spectrum: int
-                ) -> tuple[int, int]:
+def _grid_range(lo: float, hi: float, step: float, what: str, max_spectrum: int,
+                rows: int = 1) -> tuple[int, int]:
     """Grid indices m_lo..m_hi-1 of the frequencies m * step covering [lo, hi], refused by name
-    when the spectrum (2 m_hi frequencies, for the double-frequency sums) exceeds the limit."""
+    when ``rows`` spectra of 2 m_hi frequencies (for the double-frequency sums) exceed the
+    limit on spectrum values."""
     m_lo = max(int(np.floor(lo / step)), 1)
     m_hi = int(np.ceil(hi / step)) + 2
-    need = 2.0 * hi / step
+    need = 2.0 * hi / step * rows
     if not np.isfinite(need) or need > max_spectrum:
-        raise InputError(f"{what}: the search spectrum needs {need:.3g} frequencies > limit "
+        raise InputError(f"{what}: the search spectrum needs {need:.3g} values > limit "
                          f"{max_spectrum} (--max-spectrum); the samples are crowded (median "
                          f"spacing far below the mean) or the record is too long")
     return m_lo, max(m_hi, m_lo + 3)
 
 
-def _bracket_min(fun, grid: NDArray[np.float64], vals: NDArray[np.float64], lo: float,
-                 hi: float) -> float:
+def _bracket_min(fun: Callable[[float], float], grid: NDArray[np.floating],
+                 vals: NDArray[np.floating], lo: float, hi: float) -> float:
     """Bounded scalar refinement of fun around the grid minimum of vals."""
     i = int(np.argmin(vals))
     a = grid[max(i - 1, 0)]
@@ -329,16 +354,17 @@ def search_wavenumber(x: NDArray[np.float64], y: NDArray[np.float64],
     order = np.argsort(x, kind="stable")
     sub_x = np.sort(order[np.unique(np.linspace(0, x.size - 1, min(x.size, SEARCH_POSITIONS))
                                     .round().astype(int))])
-    sub_t = np.unique(np.linspace(0, y.shape[0] - 1, min(y.shape[0], SEARCH_FRAMES))
-                      .round().astype(int))
     ux = np.unique(x[sub_x])
     dx = float(np.median(np.diff(ux))) if ux.size > 1 else extent
     lo, hi = bounds if bounds else (np.pi / extent, np.pi / dx)
     if not lo < hi:
         raise FieldError("wavenumber bounds", (lo, hi), "lower bound must be < upper bound")
     step = 1.0 / extent / _GRID_PER_PEAK          # cycles per mm (k = 2 pi m step)
+    # three spectra per frame (mask, mask x, y): as many frames as the limit holds
     m_lo, m_hi = _grid_range(lo / (2 * np.pi), hi / (2 * np.pi), step, "wavenumber search",
-                             max_spectrum)
+                             max_spectrum, rows=3)
+    frames = min(SEARCH_FRAMES, y.shape[0], max(max_spectrum // (3 * 2 * m_hi), 1))
+    sub_t = np.unique(np.linspace(0, y.shape[0] - 1, frames).round().astype(int))
     xc, xs = _x_frame(x)
     yy, vv = y[np.ix_(sub_t, sub_x)], valid[np.ix_(sub_t, sub_x)]
     vv = vv & (vv.sum(axis=1, keepdims=True) >= 4)   # frames that can hold the 4 unknowns
@@ -346,11 +372,10 @@ def search_wavenumber(x: NDArray[np.float64], y: NDArray[np.float64],
     power = spatial_power(x[sub_x], yy, vv, xc, xs, step, m_lo, m_hi)
     grid = 2.0 * np.pi * step * np.arange(m_lo, m_hi)
     vals = np.where((grid >= lo) & (grid <= hi), energy - power, np.inf)
-    w = valid.astype(float)
-    y0 = np.where(valid, y, 0.0)
+    residual = _residual_of(np.where(valid, y, 0.0), valid.astype(float))
 
     def fine(k: float) -> float:
-        return _batched_residual(spatial_matrix(x, k, 1, xc, xs), y0, w)
+        return residual(spatial_matrix(x, k, 1, xc, xs))
 
     return _bracket_min(fine, grid, vals, lo, hi)
 
@@ -371,16 +396,16 @@ def search_frequency(t: NDArray[np.float64], series: NDArray[np.float64],
     lo, hi = bounds if bounds else (SEARCH_CYCLES_MIN / duration, 0.5 / dt)
     if not lo < hi:
         raise FieldError("frequency bounds", (lo, hi), "lower bound must be < upper bound")
-    step = 1.0 / duration / _GRID_PER_PEAK
+    step = fast_step(t, 1.0 / duration / _GRID_PER_PEAK)
     m_lo, m_hi = _grid_range(lo, hi, step, "frequency search", max_spectrum)
     energy = float(np.sum((series - series.mean(axis=0)) ** 2))
     grid = step * np.arange(m_lo, m_hi)
     power = harmonic_power(t, series, step, m_lo, m_hi)
     vals = np.where((grid >= lo) & (grid <= hi), energy - power, np.inf)
-    w = np.ones((series.shape[1], t.size))
+    residual = _residual_of(series.T, np.ones((series.shape[1], t.size)))
 
     def res(f: float) -> float:
-        return _batched_residual(temporal_matrix(t, 2.0 * np.pi * f, 1), series.T, w)
+        return residual(temporal_matrix(t, 2.0 * np.pi * f, 1))
 
     return _bracket_min(res, grid, vals, lo, hi)
 
@@ -472,12 +497,23 @@ def identify(t: ArrayLike, x: ArrayLike, y: ArrayLike, *, frequency_hz: float | 
     if frequency_hz is not None:
         if not (np.isfinite(frequency_hz) and frequency_hz > 0):
             raise FieldError("frequency_hz", frequency_hz, "must be a finite number > 0")
+        f_max = min(1.0 / MIN_TIME_STEP_S, 1.0 / (REL_RESOLUTION * max(float(np.max(np.abs(t))),
+                                                                      MIN_TIME_STEP_S)))
+        if frequency_hz > f_max:
+            raise FieldError("frequency_hz", frequency_hz, f"must be <= {f_max:.3g} Hz (phases "
+                             f"of f t held in float64 at the record's largest |t|)")
         if duration * frequency_hz < 1.0 - 1e-9:
             raise InputError(f"record shorter than one period: {duration:g} s < 1/f = "
                              f"{1.0 / frequency_hz:g} s")
     if wavenumber_per_mm is not None and not (np.isfinite(wavenumber_per_mm)
                                               and wavenumber_per_mm > 0):
         raise FieldError("wavenumber_per_mm", wavenumber_per_mm, "must be a finite number > 0")
+    if wavenumber_per_mm is not None:
+        k_max = 2 * np.pi * min(1.0 / MIN_POSITION_STEP_MM, 1.0 / (
+            REL_RESOLUTION * max(float(np.max(np.abs(x))), MIN_POSITION_STEP_MM)))
+        if wavenumber_per_mm > k_max:
+            raise FieldError("wavenumber_per_mm", wavenumber_per_mm,
+                             f"must be <= {k_max:.3g} rad/mm (phases of k x held in float64)")
     if frequency_hz is None and t.size > 1:   # refuse a crowded record before any work
         dt = float(np.median(np.diff(np.unique(t))))
         lo, hi = frequency_bounds or (SEARCH_CYCLES_MIN / duration, 0.5 / dt)

@@ -6,13 +6,26 @@ Exit codes: 0 success, 1 design check or proof failed, 2 unusable input.
 
 from __future__ import annotations
 
-import importlib
-import importlib.util
-import sys
+import os
 
-import click
+# Every matrix of a build is small (a few hundred rows); OpenBLAS's worker threads only
+# contend for the cores: a (49 x 281) @ (281 x 100) product of the wave identification took
+# 32 ms threaded against 0.1 ms on one thread on the 2-core bench machine (prediction stage
+# 1.26 s -> 0.17 s). Set before numpy loads; a value the user set wins.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-from ..foundation.errors import SoftwaveError
+import contextlib  # noqa: E402
+import importlib  # noqa: E402
+import importlib.util  # noqa: E402
+import signal  # noqa: E402
+import sys  # noqa: E402
+import warnings  # noqa: E402
+from typing import Any, Iterator  # noqa: E402
+
+import click  # noqa: E402
+
+from ..foundation.errors import SoftwaveError  # noqa: E402
+from ..foundation.files import os_reason, short  # noqa: E402
 
 # subcommand name -> module under softwave_cad.cli exposing a click command named `command`
 COMMANDS = {
@@ -53,20 +66,73 @@ def cli() -> None:
     """Design, fabricate and drive fluid-driven traveling-wave soft robots."""
 
 
-def main(argv: list[str] | None = None) -> None:
-    """Entry point: one-line errors on stderr, exit code from the error class."""
+class Interrupted(BaseException):
+    """SIGINT or SIGTERM arrived: unwinds like KeyboardInterrupt (every ``finally`` and
+    ``except BaseException`` cleanup runs), then exits 128 + signal number."""
+
+    def __init__(self, signum: int):
+        self.signum = signum
+        super().__init__(signal.Signals(signum).name)
+
+
+def _raise_interrupted(signum: int, frame: Any) -> None:
+    raise Interrupted(signum)
+
+
+@contextlib.contextmanager
+def _signals_raise() -> Iterator[None]:
+    """SIGINT and SIGTERM raise :class:`Interrupted` (main thread only), restored after."""
+    old: dict[int, Any] = {}
     try:
-        # non-standalone click returns the code of a click Exit (our errors become one)
-        code = cli.main(args=argv, prog_name="softwave-cad", standalone_mode=False)
-    except SoftwaveError as exc:
-        click.echo(f"error: {exc}", err=True)
-        sys.exit(exc.exit_code)
-    except click.exceptions.Abort:
-        click.echo("aborted", err=True)
-        sys.exit(130)
-    except click.exceptions.Exit as exc:
-        sys.exit(exc.exit_code)
-    except click.ClickException as exc:
-        exc.show()
-        sys.exit(2)
-    sys.exit(code if isinstance(code, int) else 0)
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            old[sig] = signal.signal(sig, _raise_interrupted)
+    except ValueError:  # not the main thread: leave the handlers alone
+        pass
+    try:
+        yield
+    finally:
+        for sig, handler in old.items():
+            signal.signal(sig, handler)
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Entry point: one-line errors on stderr, exit code from the error class; SIGINT and
+    SIGTERM clean up and exit 130 / 143; warnings are not printed (a refusal is one line)."""
+    code = 0
+    with _signals_raise(), warnings.catch_warnings():
+        if not sys.warnoptions:
+            warnings.simplefilter("ignore")
+        try:
+            # non-standalone click returns the code of a click Exit (our errors become one)
+            ret = cli.main(args=argv, prog_name="softwave-cad", standalone_mode=False)
+            code = ret if isinstance(ret, int) else 0
+        except SoftwaveError as exc:
+            click.echo(f"error: {exc}", err=True)
+            code = exc.exit_code
+        except Interrupted as exc:
+            click.echo(f"error: interrupted by {exc}; temporary files removed", err=True)
+            code = 128 + exc.signum
+        except click.exceptions.Abort:
+            click.echo("error: aborted", err=True)
+            code = 130
+        except click.exceptions.Exit as exc:
+            code = exc.exit_code
+        except click.ClickException as exc:
+            hint = ""
+            ctx = getattr(exc, "ctx", None)
+            if ctx is not None:
+                hint = f" (see {ctx.command_path} --help)"
+            click.echo(f"error: {exc.format_message()}{hint}".replace("\n", " "), err=True)
+            code = 2
+        except OSError as exc:  # the file system refused (full, read-only, ...)
+            where = f"{short(exc.filename)}: " if exc.filename else ""
+            click.echo(f"error: {where}{os_reason(exc)}", err=True)
+            code = 2
+        except MemoryError:
+            click.echo("error: out of memory (lower the design's size or "
+                       "fabrication.limits)", err=True)
+            code = 1
+        except RecursionError:
+            click.echo("error: input nested too deeply", err=True)
+            code = 2
+    sys.exit(code)

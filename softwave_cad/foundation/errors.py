@@ -20,6 +20,17 @@ class InputError(SoftwaveError):
     exit_code = 2
 
 
+MESSAGE_VALUE_CHARS = 80  # a value is echoed in a message up to this many characters
+
+
+def short_repr(value: object, limit: int = MESSAGE_VALUE_CHARS) -> str:
+    """``repr(value)`` cut to ``limit`` characters, saying how long it was (huge inputs)."""
+    text = repr(value)
+    if len(text) <= limit:
+        return text
+    return f"{text[:limit]}... ({len(text)} characters)"
+
+
 class FieldError(InputError):
     """A named field holds a value outside its bound.
 
@@ -32,17 +43,31 @@ class FieldError(InputError):
     def __init__(self, field: str, value: object, bound: str, source: str | None = None):
         self.field, self.value, self.bound = field, value, bound
         prefix = f"{source}: " if source else ""
-        super().__init__(f"{prefix}`{field}` = {value!r}: {bound}")
+        super().__init__(f"{prefix}`{field}` = {short_repr(value)}: {bound}")
 
 
 class DesignCheckError(SoftwaveError):
-    """Each field is fine but the design is not buildable; names the failed check(s)."""
+    """Each field is fine but the design is not buildable; names the failed check(s).
+
+    Args:
+        message: the whole sentence a user reads.
+        checks: names of the failed checks.
+        detail: where and why, without the check's name (a failed check's ``detail``);
+            the message when not given.
+    """
 
     exit_code = 1
 
-    def __init__(self, message: str, checks: list[str] | None = None):
+    def __init__(self, message: str, checks: list[str] | None = None,
+                 detail: str | None = None):
         self.checks = checks or []
+        self.detail = message if detail is None else detail
         super().__init__(message)
+
+    @classmethod
+    def check_failed(cls, name: str, detail: str) -> DesignCheckError:
+        """"Check `name` failed: detail", naming the check."""
+        return cls(f"Check `{name}` failed: {detail}", [name], detail)
 
 
 class InternalError(SoftwaveError):

@@ -23,12 +23,10 @@ from ..checks.explain import meaning
 from ..foundation.errors import ProofError
 from ..foundation.results import CheckResult
 from ..predict.checks import prediction_checks
-from ..predict.discrete import predict
-from ..predict.maps import phase_sweep, pressure_map
 from ..proof.cut_sheets import prove_sheet_svg
 from ..report import figure_job, plots, scenes
 from ..report.html import Picture, ReportContent, referenced_files, write_report
-from .context import BuildContext
+from .context import BuildContext, required
 from .stage_strain_layers import FILE_NAME as STRAIN_DXF
 
 
@@ -80,7 +78,7 @@ def check_html(path: Path) -> list[str]:
 
 def _all_checks(ctx: BuildContext, pr: Any) -> list[CheckResult]:
     """Every check the build ran (design, routing, printer, mold, strain, prediction), once."""
-    checks = list(ctx.artifacts.get("check_results") or [])
+    checks = list(ctx.outputs.check_results or [])
     if not checks:
         checks = layout_checks(ctx.design, ctx.layout) + list(
             prediction_checks(ctx.design, ctx.layout, pr))
@@ -144,7 +142,7 @@ def _collect(ctx: BuildContext, job: figure_job.FigureJob | None, pr: Any, pmap:
             return job.result()
         except BrokenProcessPool:  # the worker died (killed, out of memory): draw them here
             ctx.messages.append("figure worker ended early; figures drawn in the main process")
-    plan = ctx.artifacts.get("strain_plan")
+    plan = ctx.outputs.strain_plan
     dxf = ctx.out_dir / STRAIN_DXF
     return figure_job._work(ctx.design, ctx.layout, pr, pmap, sweep, ctx.figures,
                             dxf if plan is not None and dxf.is_file() else None, plan)
@@ -153,14 +151,14 @@ def _collect(ctx: BuildContext, job: figure_job.FigureJob | None, pr: Any, pmap:
 def run(ctx: BuildContext) -> None:
     t0 = time.perf_counter()
     d, lay = ctx.design, ctx.layout
-    a = ctx.artifacts
-    pr = a.get("prediction") or predict(d, lay)
-    pmap = a.get("pressure_map") or pressure_map(d, lay)
-    sweep = a.get("phase_sweep") or phase_sweep(d, lay)
+    o = ctx.outputs
+    pr = required(o.prediction, "prediction")
+    pmap = required(o.pressure_map, "pressure_map")
+    sweep = required(o.phase_sweep, "phase_sweep")
     figures = ctx.figures or pr.figures()
     out = ctx.out_dir / "plots"
     out.mkdir(exist_ok=True)
-    job = a.pop("figure_job", None)
+    job, o.figure_job = o.figure_job, None
     try:
         part_pics, sections = _write_pictures(ctx, out, job)
         t1 = time.perf_counter()
@@ -181,7 +179,7 @@ def run(ctx: BuildContext) -> None:
         plot_pics.append(Picture(f"plots/{svg.name}", f.caption,
                                  (("PNG", f"plots/{png.name}"),)))
     sheet_pics = []
-    plan = a.get("strain_plan")
+    plan = o.strain_plan
     for j, (name, text) in enumerate(work.sheets):
         assert plan is not None  # sheets are rendered only from the strain stage's plan
         path = ctx.out_dir / name

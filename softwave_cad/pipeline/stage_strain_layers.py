@@ -1,6 +1,6 @@
 """Build stage: ``strain_layers.dxf`` (strips nested on sheets, placement guides), proved by
 reading it back; strip lengths and sheet counts go to ``ctx.figures``, the plan to
-``ctx.artifacts["strain_plan"]`` (the report stage renders and proves one SVG per sheet)."""
+``ctx.outputs.strain_plan`` (the report stage renders and proves one SVG per sheet)."""
 
 from __future__ import annotations
 
@@ -29,8 +29,8 @@ def run(ctx: BuildContext) -> None:
     ctx.add_file(path, role="strain layers (cut + engrave + placement guides)",
                  material="limited-strain sheet", units="mm", sheets=plan.sheets,
                  proof={"insunits": 4, "audit_clean": True, "outlines_closed": True, **proof})
-    ctx.artifacts["strain_plan"] = plan  # the report shows one SVG per sheet of the DXF
-    job = ctx.artifacts.get("figure_job")
+    ctx.outputs.strain_plan = plan  # the report shows one SVG per sheet of the DXF
+    job = ctx.outputs.figure_job
     if job is not None:  # the figure worker renders the sheets from the file just proved
         job.add_sheets(path, plan)
     ctx.figures["strain_strips"] = [
