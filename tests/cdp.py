@@ -5,6 +5,7 @@ full-page screenshot and print to PDF. Used by the browser test of report.html."
 from __future__ import annotations
 
 import base64
+import contextlib
 import fcntl
 import json
 import os
@@ -53,7 +54,8 @@ class Browser:
         # the child reads commands on fd 3 and writes replies on fd 4 (bash moves them there;
         # dash cannot redirect fds above 9)
         self.proc = subprocess.Popen(
-            [shutil.which("bash") or "/bin/bash", "-c", f'exec "$0" "$@" 3<&{to_child_r} 4>&{from_child_w}',
+            [shutil.which("bash") or "/bin/bash", "-c",
+             f'exec "$0" "$@" 3<&{to_child_r} 4>&{from_child_w}',
              executable, *CHROMIUM_ARGS, "--remote-debugging-pipe",
              f"--user-data-dir={self._profile}", "about:blank"],
             stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
@@ -159,20 +161,16 @@ class Browser:
 
     # ------------------------------------------------------------------ lifetime
     def close(self) -> None:
-        try:
+        with contextlib.suppress(CdpError, OSError):
             self.send("Browser.close", session=False)
-        except (CdpError, OSError):
-            pass
         try:
             self.proc.wait(timeout=10)
         except subprocess.TimeoutExpired:
             self.proc.kill()
             self.proc.wait()
         for fd in (self._to_child, self._from_child):
-            try:
+            with contextlib.suppress(OSError):
                 os.close(fd)
-            except OSError:
-                pass
         shutil.rmtree(self._profile, ignore_errors=True)
 
     def __enter__(self) -> Self:

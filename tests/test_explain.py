@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
-from conftest import TEMPLATES, design_from
+from support import TEMPLATES, design_from
 
 from softwave_cad.checks.explain import closest, meaning
 from softwave_cad.checks.run import run_checks
@@ -69,7 +69,8 @@ def test_every_literal_check_name_in_the_source_has_a_meaning() -> None:
     samples = {"{'start' if idx == 0 else 'end'}": "start", "{n}": "1", "{s.index}": "2",
                "{p.name}": None, "{k}": "face_wall_mm"}
     checked = 0
-    for name in sorted(found):
+    for pattern in sorted(found):
+        name = pattern
         for k, v in samples.items():
             if k in name:
                 if v is None:  # part names: cores and mold parts

@@ -7,10 +7,11 @@ from pathlib import Path
 import ezdxf
 import numpy as np
 import pytest
-from conftest import design_from as design
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.integrate import quad
+from support import design_from as design
+from support import examples
 
 from softwave_cad.foundation.errors import FieldError, ProofError
 from softwave_cad.layout.strain_pattern import strain_segments
@@ -57,7 +58,7 @@ def test_straight_strips_are_half_wavelengths_with_shorter_ends():
     lam = d.wave.wavelength_mm
     lengths = [s.length_mm for s in strips]
     assert lengths[0] == pytest.approx(3 * lam / 8)
-    assert all(L == pytest.approx(lam / 2) for L in lengths[1:-1])
+    assert all(pytest.approx(lam / 2) == L for L in lengths[1:-1])
     assert sum(lengths) == pytest.approx(d.body.length_mm)
     assert [s.side for s in strips] == ["bottom", "top", "bottom", "top", "bottom"]
     assert all(s.width_mm == d.body.width_mm for s in strips)
@@ -189,7 +190,7 @@ def test_sheet_smaller_than_strip_names_size_needed():
         nest([Item("TOP S2", 71.42, 70.0)], 60.0, 60.0, 2.0, 5.0)
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=examples(40), deadline=None)
 @given(st.lists(st.tuples(st.floats(5, 120), st.floats(5, 80)), min_size=1, max_size=25),
        st.floats(0, 5), st.floats(0, 10))
 def test_nesting_keeps_kerf_and_margin(sizes, kerf, margin):
@@ -255,8 +256,8 @@ def test_stage_records_file_and_figures(tmp_path):
     assert rec["format"] == "dxf" and rec["size_bytes"] == (tmp_path / rec["path"]).stat().st_size
     lengths = [s["length_mm"] for s in ctx.figures["strain_strips"]]
     for s, L in zip(ctx.figures["strain_strips"], lengths):
-        assert L == pytest.approx(numeric_face_length(d, s["x0_mm"], s["x1_mm"], s["side"]),
-                                  abs=1e-4)
+        assert pytest.approx(numeric_face_length(d, s["x0_mm"], s["x1_mm"], s["side"]),
+                                  abs=1e-4) == L
     doc = ezdxf.readfile(str(tmp_path / "strain_layers.dxf"))
     assert len(doc.modelspace().query('LWPOLYLINE[layer=="CUT"]')) == len(lengths) == 5
     assert ctx.figures["strain_length_max_error_mm"] < 0.01

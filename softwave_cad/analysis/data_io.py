@@ -68,7 +68,7 @@ def read_csv(path: str | Path, limits: DataLimits = LIMITS) -> WaveRecord:
         if len(row) > x.size + 1:
             raise InputError(f"{short(str(p))}: row {j} has {len(row)} cells; the header has "
                              f"{x.size + 1}")
-        row = row + [""] * (x.size + 1 - len(row))
+        row = row + [""] * (x.size + 1 - len(row))  # noqa: PLW2901  (padded in place)
         vals = _fast_row(row)
         if vals is None:   # something float() would misread or refuse: the strict parser
             t[n] = parse_number(row[0], f"{short(str(p))}: row {j} column t_s")

@@ -3,9 +3,10 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
-from functools import lru_cache
-from typing import Any, Iterator, Mapping
+from functools import cache
+from typing import Any
 
 from ..design.load import parse_design
 from ..design.overrides import apply_overrides
@@ -16,7 +17,7 @@ TEMPLATES = ("precurved", "straight")
 _BASE: dict[str, Any] = {}  # overrides under every bench design (bench --set), see below
 
 
-@lru_cache(maxsize=None)
+@cache
 def _template_data(name: str) -> dict[str, Any]:
     return template_data(name)
 

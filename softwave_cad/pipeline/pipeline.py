@@ -76,8 +76,8 @@ def build(design: Design, out_root: Path, formats: tuple[str, ...] | None = None
         names = list(dict.fromkeys(r.name for r in rep.failed))
         first = rep.failed[0]
         raise DesignCheckError(
-            f"design check failed: {', '.join(names)} ({first.name}: {first.detail or first.figure})",
-            names)
+            f"design check failed: {', '.join(names)} "
+            f"({first.name}: {first.detail or first.figure})", names)
     if rep.layout is None:
         raise InternalError("run_checks passed without a layout")
     created = output_folder.make_root(out_root)
@@ -156,7 +156,7 @@ def _write_manifest(ctx: BuildContext, rep: Any, source: str | None = None,
 
 
 def _json_default(o: Any) -> Any:
-    import numpy as np
+    import numpy as np  # noqa: PLC0415
 
     if isinstance(o, (np.floating, np.integer)):
         return o.item()

@@ -18,7 +18,6 @@ import numpy as np
 from ..export.mesh_files import Y_UP_TO_Z_UP, write_3mf, write_stl
 from ..foundation.errors import DesignCheckError, ProofError
 from ..foundation.results import ProofResult
-from ..foundation.tolerances import TOL
 from ..kernels.mesh import build_mesh
 from ..kernels.meshdata import MeshData
 from ..occ import build_occ, diagnose_step, transformed, write_step
@@ -28,7 +27,7 @@ from ..proof.assembly_file import prove_assembly_file
 from ..proof.assembly_proof import assembly_proof
 from ..proof.mesh_proof import abs_volume_error_bound, prove_file_of_mesh
 from ..proof.placement import placement_proof
-from ..proof.step_proof import step_proof_checks
+from ..proof.step_proof import step_bbox_tolerance, step_proof_checks
 from .context import BuildContext, required
 
 ASSEMBLY = "assembly.3mf"
@@ -52,7 +51,7 @@ def _step(ctx: BuildContext, part: Part, matrix, bbox, mesh_volume: float, tol: 
     write_step(path, transformed(shape, matrix), part.name)
     diag = diagnose_step(path)
     rel = abs_volume_error_bound(part.solid, tol) / mesh_volume
-    proof = step_proof_checks(diag, mesh_volume, rel, bbox, 2 * tol + TOL.stl_bbox_mm)
+    proof = step_proof_checks(diag, mesh_volume, rel, bbox, step_bbox_tolerance(tol))
     if not proof.passed:
         raise ProofError(f"{path.name}: read-back proof failed: "
                          f"{', '.join(c.name for c in proof.failed)}.")

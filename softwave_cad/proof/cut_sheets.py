@@ -24,12 +24,12 @@ import numpy as np
 from ezdxf.enums import TextEntityAlignment
 
 from ..foundation.errors import ProofError
+from ..foundation.tolerances import TOL
 
 XDATA_APP = "SOFTWAVE_CAD"
 #: colours (ACI -> RGB) of the layers as the SVG export draws them
 SVG_LAYER_COLOR = {"CUT": "#ff0000", "ENGRAVE": "#0000ff", "GUIDE_CUT": "#ff00ff",
                    "GUIDE_ENGRAVE": "#00ff00"}
-_EPS_MM = 1e-6
 
 
 @dataclass(frozen=True)
@@ -122,7 +122,8 @@ def rect_sides(pts: np.ndarray) -> tuple[float, float] | None:
     return float(hi[0] - lo[0]), float(hi[1] - lo[1])
 
 
-def _inside(p: np.ndarray, lo: np.ndarray, hi: np.ndarray, slack: float = 1e-9) -> bool:
+def _inside(p: np.ndarray, lo: np.ndarray, hi: np.ndarray, slack: float = TOL.length_mm
+            ) -> bool:
     return bool(np.all(p >= lo - slack) and np.all(p <= hi + slack))
 
 
@@ -197,9 +198,9 @@ def _prove_pieces(name: str, c: DxfContents, layer: str, pieces: tuple[ExpectedP
         lo, hi = pts.min(axis=0), pts.max(axis=0)
         o = np.array([piece.sheet * want.pitch_mm, 0.0])
         m = want.margin_mm
-        if not (_inside(lo, o + m, o + [want.sheet_x_mm - m, want.sheet_y_mm - m], _EPS_MM)
+        if not (_inside(lo, o + m, o + [want.sheet_x_mm - m, want.sheet_y_mm - m], TOL.sheet_mm)
                 and _inside(hi, o + m, o + [want.sheet_x_mm - m, want.sheet_y_mm - m],
-                            _EPS_MM)):
+                            TOL.sheet_mm)):
             raise ProofError(f"{name}: {key} leaves the usable area of sheet {piece.sheet + 1} "
                              f"({want.sheet_x_mm:g} x {want.sheet_y_mm:g} mm, margin {m:g} mm)")
         boxes.append((piece, lo, hi, turned))
@@ -231,7 +232,7 @@ def _prove_kerf(name: str, boxes: list[_Box], kerf: float) -> None:
             if pi.sheet != pj.sheet:
                 continue
             gap = max(lo2[0] - hi1[0], lo1[0] - hi2[0], lo2[1] - hi1[1], lo1[1] - hi2[1])
-            if gap < kerf - _EPS_MM:
+            if gap < kerf - TOL.sheet_mm:
                 raise ProofError(f"{name}: strips {pi.key} and {pj.key} are {gap:.3f} mm apart, "
                                  f"less than the kerf {kerf:g} mm")
 

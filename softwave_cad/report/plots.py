@@ -2,7 +2,8 @@
 
 Every ``plot_*`` function returns a :class:`~matplotlib.figure.Figure` of WIDTH_IN x HEIGHT_IN
 inches; :func:`encode` turns it into PNG bytes at DPI (WIDTH_PX x HEIGHT_PX pixels) and SVG
-text (colour maps rasterised inside the SVG, ids reproducible). Lengths mm, pressures mbar, time s, angles rad.
+text (colour maps rasterised inside the SVG, ids reproducible). Lengths mm, pressures mbar,
+time s, angles rad.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator
 
 from ..design.schema import Design
+from ..foundation.tolerances import TOL
 from ..layout.types import Layout
 from ..predict.discrete import Prediction
 from ..predict.maps import PhaseSweep, PressureMap
@@ -158,7 +160,7 @@ def plot_wave_map(pred: Prediction) -> Figure:
 def _levels(data: np.ndarray, n: int = 10) -> np.ndarray:
     """Contour levels on round numbers covering ``data``."""
     lo, hi = float(np.min(data)), float(np.max(data))
-    if hi - lo < 1e-9:
+    if hi - lo < TOL.length_mm:
         hi = lo + 1e-3
     return np.asarray(MaxNLocator(n, steps=[1, 2, 2.5, 5, 10]).tick_values(lo, hi))
 

@@ -14,6 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..foundation.tolerances import TOL
+
 #: light direction in camera coordinates (right, up, towards the viewer), normalised below
 _LIGHT = np.array([-0.35, 0.55, 0.76])
 _AMBIENT = 0.38
@@ -53,7 +55,7 @@ def camera(azimuth_deg: float, elevation_deg: float, up_axis: int = 2) -> np.nda
         view, up = perm @ view, perm @ up
     toward = view / np.linalg.norm(view)
     right = np.cross(up, toward)
-    if np.linalg.norm(right) < 1e-9:  # looking straight along the up axis
+    if np.linalg.norm(right) < TOL.length_mm:  # looking straight along the up axis
         right = np.cross(np.array([0.0, 1.0, 0.0]) if up_axis == 2 else
                          np.array([0.0, 0.0, 1.0]), toward)
     right /= np.linalg.norm(right)
@@ -107,7 +109,7 @@ def draw_parts(ax, parts: list[Part], rot: np.ndarray, px_per_mm: float | None =
     """Fill the parts' triangles into ``ax`` (painter's order, equal aspect, no axes frame).
 
     ``px_per_mm``: the picture's scale; meshes are clustered to cells of ~2 px first."""
-    from matplotlib.collections import PolyCollection
+    from matplotlib.collections import PolyCollection  # noqa: PLC0415  (matplotlib: heavy, on demand)
 
     if px_per_mm:
         parts = [cluster(p, 2.0 / px_per_mm) if len(p.faces) > 4000 else p for p in parts]
@@ -137,7 +139,7 @@ def section_segments(part: Part, x_mm: float) -> np.ndarray:
     v = part.vertices
     t = v[part.faces]
     s = t[:, :, 0] - x_mm
-    s = np.where(s == 0.0, 1e-12, s)  # a vertex on the plane counts as just above it
+    s = np.where(s == 0.0, TOL.zero, s)  # a vertex on the plane counts as just above it
     sign = s > 0
     cross = sign.any(axis=1) & ~sign.all(axis=1)
     t, s, sign = t[cross], s[cross], sign[cross]

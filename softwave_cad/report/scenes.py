@@ -46,7 +46,7 @@ class LoadedPart:
 def load_parts(out_dir: Path, files: list[dict[str, Any]], solids: list[dict[str, Any]]
                ) -> list[LoadedPart]:
     """Every core and mold STL of the build, read back with trimesh."""
-    import trimesh
+    import trimesh  # noqa: PLC0415  (trimesh: heavy, on demand)
 
     by_name = {s["name"]: s for s in solids}
     out = []

@@ -22,6 +22,7 @@ import numpy as np
 from ezdxf.enums import TextEntityAlignment
 
 from ..design.schema import Design
+from ..foundation.tolerances import TOL
 from ..proof.cut_sheets import XDATA_APP, ExpectedPiece, ExpectedSheets
 from .nesting import Item, Placement, nest, sheet_count
 from .placement import GuidePiece, placement_guides
@@ -158,7 +159,8 @@ def _guide(w: _Writer, g: GuidePiece, p: Placement, org: np.ndarray) -> None:
             tpos, rot = (x0 + st, y0 + 0.55 * gw - cap / 2), 0.0
         w.msp.add_line(a, b, dxfattribs={"layer": "GUIDE_ENGRAVE"})
         w.text(m.text, cap, tpos, rot, "GUIDE_ENGRAVE", "left")
-    title_cap = min(cap, 0.9 * (g.length_mm - 2.0) / max(text_width_mm(g.label, 1.0), 1e-9))
+    widest = max(text_width_mm(g.label, 1.0), TOL.length_mm)
+    title_cap = min(cap, 0.9 * (g.length_mm - 2.0) / widest)
     if p.rotated:
         tpos, rot = (x0 + 0.85 * gw, y0 + 1.0), 90.0
     else:
