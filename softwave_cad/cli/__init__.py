@@ -83,7 +83,7 @@ def _raise_interrupted(signum: int, frame: Any) -> None:
 @contextlib.contextmanager
 def _signals_raise() -> Iterator[None]:
     """SIGINT and SIGTERM raise :class:`Interrupted` (main thread only), restored after."""
-    old: dict[int, Any] = {}
+    old: dict[signal.Signals, Any] = {}
     try:
         for sig_name in (signal.SIGINT, signal.SIGTERM):
             old[sig_name] = signal.signal(sig_name, _raise_interrupted)
