@@ -39,6 +39,8 @@ class Tolerances:
         stl_bbox_mm: float32 rounding of STL coordinates up to about 1 m (mm).
         stl_volume_rel: relative volume change allowed by float32 STL rounding.
         weld_mm: vertices closer than this are welded before export (mm).
+        sheet_mm: a cut-sheet outline this far past an edge or the kerf still counts as
+            inside (mm; DXF coordinates are written to full precision).
     """
 
     check_abs: float = 1e-9
@@ -61,6 +63,7 @@ class Tolerances:
     stl_bbox_mm: float = 1e-3
     stl_volume_rel: float = 1e-5
     weld_mm: float = 1e-4
+    sheet_mm: float = 1e-6
 
 
 TOL = Tolerances()

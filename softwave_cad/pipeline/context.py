@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import hashlib
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, TypeVar
@@ -16,6 +17,8 @@ from ..layout.types import Layout
 from ..parts.description import Part
 from ..predict.discrete import Prediction
 from ..predict.maps import PhaseSweep, PressureMap
+from ..report.figure_job import FigureJob
+from ..strain.dxf_writer import StrainDxfPlan
 
 T = TypeVar("T")
 
@@ -32,6 +35,10 @@ class StageOutputs:
         core_meshes: core meshes by part name, design coordinates (cores stage).
         prediction, pressure_map, phase_sweep: the predicted wave and its maps (prediction
             stage).
+        strain_plan: what the strain-layer DXF holds (strain stage); the report proves the
+            sheet SVGs against it.
+        figure_job: the worker drawing the report's figures (figures stage, collected and
+            closed by the report stage).
     """
 
     check_results: list[CheckResult] | None = None
@@ -42,6 +49,8 @@ class StageOutputs:
     prediction: Prediction | None = None
     pressure_map: PressureMap | None = None
     phase_sweep: PhaseSweep | None = None
+    strain_plan: StrainDxfPlan | None = None
+    figure_job: FigureJob | None = None
 
 
 def required(value: T | None, what: str) -> T:
@@ -60,7 +69,8 @@ class BuildContext:
     Stages write files under ``out_dir`` (a temporary folder renamed into place only when the
     whole build succeeded) and record them with :meth:`add_file`; solids with :meth:`add_solid`;
     scalar results (predicted TWR, silicone mass, ...) in ``figures``; stage times in
-    ``timings_s``. ``outputs`` passes objects between stages (:class:`StageOutputs`).
+    ``timings_s``. ``outputs`` passes objects between stages (:class:`StageOutputs`);
+    ``cleanups`` stop background work (the figure worker) when the build fails.
     """
 
     design: Design
@@ -73,6 +83,7 @@ class BuildContext:
     timings_s: dict[str, float] = field(default_factory=dict)
     outputs: StageOutputs = field(default_factory=StageOutputs)
     messages: list[str] = field(default_factory=list)
+    cleanups: list[Callable[[], None]] = field(default_factory=list)
 
     def add_file(self, path: Path, role: str, material: str | None = None,
                  **extra: Any) -> dict[str, Any]:
