@@ -33,9 +33,12 @@ def test_templates_come_from_the_one_top_level_folder():
 
 
 def test_no_code_path_depends_on_the_checkout():
+    """No path climbs out of the package into the checkout's folders (templates/, tests/,
+    docs/); the folder that holds the package (site-packages in an install) is fine."""
+    climb = re.compile(r"parents\[\d\]\s*/\s*[\"'](templates|tests|docs|output)[\"']")
     for f in (ROOT / "softwave_cad").rglob("*.py"):
         text = f.read_text()
-        assert "parents[" not in text, f
+        assert not climb.search(text), f
         assert not re.search(r"\"tests\"|'tests'", text) or f.name == "pin.py", f
 
 

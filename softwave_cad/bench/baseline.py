@@ -37,13 +37,14 @@ import sys
 import tempfile
 import time
 from pathlib import Path
-from typing import Any, NamedTuple, cast
+from typing import Any, NamedTuple
 
 import numpy as np
 import trimesh
 
 from ..design.schema import Design
 from ..design.templates import template_text
+from ..kernels.availability import occ_installed
 from ..kernels.mesh import build_mesh
 from ..parts.description import (
     Box,
@@ -113,8 +114,7 @@ from pathlib import Path
 
 import cadquery as cq
 
-from softwave_cad.export.step_file import transformed
-from softwave_cad.kernels.occ import build_occ
+from softwave_cad.occ import build_occ, transformed
 
 spec = pickle.loads(Path(sys.argv[1]).read_bytes())
 out = Path(sys.argv[2])
@@ -209,9 +209,10 @@ def commands(template: str, folder: Path, out: Path, scad: list[Path]
                   "-o", str(out / "full"), "-q", "--formats", "stl", *sets]],
         "bare": [[py, str(folder.parent / "bare_manifold.py"), str(folder / "parts.json"),
                   str(out / "bare")]],
-        "cadquery": [[py, str(folder.parent / "plain_cadquery.py"),
-                      str(folder / "parts.pickle"), str(out / "cadquery")]],
     }
+    if occ_installed():  # a base install (no [step] extra) has no cadquery to compare with
+        cmds["cadquery"] = [[py, str(folder.parent / "plain_cadquery.py"),
+                             str(folder / "parts.pickle"), str(out / "cadquery")]]
     exe = shutil.which("openscad")
     if exe:
         (out / "openscad").mkdir(parents=True, exist_ok=True)
