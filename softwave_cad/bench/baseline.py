@@ -44,6 +44,7 @@ import trimesh
 
 from ..design.schema import Design
 from ..design.templates import template_text
+from ..kernels.availability import occ_installed
 from ..kernels.mesh import build_mesh
 from ..parts.description import (
     Box,
@@ -210,9 +211,10 @@ def commands(template: str, folder: Path, out: Path, scad: list[Path]
                   "-o", str(out / "full"), "-q", "--formats", "stl", *sets]],
         "bare": [[py, str(folder.parent / "bare_manifold.py"), str(folder / "parts.json"),
                   str(out / "bare")]],
-        "cadquery": [[py, str(folder.parent / "plain_cadquery.py"),
-                      str(folder / "parts.pickle"), str(out / "cadquery")]],
     }
+    if occ_installed():  # a base install (no [step] extra) has no cadquery to compare with
+        cmds["cadquery"] = [[py, str(folder.parent / "plain_cadquery.py"),
+                             str(folder / "parts.pickle"), str(out / "cadquery")]]
     exe = shutil.which("openscad")
     if exe:
         (out / "openscad").mkdir(parents=True, exist_ok=True)
