@@ -25,6 +25,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import minimize_scalar
 
 from ..foundation.errors import FieldError, InputError
+from ..foundation.tolerances import TOL
 from ..wave.locomotion import twr as twr_of
 from .limits import (
     LIMITS,
@@ -234,14 +235,14 @@ def _residual_of(y0: NDArray[np.float64], w: NDArray[np.float64]
                             for u in range(pats.shape[0])])   # (U, n, n)
 
         def few(a: NDArray[np.float64]) -> float:
-            ginv = np.linalg.pinv(_gram(a, pats), rcond=1e-12, hermitian=True)
+            ginv = np.linalg.pinv(_gram(a, pats), rcond=TOL.fit_rcond, hermitian=True)
             return energy - float(np.einsum("upq,np,nmu,mq->", ginv, a,
                                             moments.transpose(1, 2, 0), a))
 
         return few
 
     def many(a: NDArray[np.float64]) -> float:
-        ginv = np.linalg.pinv(_gram(a, pats), rcond=1e-12, hermitian=True)
+        ginv = np.linalg.pinv(_gram(a, pats), rcond=TOL.fit_rcond, hermitian=True)
         h = wy @ a
         return energy - float(np.sum(_apply_per_pattern(ginv, inverse, h) * h))
 
@@ -306,7 +307,7 @@ def fit_temporal(t: NDArray[np.float64], series: NDArray[np.float64], omega: flo
 
 def _x_frame(x: NDArray[np.float64]) -> tuple[float, float]:
     xc = 0.5 * (float(np.min(x)) + float(np.max(x)))
-    xs = max(0.5 * (float(np.max(x)) - float(np.min(x))), 1e-12)
+    xs = max(0.5 * (float(np.max(x)) - float(np.min(x))), TOL.round_off_mm)
     return xc, xs
 
 
@@ -335,7 +336,7 @@ def _bracket_min(fun: Callable[[float], float], grid: NDArray[np.floating],
     b = grid[min(i + 1, grid.size - 1)]
     g0 = float(np.clip(grid[i], lo, hi))
     res = minimize_scalar(fun, bounds=(max(a, lo), min(b, hi)), method="bounded",
-                          options={"xatol": 1e-9 * max(abs(g0), 1e-12)})
+                          options={"xatol": TOL.search_xtol_rel * max(abs(g0), TOL.zero)})
     return float(res.x) if res.fun <= fun(g0) else g0
 
 
@@ -502,7 +503,7 @@ def identify(t: ArrayLike, x: ArrayLike, y: ArrayLike, *, frequency_hz: float | 
         if frequency_hz > f_max:
             raise FieldError("frequency_hz", frequency_hz, f"must be <= {f_max:.3g} Hz (phases "
                              f"of f t held in float64 at the record's largest |t|)")
-        if duration * frequency_hz < 1.0 - 1e-9:
+        if duration * frequency_hz < 1.0 - TOL.period_rel:
             raise InputError(f"record shorter than one period: {duration:g} s < 1/f = "
                              f"{1.0 / frequency_hz:g} s")
     if wavenumber_per_mm is not None and not (np.isfinite(wavenumber_per_mm)
@@ -538,7 +539,8 @@ def identify(t: ArrayLike, x: ArrayLike, y: ArrayLike, *, frequency_hz: float | 
     harm = series[:, 2:]
     if frequency_hz is None:
         osc = harm[:, :2] - harm[:, :2].mean(axis=0)
-        if not np.max(np.abs(osc)) > 1e-12 * max(float(np.nanmax(np.abs(y))), 1e-300):
+        if not np.max(np.abs(osc)) > TOL.oscillation_rel * max(float(np.nanmax(np.abs(y))),
+                                                                float(np.finfo(float).tiny)):
             raise InputError(f"no oscillation to identify: the first spatial harmonic "
                              f"(k = {k:.6g} rad/mm) is constant in time; give `frequency_hz` "
                              f"or check the data")

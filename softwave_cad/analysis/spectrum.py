@@ -17,11 +17,10 @@ from numpy.typing import NDArray
 from scipy.fft import fft, next_fast_len, rfft
 
 from ..foundation.errors import InternalError
+from ..foundation.tolerances import TOL
 
 _OVERSAMPLE = 2      # oversampled FFT grid length / number of output frequencies
 _SPREAD = 8          # grid points on each side of a sample that receive its Gaussian
-_DET_REL = 1e-12     # a [cos, sin] pair this close to collinear with 1 explains nothing
-_UNIFORM_REL = 1e-9  # spacing (and FFT length) equal to this are evenly spaced samples
 _CHUNK = 1 << 16     # samples x weight rows spread at once (memory bound)
 
 
@@ -94,12 +93,12 @@ def nufft_grid(p: NDArray[np.float64], w: NDArray[np.floating] | NDArray[np.comp
 
 
 def _even_spacing(p: NDArray[np.float64]) -> float:
-    """The common spacing of evenly spaced p (to _UNIFORM_REL), else 0."""
+    """The common spacing of evenly spaced p (to TOL.even_spacing_rel), else 0."""
     if p.size < 2:
         return 0.0
     d = np.diff(p)
     d0 = float(d[0])
-    if not d0 > 0 or np.max(np.abs(d - d0)) > _UNIFORM_REL * d0:
+    if not d0 > 0 or np.max(np.abs(d - d0)) > TOL.even_spacing_rel * d0:
         return 0.0
     return d0
 
@@ -110,7 +109,7 @@ def fast_step(p: NDArray[np.float64], step: float) -> float:
     d0 = _even_spacing(p)
     if not d0:
         return step
-    return 1.0 / (d0 * next_fast_len(int(np.ceil(1.0 / (step * d0) - _UNIFORM_REL))))
+    return 1.0 / (d0 * next_fast_len(int(np.ceil(1.0 / (step * d0) - TOL.even_spacing_rel))))
 
 
 def _uniform_fft_length(p: NDArray[np.float64], step: float) -> int:
@@ -120,7 +119,7 @@ def _uniform_fft_length(p: NDArray[np.float64], step: float) -> int:
         return 0
     length = 1.0 / (step * d0)
     n_fft = round(length)
-    if abs(length - n_fft) > _UNIFORM_REL * length or n_fft < p.size:
+    if abs(length - n_fft) > TOL.even_spacing_rel * length or n_fft < p.size:
         return 0
     return n_fft
 
@@ -149,7 +148,7 @@ def harmonic_power(t: NDArray[np.float64], series: NDArray[np.float64], step: fl
     with np.errstate(divide="ignore", invalid="ignore"):
         power = (yc**2 * ss - 2.0 * yc * ysn * cs + ysn**2 * cc) / det
     scale = max(float(np.max(cc + ss)), 1.0)      # det <= scale^2 / 4
-    power = np.where(det > _DET_REL * scale * scale, power, 0.0)
+    power = np.where(det > TOL.spectrum_det_rel * scale * scale, power, 0.0)
     return power.sum(axis=0)
 
 
@@ -182,5 +181,5 @@ def spatial_power(x: NDArray[np.float64], y: NDArray[np.float64], valid: NDArray
     hv = np.stack([np.broadcast_to((y0.sum(axis=1))[:, None], c1.shape),
                    np.broadcast_to((y0 @ xn)[:, None], c1.shape),
                    sy[:, m].real, -sy[:, m].imag], -1)             # (rows, M, 4)
-    coef = np.einsum("rmpq,rmq->rmp", np.linalg.pinv(g, rcond=1e-12, hermitian=True), hv)
+    coef = np.einsum("rmpq,rmq->rmp", np.linalg.pinv(g, rcond=TOL.fit_rcond, hermitian=True), hv)
     return np.sum(coef * hv, axis=(0, 2))

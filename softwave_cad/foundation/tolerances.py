@@ -39,6 +39,13 @@ class Tolerances:
         stl_bbox_mm: float32 rounding of STL coordinates up to about 1 m (mm).
         stl_volume_rel: relative volume change allowed by float32 STL rounding.
         weld_mm: vertices closer than this are welded before export (mm).
+        fit_rcond: relative singular-value cutoff of the wave searches' normal equations.
+        search_xtol_rel: relative tolerance of the bounded refinement of a searched k or f.
+        period_rel: relative slack of "the record holds one full period" (duration x f >= 1).
+        oscillation_rel: a first-harmonic variation below this fraction of max |y| is none.
+        spectrum_det_rel: a periodogram's [cos, sin] pair with a Gram determinant below this
+            fraction of its largest possible value explains nothing (collinear with the mean).
+        even_spacing_rel: sample spacings (and FFT lengths) equal to this are even.
     """
 
     check_abs: float = 1e-9
@@ -61,6 +68,12 @@ class Tolerances:
     stl_bbox_mm: float = 1e-3
     stl_volume_rel: float = 1e-5
     weld_mm: float = 1e-4
+    fit_rcond: float = 1e-12
+    search_xtol_rel: float = 1e-9
+    period_rel: float = 1e-9
+    oscillation_rel: float = 1e-12
+    spectrum_det_rel: float = 1e-12
+    even_spacing_rel: float = 1e-9
 
 
 TOL = Tolerances()
