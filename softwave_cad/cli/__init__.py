@@ -21,7 +21,7 @@ import signal  # noqa: E402
 import sys  # noqa: E402
 import warnings  # noqa: E402
 from collections.abc import Iterator  # noqa: E402
-from typing import Any
+from typing import Any  # noqa: E402
 
 import click  # noqa: E402
 
@@ -83,7 +83,7 @@ def _raise_interrupted(signum: int, frame: Any) -> None:
 @contextlib.contextmanager
 def _signals_raise() -> Iterator[None]:
     """SIGINT and SIGTERM raise :class:`Interrupted` (main thread only), restored after."""
-    old: dict[int, Any] = {}
+    old: dict[signal.Signals, Any] = {}
     try:
         for sig_name in (signal.SIGINT, signal.SIGTERM):
             old[sig_name] = signal.signal(sig_name, _raise_interrupted)
