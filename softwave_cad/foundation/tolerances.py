@@ -41,6 +41,13 @@ class Tolerances:
         weld_mm: vertices closer than this are welded before export (mm).
         sheet_mm: a cut-sheet outline this far past an edge or the kerf still counts as
             inside (mm; DXF coordinates are written to full precision).
+        fit_rcond: relative singular-value cutoff of the wave searches' normal equations.
+        search_xtol_rel: relative tolerance of the bounded refinement of a searched k or f.
+        period_rel: relative slack of "the record holds one full period" (duration x f >= 1).
+        oscillation_rel: a first-harmonic variation below this fraction of max |y| is none.
+        spectrum_det_rel: a periodogram's [cos, sin] pair with a Gram determinant below this
+            fraction of its largest possible value explains nothing (collinear with the mean).
+        even_spacing_rel: sample spacings (and FFT lengths) equal to this are even.
     """
 
     check_abs: float = 1e-9
@@ -64,6 +71,12 @@ class Tolerances:
     stl_volume_rel: float = 1e-5
     weld_mm: float = 1e-4
     sheet_mm: float = 1e-6
+    fit_rcond: float = 1e-12
+    search_xtol_rel: float = 1e-9
+    period_rel: float = 1e-9
+    oscillation_rel: float = 1e-12
+    spectrum_det_rel: float = 1e-12
+    even_spacing_rel: float = 1e-9
 
 
 TOL = Tolerances()
