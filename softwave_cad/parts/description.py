@@ -75,6 +75,11 @@ Node = Union[Box, Cylinder, Sweep, Prism, Union_, Difference, Intersection]
 class Part:
     """A named solid with its role and material, and its placement for printing.
 
+    ``role`` is a key code may rely on ("core", "mold_bottom", "mold_top", "mold_insert",
+    "silicone_first_pour", ...), never parsed from ``name``; ``section`` is the 1-based bed
+    section of a split part (None when the part is whole); ``network`` the channel network a
+    part belongs to (None when it serves both).
+
     ``print_transform`` is the 4x4 matrix taking design coordinates to the print bed
     (flat face down at z = 0, inside the bed). ``exact_volume_mm3`` is the closed-form volume
     when one is known (None otherwise).
@@ -87,3 +92,5 @@ class Part:
     print_transform: tuple[tuple[float, ...], ...] = field(
         default=tuple(tuple(r) for r in np.eye(4).tolist()))
     exact_volume_mm3: float | None = None
+    section: int | None = None
+    network: int | None = None

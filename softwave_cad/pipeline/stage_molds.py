@@ -34,10 +34,9 @@ ASSEMBLY = "assembly.3mf"
 
 def expected_genus(plan: MoldPlan, part: Part) -> int:
     """Through holes of a part: pour, vents and pin holes of the top half in its x range."""
-    if "top" not in part.name:
+    if part.role != "mold_top":
         return 0
-    idx = int(part.name.rsplit("_", 1)[1]) if part.name[-1].isdigit() else None
-    secs = [s for s in plan.sections if idx is None or s.index == idx]
+    secs = [s for s in plan.sections if part.section is None or s.index == part.section]
     x0, x1 = min(s.x0 for s in secs), max(s.x1 for s in secs)
     holes = sum(1 for h in plan.holes if x0 < h.x < x1)
     return holes + 2 * len(secs)
@@ -168,7 +167,7 @@ def run(ctx: BuildContext) -> None:
         if "step" in ctx.formats:
             proofs["step"] = _step(ctx, part, m, printed.bbox, printed.volume, tol)
         lo, hi = mesh.bbox
-        ctx.add_solid(part.name, role=part.role, material=part.material,
+        ctx.add_solid(part.name, role=part.role, section=part.section, material=part.material,
                       volume_mm3=mesh.volume, exact_volume_mm3=None, triangles=mesh.triangles,
                       genus=genus, bbox_mm=[list(b) for b in printed.bbox],
                       bbox_design_mm=[list(lo), list(hi)],

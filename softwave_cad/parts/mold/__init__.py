@@ -1,0 +1,2 @@
+"""The PLA casting mold, by job: plan (dimensions), solids (description nodes), placement
+(print transforms) and checks."""

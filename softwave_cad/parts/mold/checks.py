@@ -1,0 +1,78 @@
+"""Mold checks: bed fit, print height, walls, pins, seats and each part's place on the bed."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ...design.schema import Design
+from ...foundation.errors import FieldError
+from ...foundation.results import CheckResult, check
+from ...geometry.path import Path
+from ..description import Part
+from .placement import placed_bounds
+from .plan import GROUP, MoldPlan, mold_plan
+from .solids import parts_of_plan
+
+def mold_checks(design: Design, parts: list[Part] | None = None,
+                plan: MoldPlan | None = None,
+                core_paths: dict[int, Path] | None = None) -> list[CheckResult]:
+    """Bed fit (per section, or the size needed when splitting is off), print height, walls,
+    pin engagement, the stub seats and, for ``parts``, each part's print placement inside the
+    build volume (the plan's bounding box moved by its print transform), each with its figure.
+
+    A bed smaller than any possible section fails ``mold_sections_fit`` with the size needed.
+    """
+    if plan is None:
+        try:
+            plan = mold_plan(design, core_paths or {})
+        except FieldError as exc:
+            return [CheckResult("mold_sections_fit", False, str(exc.value), exc.bound, "",
+                                "mm", str(exc), GROUP)]
+    m, pr = design.fabrication.mold, design.fabrication.printer
+    out: list[CheckResult] = []
+    longest = max(plan.section_footprint(s) for s in plan.sections)
+    need = f"{longest:.2f} x {plan.footprint_width:.2f} mm"
+    detail = (f"a mold half needs a bed of {need}; the bed is {pr.bed_x_mm:g} x "
+              f"{pr.bed_y_mm:g} mm" + ("" if plan.split else
+                                       " (fabrication.mold.split = false)"))
+    out.append(check("mold_fits_bed", longest, "<=", plan.bed_len, "mm", detail, GROUP))
+    tallest = max(plan.half_height(hf, s) for hf in ("bottom", "top") for s in plan.sections)
+    out.append(check("mold_print_height", tallest, "<=", pr.max_height_mm, "mm",
+                     f"a mold half is {tallest:.2f} mm tall", GROUP))
+    h = design.body.height_mm
+    floor = float(min(plan.curve.offset_points(np.linspace(0, plan.length, 2001),
+                                               -h / 2)[:, 1].min(),
+                      -plan.curve.a0 - h / 2) - plan.y_floor)
+    ceil = float(plan.y_ceil - max(plan.curve.offset_points(np.linspace(0, plan.length, 2001),
+                                                            h / 2)[:, 1].max(),
+                                   plan.curve.a0 + h / 2))
+    side = plan.z_half - plan.z_flange - plan.r_hole
+    inner = plan.z_flange - plan.r_hole - design.body.width_mm / 2
+    walls = min(floor, ceil, side, inner, plan.x_hi - plan.length, -plan.x_lo)
+    out.append(check("mold_min_wall", walls, ">=", m.wall_mm, "mm",
+                     f"thinnest mold wall {walls:.3f} mm", GROUP, eps=1e-6))
+    out.append(check("mold_pin_engagement", plan.pin_height, ">=", m.pin_diameter_mm / 2.0,
+                     "mm", f"pins stand only {plan.pin_height:.2f} mm above the parting surface",
+                     GROUP))
+    for s in plan.sections:
+        out.append(check(f"mold_section_{s.index}_pins", s.pin_room, ">=", 0.0, "mm",
+                         f"section {s.index} has no room for pins clear of its joint", GROUP))
+    for p in parts if parts is not None else parts_of_plan(design, plan):
+        lo, hi = placed_bounds(plan, p)
+        over = max(-lo.min(), hi[0] - pr.bed_x_mm, hi[1] - pr.bed_y_mm,
+                   hi[2] - pr.max_height_mm, abs(lo[2]))
+        out.append(check(f"{p.name}_on_bed", over, "<=", 0.0, "mm",
+                         f"{p.name} placed at [{lo[0]:.1f}, {hi[0]:.1f}] x [{lo[1]:.1f}, "
+                         f"{hi[1]:.1f}] x [{lo[2]:.1f}, {hi[2]:.1f}] mm leaves the "
+                         f"{pr.bed_x_mm:g} x {pr.bed_y_mm:g} x {pr.max_height_mm:g} mm "
+                         f"build volume", GROUP, eps=1e-6))
+    widest = max(hh.radius for hh in plan.holes)
+    out.append(check("mold_openings_inside_cavity", 2 * widest, "<=",
+                     min(design.body.width_mm, plan.length / 2), "mm",
+                     f"a pour/vent opening of {2 * widest:g} mm does not fit over the cavity",
+                     GROUP))
+    if plan.seats:
+        r = design.channels.radius_mm
+        out.append(check("mold_seat_clearance", plan.seats[0].radius - r, ">=", 0.0, "mm",
+                         "seat smaller than the stub", GROUP))
+    return out

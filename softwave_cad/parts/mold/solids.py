@@ -1,0 +1,122 @@
+"""Mold solids: the description nodes of each half, or of each bed section of a half.
+
+Each half is a prism of its (x, y) profile along z minus the cavity, seats, pin holes, pour and
+vents; sections are the half clipped at its cuts, with tongue and groove in the side flanges, so
+every feature is a vertical prism and nothing needs support.
+"""
+
+from __future__ import annotations
+
+from ...design.schema import Design
+from ...geometry.path import Path
+from ...geometry.profile import OffsetCurve2D, Polyline2D, Profile2D
+from ..body import body_part
+from ..description import Box, Cylinder, Difference, Intersection, Node, Part, Prism, Union_
+from .placement import print_transform
+from .plan import OVERLAP_MM, MoldPlan, Section, mold_plan
+
+def _half_profile(plan: MoldPlan, half: str) -> Profile2D:
+    """(x, y) outline of a half, counter-clockwise, its mold-side edge along P(x)."""
+    c, l = plan.curve, plan.length
+    a = (plan.x_lo, float(plan.parting_y(plan.x_lo)))
+    p0 = (0.0, float(c.y(0.0)))
+    p1 = (l, float(c.y(l)))
+    b = (plan.x_hi, float(plan.parting_y(plan.x_hi)))
+    if half == "bottom":
+        return Profile2D((
+            Polyline2D(((plan.x_lo, plan.y_floor), (plan.x_hi, plan.y_floor), b, p1)),
+            OffsetCurve2D(c, l, 0.0, 0.0),
+            Polyline2D((p0, a, (plan.x_lo, plan.y_floor))),
+        ))
+    return Profile2D((
+        Polyline2D((a, p0)),
+        OffsetCurve2D(c, 0.0, l, 0.0),
+        Polyline2D((p1, b, (plan.x_hi, plan.y_ceil), (plan.x_lo, plan.y_ceil), a)),
+    ))
+
+
+def _pins(plan: MoldPlan, s: Section, grow: float, y_lo: float | None, y_hi: float | None
+          ) -> list[Cylinder]:
+    out = []
+    r = plan.r_pin + grow
+    for x, zs in ((s.pin_x[0], 1.0), (s.pin_x[1], -1.0)):
+        pmin, pmax = plan.parting_range(x - r, x + r)
+        lo = pmin - 1.0 if y_lo is None else y_lo
+        hi = pmax + plan.pin_height if y_hi is None else y_hi
+        out.append(Cylinder((x, lo, zs * plan.z_flange), (x, hi, zs * plan.z_flange), r))
+    return out
+
+
+def _half_solid(plan: MoldPlan, half: str, cavity: Node) -> Node:
+    """One whole half (all sections) with cavity, seats, pins or holes, pour and vents."""
+    block = Prism(_half_profile(plan, half), -plan.z_half, plan.z_half)
+    seats = [s.node() for s in plan.seats]
+    if half == "bottom":
+        pins = [p for s in plan.sections for p in _pins(plan, s, 0.0, None, None)]
+        base: Node = Union_((block, *pins)) if pins else block
+        return Difference(base, (cavity, *seats))
+    holes = [p for s in plan.sections
+             for p in _pins(plan, s, plan.r_hole - plan.r_pin, plan.y_floor, plan.y_ceil + 1.0)]
+    openings = [Cylinder((o.x, o.y0, o.z), (o.x, plan.y_ceil + 1.0, o.z), o.radius)
+                for o in plan.holes]
+    return Difference(block, (cavity, *seats, *holes, *openings))
+
+
+def _joint_boxes(plan: MoldPlan, s: Section) -> tuple[list[Box], list[Box]]:
+    """Tongue regions past s.x1 (kept from the whole half, so the tongue is the flange itself:
+    floor to P for the bottom, P to ceiling for the top) and through grooves at s.x0."""
+    tongues, grooves = [], []
+    hw, c = plan.r_pin, plan.tongue_clear
+    y0, y1 = plan.y_floor - 1.0, plan.y_ceil + 1.0
+    for zs in (1.0, -1.0):
+        zc = zs * plan.z_flange
+        if s.tongue:
+            tongues.append(Box((s.x1 - OVERLAP_MM, y0, zc - hw),
+                               (s.x1 + plan.tongue_len, y1, zc + hw)))
+        if s.groove:
+            grooves.append(Box((s.x0 - OVERLAP_MM, y0, zc - hw - c),
+                               (s.x0 + plan.tongue_len + c, y1, zc + hw + c)))
+    return tongues, grooves
+
+
+def mold_parts(design: Design, core_paths: dict[int, Path]) -> list[Part]:
+    """Mold halves (``mold_bottom``, ``mold_top``) or their sections (``mold_bottom_1`` ...),
+    each with its print transform.
+
+    Raises:
+        FieldError: cusping pre-curve, bed narrower than the mold or shorter than a section.
+        DesignCheckError: a stub that cannot sit in a seat on the parting surface.
+    """
+    plan = mold_plan(design, core_paths)
+    return parts_of_plan(design, plan)
+
+
+def parts_of_plan(design: Design, plan: MoldPlan) -> list[Part]:
+    """The description nodes of a plan (one Part per half or section)."""
+    cavity = body_part(design).solid
+    pr = design.fabrication.printer
+    bed = (pr.bed_x_mm, pr.bed_y_mm)
+    out = []
+    for half in ("bottom", "top"):
+        whole = _half_solid(plan, half, cavity)
+        n = len(plan.sections)
+        for s in plan.sections:
+            if n == 1:
+                solid, name = whole, f"mold_{half}"
+            else:
+                clip = Box((s.x0 if s.groove else plan.x_lo - 1.0, plan.y_floor - 1.0,
+                            -plan.z_half - 1.0),
+                           (s.x1 if s.tongue else plan.x_hi + 1.0, plan.y_ceil + 1.0,
+                            plan.z_half + 1.0))
+                tongues, grooves = _joint_boxes(plan, s)
+                keep: Node = Union_((clip, *tongues)) if tongues else clip
+                solid = Intersection((whole, keep))
+                if grooves:
+                    solid = Difference(solid, tuple(grooves))
+                name = f"mold_{half}_{s.index}"
+            out.append(Part(name=name, role=f"mold_{half}", material="PLA", solid=solid,
+                            print_transform=print_transform(plan, half, s, bed),
+                            section=s.index if n > 1 else None))
+    return out
+
+
