@@ -97,14 +97,40 @@ def test_plan_dimensions_closed_form():
     assert plan.z_half == pytest.approx(w / 2 + 2 * wall + 2 * r_hole)
     # end faces lie along the normals: their outer points reach h/2 |sin t(0)| beyond x = 0
     t0 = np.arctan(a0 * 2 * np.pi / d.wave.wavelength_mm * np.cos(np.pi / 4))
-    assert plan.x_lo == pytest.approx(-h / 2 * np.sin(t0) - wall)
-    # vents at each crest of the top face (5 lambda / 8 + n lambda) and near x = l; pour near 0
-    lam = d.wave.wavelength_mm
-    vents = sorted(hh.x for hh in plan.holes if hh.kind == "vent")
-    assert vents[:2] == pytest.approx([5 * lam / 8, 5 * lam / 8 + lam])
-    assert vents[-1] > d.body.length_mm - 5
+    assert plan.x_hi == pytest.approx(d.body.length_mm + h / 2 * np.sin(t0) + wall)
+    # the pour stands past the low end face (x = 0 end, top corner at -h/2 sin t0), its disk
+    # reaching 2 mm over the body; one mold wall beyond it
+    rp = m.pour_diameter_mm / 2
+    pour = next(hh for hh in plan.holes if hh.kind == "pour")
+    assert pour.x == pytest.approx(h / 2 * np.sin(t0) - rp + 2.0)
+    # the top half's pour hole takes the riser's spigot (1.2 mm wall, pin clearance)
+    assert pour.radius == pytest.approx(rp + 1.2 + m.pin_clearance_mm)
+    assert plan.x_lo == pytest.approx(pour.x - pour.radius - wall)
     assert [hh.kind for hh in plan.holes].count("pour") == 1
-    assert next(hh.x for hh in plan.holes if hh.kind == "pour") < 10
+    # vents over each local maximum of the top face's high edge (z = +w/2) in the casting
+    # pose, found here on a fine sampling of the exact face: within half a tessellation chord
+    up = plan.pose.up
+    assert up[0] > 0 and up[2] > 0 and np.linalg.norm(up) == pytest.approx(1.0)
+    xs = np.linspace(0.0, d.body.length_mm, 200001)
+    top = plan.curve.offset_points(xs, h / 2)
+    f = top @ up[:2]
+    peaks = [top[i, 0] for i in range(1, len(f) - 1) if f[i] > f[i - 1] and f[i] >= f[i + 1]]
+    if f[0] > f[1]:
+        peaks.insert(0, top[0, 0])
+    chord = np.sqrt(8 * d.fabrication.core.chordal_tolerance_mm
+                    * (plan.curve.min_radius_mm() - h / 2))
+    rv = m.vent_diameter_mm / 2
+    vents = sorted((hh for hh in plan.holes if hh.kind == "vent"), key=lambda hh: hh.x)
+    assert len(vents) == len(peaks) == 3
+    for v, xp in zip(vents, peaks):
+        assert abs(v.x - xp) <= chord / 2 + rv / 2 + 1e-9
+        assert v.z == pytest.approx(w / 2 - rv / 2)
+    # the riser top stands riser_margin above the highest vent rim in the pose
+    r = plan.riser
+    rims = [np.array([v.x, plan.y_ceil, v.z]) + rv * np.array([up[0], 0, up[2]])
+            / np.hypot(up[0], up[2]) for v in vents]
+    assert (np.array([r.x, r.y1, r.z]) @ up == pytest.approx(
+        max(q @ up for q in rims) + d.fabrication.casting.riser_margin_mm))
     # seats: half-round about the stub axis, on the parting surface
     for s in plan.seats:   # outside the body P is the end tangent; p0 is 0.5 mm inside
         assert s.p1[1] == pytest.approx(float(plan.parting_y(s.p1[0])), abs=1e-9)
@@ -199,7 +225,7 @@ def test_stage_precurved_files_read_back_and_assembly_figures(tmp_path):
     ctx = _build(d, tmp_path, ("stl", "3mf"))
     pr = d.fabrication.printer
     names = sorted(s["name"] for s in ctx.solids)
-    assert names == ["mold_bottom_1", "mold_bottom_2", "mold_top_1", "mold_top_2"]
+    assert names == ["mold_bottom_1", "mold_bottom_2", "mold_riser", "mold_top_1", "mold_top_2"]
     paths = paths_of(d)
     cores = {p.name: build_mesh(p.solid, TOL) for p in core_parts(d, paths)}
     plan = mold_plan(d, paths)
@@ -220,7 +246,8 @@ def test_stage_precurved_files_read_back_and_assembly_figures(tmp_path):
         part = next(p for p in parts_of_plan(d, plan) if p.name == rec["name"])
         plo, phi = placed_bounds(plan, part)   # the plan's box holds the printed part
         assert np.all(lo >= plo - 1e-4) and np.all(hi <= phi + 1e-4)   # float32 STL
-        assert lo[:2] == pytest.approx(plo[:2], abs=1e-4)
+        # a flat face reaches the plan's box; the riser is a polygon inscribed in its circle
+        assert lo[:2] == pytest.approx(plo[:2], abs=1e-4 if part.role != "mold_riser" else TOL)
         tm3 = trimesh.load(tmp_path / f"{rec['name']}.3mf", force="mesh")
         assert tm3.volume == pytest.approx(moved.volume, rel=1e-5)
     # assembly.3mf: every part in design coordinates, named
@@ -255,14 +282,29 @@ def test_straight_mold_volumes_closed_form():
     vol = {p.name: build_mesh(p.solid, TOL).volume for p in parts_of_plan(d, plan)}
     b, m = d.body, d.fabrication.mold
     wall, l, h, w = m.wall_mm, b.length_mm, b.height_mm, b.width_mm
-    lm, zz = l + 2 * wall, 2 * plan.z_half
-    assert plan.x_lo == pytest.approx(-wall) and plan.y_floor == pytest.approx(-h / 2 - wall)
+    pour = next(hh for hh in plan.holes if hh.kind == "pour")
+    assert plan.x_lo == pytest.approx(pour.x - pour.radius - wall)
+    lm, zz = plan.x_hi - plan.x_lo, 2 * plan.z_half
+    assert plan.x_hi == pytest.approx(l + wall) and plan.y_floor == pytest.approx(-h / 2 - wall)
     r_s, n_seats = plan.seats[0].radius, len(plan.seats)      # seats cross the end walls
+    walls = {True: -plan.x_lo, False: wall}                   # the pour end's wall is longer
+    seat_len = sum(walls[sp[0] < 0] for sp in (s.p1 for s in plan.seats))
     pins = 2 * np.pi * plan.r_pin**2 * plan.pin_height         # one pin per flange side
     holes = 2 * np.pi * plan.r_hole**2 * plan.y_ceil           # through the top half
-    openings = sum(np.pi * hh.radius**2 * wall for hh in plan.holes)   # through the ceiling
-    bottom = lm * (h / 2 + wall) * zz - l * (h / 2) * w - n_seats * np.pi * r_s**2 / 2 * wall
-    top = lm * (h / 2 + wall) * zz - l * (h / 2) * w - n_seats * np.pi * r_s**2 / 2 * wall
+
+    def disk_in_body(hh) -> float:
+        """Area of the opening's disk over the body footprint [0, l] x [-w/2, w/2]."""
+        def chord(x):
+            half = np.sqrt(max(0.0, hh.radius**2 - (x - hh.x) ** 2))
+            return max(0.0, min(hh.z + half, w / 2) - max(hh.z - half, -w / 2))
+        return quad(chord, max(0.0, hh.x - hh.radius), min(l, hh.x + hh.radius),
+                    epsabs=1e-10)[0]
+
+    # through the ceiling over the body, through the whole top half (from P = 0) beside it
+    openings = sum(disk_in_body(hh) * wall + (np.pi * hh.radius**2 - disk_in_body(hh))
+                   * (h / 2 + wall) for hh in plan.holes)
+    bottom = lm * (h / 2 + wall) * zz - l * (h / 2) * w - np.pi * r_s**2 / 2 * seat_len
+    top = lm * (h / 2 + wall) * zz - l * (h / 2) * w - np.pi * r_s**2 / 2 * seat_len
     bottom += pins
     top -= holes + openings
     # tessellation: inscribed polygons lose at most (pi r^2 - A_n) per unit length
@@ -272,9 +314,9 @@ def test_straight_mold_volumes_closed_form():
         n = circle_segments(r, TOL)
         return (np.pi * r**2 - 0.5 * n * r**2 * np.sin(2 * np.pi / n)) * length
 
-    tol_b = n_seats * deficit(r_s, wall) + 2 * deficit(plan.r_pin, plan.pin_height + 1)
-    tol_t = (n_seats * deficit(r_s, wall) + 2 * deficit(plan.r_hole, plan.y_ceil)
-             + sum(deficit(hh.radius, wall) for hh in plan.holes))
+    tol_b = deficit(r_s, seat_len) + 2 * deficit(plan.r_pin, plan.pin_height + 1)
+    tol_t = (deficit(r_s, seat_len) + 2 * deficit(plan.r_hole, plan.y_ceil)
+             + sum(deficit(hh.radius, h / 2 + wall) for hh in plan.holes))
     assert abs(vol["mold_bottom"] - bottom) <= tol_b + 1e-6 * bottom
     assert abs(vol["mold_top"] - top) <= tol_t + 1e-6 * top
     assert tol_b < 1e-3 * bottom   # the closed form, not the tolerance, decides
@@ -305,9 +347,9 @@ def test_thin_walls_at_the_minimum():
         m = build_mesh(p.solid, TOL)
         mesh_ok(m)
         lo, hi = m.bbox
-        if "bottom" in p.name:   # floor under the deepest trough of the bottom face
+        if p.role == "mold_bottom":   # floor under the deepest trough of the bottom face
             assert (-a0 - h / 2) - lo[1] == pytest.approx(0.6, abs=1e-6)
-        else:
+        elif p.role == "mold_top":
             assert hi[1] - (a0 + h / 2) == pytest.approx(0.6, abs=1e-6)
 
 
@@ -326,8 +368,9 @@ def test_coincident_faces_give_valid_parts_and_a_passing_proof(case):
         d = design("precurved", wave__amplitude_mm=0.97 * a_max(design("precurved")))
     paths = paths_of(d)
     plan = mold_plan(d, paths)
-    if case == "stub_flush":
-        assert all(s.through and abs(s.p1[0]) > abs(plan.x_lo) for s in plan.seats)
+    if case == "stub_flush":   # at x = l (the pour end's wall is longer: blind there)
+        far = [s for s in plan.seats if s.p1[0] > 0]
+        assert far and all(s.through and s.p1[0] > plan.x_hi for s in far)
     if case == "stub_short":
         assert not any(s.through for s in plan.seats)
     if case == "seat_tangent":

@@ -101,6 +101,9 @@ class Core(_Strict):
                                   description="length of each port stub outside the body, mm")
     chordal_tolerance_mm: float = Field(0.02, gt=0, le=1,
                                         description="max chord error of mesh tessellation, mm")
+    support: Literal["two_pour", "standoffs"] = Field(
+        "two_pour", description="what holds the cores in the pour: two_pour (a cured first "
+        "layer with a seat groove, poured against a printed insert) or standoffs (PVA legs)")
 
 
 class Mold(_Strict):
@@ -113,6 +116,31 @@ class Mold(_Strict):
     pour_diameter_mm: float = Field(gt=0, le=50, description="pour opening diameter, mm")
     vent_diameter_mm: float = Field(gt=0, le=20, description="vent diameter, mm")
     split: bool = Field(True, description="split halves along x into sections fitting the bed")
+
+
+class Casting(_Strict):
+    """How the mold is poured: pose, silicone, ports (defaults: DragonSkin 20, 1/8" tubing)."""
+
+    tilt_x_deg: float = Field(2.0, ge=0, le=30, description="casting pose: the +z side of the "
+                              "mold raised by this rotation about the body axis x, deg")
+    tilt_z_deg: float = Field(3.0, ge=0, le=30, description="casting pose: the x = l end "
+                              "raised by this rotation about the width axis z, deg")
+    riser_margin_mm: float = Field(5.0, ge=0, le=200, description="pour riser top above the "
+                                   "highest vent in the casting pose, mm")
+    loss_allowance: float = Field(0.10, ge=0, le=2, description="silicone mixed beyond cavity, "
+                                  "sprue and vents, as a fraction of that volume")
+    mix_ratio_a_per_b: float = Field(1.0, gt=0, le=100,
+                                     description="part A per part B by weight (DragonSkin 20: 1)")
+    silicone: str = Field("DragonSkin 20", min_length=1, max_length=60,
+                          description="silicone named in the casting plan")
+    pot_life_min: float = Field(25.0, gt=0, le=1440, description="pot life, min")
+    cure_h: float = Field(4.0, gt=0, le=200, description="cure time at room temperature, h")
+    tube_outer_diameter_mm: float = Field(3.2, gt=0, le=50, description="outer diameter of "
+                                          "the silicone tube glued into each inlet, mm")
+    socket_depth_mm: float = Field(5.0, gt=0, le=100, description="depth of each tube socket "
+                                   "in the cast body's end face, mm")
+    dissolve_water_c: float = Field(50.0, gt=0, le=100,
+                                    description="water temperature to dissolve the PVA, C")
 
 
 class Printer(_Strict):
@@ -139,6 +167,7 @@ class Fabrication(_Strict):
     mold: Mold
     printer: Printer
     strain_layer: StrainLayer
+    casting: Casting = Casting()
     formats: tuple[Literal["stl", "step", "3mf"], ...] = Field(
         ("stl",), description="solid file formats written by build (STL always)")
 

@@ -19,10 +19,13 @@ from ..foundation.errors import DesignCheckError, ProofError
 from ..export.mesh_files import write_3mf, write_stl
 from ..kernels.mesh import build_mesh
 from ..kernels.meshdata import MeshData
+from ..foundation.results import check
 from ..parts.assembly_proof import assembly_proof, overhang_area
+from ..parts.body import body_part
 from ..parts.cores import core_parts
 from ..parts.description import Part
 from ..parts.molds import MoldPlan, mold_checks, mold_plan, parts_of_plan
+from ..proof.air_trap import air_pockets, fill_space
 from ..proof.mesh_proof import abs_volume_error_bound, diagnose_file, proof_checks, require
 from ..routing import route_networks
 from .context import BuildContext
@@ -34,6 +37,8 @@ ASSEMBLY = "assembly.3mf"
 
 def expected_genus(plan: MoldPlan, part: Part) -> int:
     """Through holes of a part: pour, vents and pin holes of the top half in its x range."""
+    if part.role == "mold_riser":
+        return 1
     if part.role != "mold_top":
         return 0
     secs = [s for s in plan.sections if part.section is None or s.index == part.section]
@@ -123,6 +128,24 @@ def prove_assembly_file(path, objects: dict[str, MeshData]) -> dict[str, Any]:
     return {"objects": sorted(got), "volume_rel_max": worst_v, "bbox_dev_max_mm": worst_b}
 
 
+def air_trap_checks(design, plan: MoldPlan, meshes: dict[str, MeshData], tol: float
+                    ) -> dict[str, Any]:
+    """``air_trap`` of the pour on the real mold meshes in the casting pose: pockets (count)
+    and the largest pocket (mm^2), each a check with bound 0."""
+    body = build_mesh(body_part(design).solid, tol)
+    cols = [build_mesh(c, tol) for c in plan.opening_columns()]
+    space = fill_space(body, cols, list(meshes.values()))
+    res = air_pockets(space, plan.pose.up, plan.y_ceil)
+    where = (f"; the worst at design ({', '.join(f'{v:.1f}' for v in res.worst_point)}) mm"
+             if res.worst_point else "")
+    detail = (f"{res.pockets} air pocket(s) under the cavity ceiling in the casting pose "
+              f"(tilt {plan.pose.tilt_x_deg:g} deg about x, {plan.pose.tilt_z_deg:g} deg about "
+              f"z), largest {res.largest_mm2:.1f} mm2 of {res.ceiling_mm2:.0f} mm2{where}")
+    checks = [check("air_trap", res.pockets, "<=", 0, "pockets", detail, "mold"),
+              check("air_trap_area", res.largest_mm2, "<=", 0.0, "mm2", detail, "mold")]
+    return {"pour_1": res.as_dict(), "pose": plan.pose.as_dict(), "checks": checks}
+
+
 def run(ctx: BuildContext) -> None:
     """Plan, check, build, write and prove the mold; run the assembly proof."""
     d = ctx.design
@@ -168,7 +191,8 @@ def run(ctx: BuildContext) -> None:
             proofs["step"] = _step(ctx, part, m, printed.bbox, printed.volume, tol)
         lo, hi = mesh.bbox
         ctx.add_solid(part.name, role=part.role, section=part.section, material=part.material,
-                      volume_mm3=mesh.volume, exact_volume_mm3=None, triangles=mesh.triangles,
+                      volume_mm3=mesh.volume, exact_volume_mm3=part.exact_volume_mm3,
+                      triangles=mesh.triangles,
                       genus=genus, bbox_mm=[list(b) for b in printed.bbox],
                       bbox_design_mm=[list(lo), list(hi)],
                       transform_design_to_print=m.tolist(), placement=place,
@@ -179,6 +203,17 @@ def run(ctx: BuildContext) -> None:
                      f"{place['footprint_mm'][1]:.1f} x {place['height_mm']:.1f} mm")
     ctx.timings_s["molds_mesh_kernel"] = t_kernel
     ctx.timings_s["molds_files_and_proofs"] = time.perf_counter() - t_files - t_kernel
+
+    ts = time.perf_counter()
+    trap = air_trap_checks(d, plan, meshes, tol)
+    ctx.timings_s["molds_air_trap"] = time.perf_counter() - ts
+    ctx.figures["air_trap"] = {k: v for k, v in trap.items() if k != "checks"}
+    ctx.figures["mold_checks"] += [c.as_dict() for c in trap["checks"]]
+    bad = [c for c in trap["checks"] if not c.passed]
+    if bad:
+        raise DesignCheckError("mold check failed: " + "; ".join(
+            f"{c.name} = {c.figure:.4g} (bound {c.relation} {c.bound:g}): {c.detail}"
+            for c in bad), [c.name for c in bad])
 
     ts = time.perf_counter()
     proof = assembly_proof(d, plan, meshes, {i + 1: core_meshes[k] for i, k in

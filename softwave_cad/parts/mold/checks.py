@@ -10,7 +10,7 @@ from ...foundation.results import CheckResult, check
 from ...geometry.path import Path
 from ..description import Part
 from .placement import placed_bounds
-from .plan import GROUP, MoldPlan, mold_plan
+from .plan import GROUP, POUR_CORE_CLEAR_MM, MoldPlan, mold_plan
 from .solids import parts_of_plan
 
 def mold_checks(design: Design, parts: list[Part] | None = None,
@@ -66,6 +66,9 @@ def mold_checks(design: Design, parts: list[Part] | None = None,
                          f"{hi[1]:.1f}] x [{lo[2]:.1f}, {hi[2]:.1f}] mm leaves the "
                          f"{pr.bed_x_mm:g} x {pr.bed_y_mm:g} x {pr.max_height_mm:g} mm "
                          f"build volume", GROUP, eps=1e-6))
+    out.append(check("pour_clear_of_cores", plan.pour_core_clearance, ">=", POUR_CORE_CLEAR_MM,
+                     "mm", f"the stream falling from the pour comes within "
+                     f"{plan.pour_core_clearance:.2f} mm of a core", GROUP))
     widest = max(hh.radius for hh in plan.holes)
     out.append(check("mold_openings_inside_cavity", 2 * widest, "<=",
                      min(design.body.width_mm, plan.length / 2), "mm",

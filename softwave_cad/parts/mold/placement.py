@@ -31,6 +31,17 @@ def print_transform(plan: MoldPlan, half: str, s: Section, bed: tuple[float, flo
     return tuple(tuple(float(v) for v in row) for row in m)
 
 
+def riser_transform(plan: MoldPlan, bed: tuple[float, float]) -> tuple[tuple[float, ...], ...]:
+    """Design -> bed for the riser: upside down on its top end (design y -> bed -Z), centred,
+    so the shoulder over the spigot faces up."""
+    r = plan.riser
+    assert r is not None
+    m = np.eye(4)
+    m[:3, :3] = [[1.0, 0, 0], [0, 0, 1.0], [0, -1.0, 0]]     # (x, y, z) -> (x, z, -y)
+    m[:3, 3] = [bed[0] / 2.0 - r.x, bed[1] / 2.0 - r.z, r.y1]
+    return tuple(tuple(float(v) for v in row) for row in m)
+
+
 def half_of(part: Part) -> str:
     """"bottom" or "top": the mold half a part belongs to, from its role."""
     if part.role not in ("mold_bottom", "mold_top"):
@@ -40,6 +51,11 @@ def half_of(part: Part) -> str:
 
 def design_bounds(plan: MoldPlan, part: Part) -> tuple[np.ndarray, np.ndarray]:
     """Design-coordinate bounding box of a mold part from the plan (pins included)."""
+    if part.role == "mold_riser":
+        r = plan.riser
+        assert r is not None
+        return (np.array([r.x - r.r_out, r.y0, r.z - r.r_out]),
+                np.array([r.x + r.r_out, r.y1, r.z + r.r_out]))
     half = half_of(part)
     s = plan.sections[(part.section or 1) - 1]
     x1 = s.x1 + (plan.tongue_len if s.tongue else 0.0)

@@ -27,12 +27,17 @@ from ...geometry.path import Line, Path
 from ...wave.precurve import PreCurve
 from ...wave.body_curve import body_curve
 from ..body import check_no_cusp
-from ..description import Cylinder, Node, Sweep
+from ..description import Cylinder, Difference, Node, Sweep, Union_
+from .pose import CastingPose, casting_pose, ceiling_maxima, riser_top_y
 
 GROUP = "mold"
 OVERLAP_MM = 0.5      # tools reach this far past a face they open, never end on it
 FLUSH_MM = 0.5        # a stub end closer than this to the mold face is treated as flush
 MAX_SECTIONS = 64
+POUR_GATE_MM = 2.0    # the pour disk reaches this far over the body's low end face
+SPIGOT_WALL_MM = 1.2   # wall of the riser's spigot in the pour hole
+POUR_CORE_CLEAR_MM = 1.0   # the pour's fall column keeps this far from any core
+CORE_STEP_MM = 0.5    # core centreline sample spacing for the pour clearance
 
 
 @dataclass(frozen=True)
@@ -62,6 +67,43 @@ class Hole:
     z: float
     radius: float
     y0: float         # bottom of the tool, inside the cavity
+    top: float | None = None   # top of the opening (riser top for the pour); None: y_ceil
+
+    def node(self, y_top: float) -> Cylinder:
+        """The opening as a vertical cylinder from inside the cavity up to ``y_top``."""
+        return Cylinder((self.x, self.y0, self.z), (self.x, y_top, self.z), self.radius)
+
+
+@dataclass(frozen=True)
+class Riser:
+    """PLA tube standing on the top half over the pour: bore ``r_in`` (the pour diameter),
+    wall out to ``r_out`` from the top face ``y_seat`` up to ``y1`` (above every vent in the
+    casting pose), and a spigot of outer radius ``r_spigot`` down to ``y0`` into the pour hole
+    (radius r_spigot + clearance). Prints upside down: the shoulder then faces up."""
+
+    x: float
+    z: float
+    r_in: float
+    r_out: float
+    r_spigot: float
+    y0: float
+    y_seat: float
+    y1: float
+
+    def node(self) -> Node:
+        """The riser tube with its spigot (design coordinates)."""
+        c = (self.x, 0.0, self.z)
+        tube = Cylinder((c[0], self.y_seat, c[2]), (c[0], self.y1, c[2]), self.r_out)
+        spigot = Cylinder((c[0], self.y0, c[2]), (c[0], self.y_seat + OVERLAP_MM, c[2]),
+                          self.r_spigot)
+        bore = Cylinder((c[0], self.y0 - 1.0, c[2]), (c[0], self.y1 + 1.0, c[2]), self.r_in)
+        return Difference(Union_((tube, spigot)), (bore,))
+
+    @property
+    def exact_volume_mm3(self) -> float:
+        """pi (r_out^2 - r_in^2) (y1 - y_seat) + pi (r_spigot^2 - r_in^2) (y_seat - y0)."""
+        return float(np.pi * ((self.r_out ** 2 - self.r_in ** 2) * (self.y1 - self.y_seat)
+                              + (self.r_spigot ** 2 - self.r_in ** 2) * (self.y_seat - self.y0)))
 
 
 @dataclass(frozen=True)
@@ -100,15 +142,13 @@ class MoldPlan:
     sections: tuple[Section, ...]
     bed_len: float            # longest footprint the bed takes (along its x or y)
     split: bool
+    pose: CastingPose | None = None
+    riser: Riser | None = None
+    pour_core_clearance: float = float("inf")   # fall column of the pour to the nearest core
 
     def parting_y(self, x) -> np.ndarray:
         """P(x): y0 on [0, l], tangent lines past the ends."""
-        x = np.asarray(x, dtype=float)
-        c, l = self.curve, self.length
-        inside = c.y(np.clip(x, 0.0, l))
-        left = c.y(0.0) + c.dy(0.0) * x
-        right = c.y(l) + c.dy(l) * (x - l)
-        return np.where(x < 0.0, left, np.where(x > l, right, inside))
+        return parting_y(self.curve, self.length, x)
 
     def parting_range(self, x0: float, x1: float) -> tuple[float, float]:
         """(min, max) of P over [x0, x1]."""
@@ -126,6 +166,11 @@ class MoldPlan:
         ext = ext[(ext >= max(x0, 0.0)) & (ext <= min(x1, self.length))]
         return ext if ext.size else np.array([x0])
 
+    def opening_columns(self) -> list[Cylinder]:
+        """Pour and vents as open columns from inside the cavity to 1 mm past their tops."""
+        return [o.node((o.top if o.top is not None else self.y_ceil) + 1.0)
+                for o in self.holes]
+
     @property
     def footprint_width(self) -> float:
         return 2.0 * self.z_half
@@ -140,6 +185,15 @@ class MoldPlan:
             top = hi + self.pin_height if self.r_pin > 0 else hi
             return top - self.y_floor
         return self.y_ceil - lo
+
+
+def parting_y(curve: PreCurve, length: float, x) -> np.ndarray:
+    """P(x): the mid-curve y0 on [0, l], its end tangent lines past the ends (mm)."""
+    x = np.asarray(x, dtype=float)
+    inside = curve.y(np.clip(x, 0.0, length))
+    left = curve.y(0.0) + curve.dy(0.0) * x
+    right = curve.y(length) + curve.dy(length) * (x - length)
+    return np.where(x < 0.0, left, np.where(x > length, right, inside))
 
 
 def stub_lines(core_paths: dict[int, Path]) -> list[tuple[int, Line, bool]]:
@@ -159,16 +213,6 @@ def stub_lines(core_paths: dict[int, Path]) -> list[tuple[int, Line, bool]]:
 def _top_face_y(curve: PreCurve, x, h: float) -> np.ndarray:
     """y of the top-face points whose normals start at mid-curve x (mm)."""
     return curve.offset_points(np.atleast_1d(x), h / 2.0)[:, 1]
-
-
-def _crests(curve: PreCurve, length: float) -> list[float]:
-    """Interior maxima of the top face: the crests of y0, x = 5 lambda / 8 + n lambda."""
-    if curve.a0 == 0.0:
-        return []
-    lam = 2 * np.pi / curve.k
-    n = np.arange(-1, int(np.ceil(length / lam)) + 1)
-    xs = 5 * lam / 8 + n * lam
-    return [float(x) for x in xs if 0.0 < x < length]
 
 
 def _seats(design: Design, core_paths: dict[int, Path], plan_x: tuple[float, float],
@@ -204,6 +248,89 @@ def _seats(design: Design, core_paths: dict[int, Path], plan_x: tuple[float, flo
         seats.append(Seat(tuple(map(float, p0)), tuple(map(float, p1)), r_seat, bool(through),
                           design.fabrication.core.profile))
     return tuple(seats)
+
+
+def core_points(core_paths: dict[int, Path], step: float = CORE_STEP_MM
+                ) -> dict[int, np.ndarray]:
+    """Centreline points (n, 3) of each core, at most ``step`` apart (mm)."""
+    out = {}
+    for n, p in core_paths.items():
+        pts = [np.asarray(seg.point(t)) for seg in p.segments
+               for t in np.linspace(0.0, 1.0, max(2, int(np.ceil(seg.length / step)) + 1))]
+        out[n] = np.array(pts)
+    return out
+
+
+def fall_clearance(pose: CastingPose, centre: np.ndarray, radius: float,
+                   core_paths: dict[int, Path], r_core: float) -> float:
+    """Distance (mm) from the column a stream of ``radius`` falls down from ``centre`` (design
+    point, along -up) to the nearest core surface below it; inf without cores."""
+    up = pose.up
+    best = float("inf")
+    for pts in core_points(core_paths).values():
+        w = pts - centre
+        below = w @ up < 0.0
+        if not below.any():
+            continue
+        radial = np.linalg.norm(w[below] - np.outer(w[below] @ up, up), axis=1)
+        best = min(best, float(radial.min()) - radius - r_core)
+    return best
+
+
+def _openings(design: Design, curve: PreCurve, pose: CastingPose,
+              core_paths: dict[int, Path]) -> tuple[tuple[Hole, ...], float]:
+    """The pour at the low end face (its disk reaching POUR_GATE_MM over the body, at the
+    lowest z whose fall column clears every core) and a vent over every high point of the
+    ceiling in the pose; and the pour's clearance to the cores (mm)."""
+    b, m = design.body, design.fabrication.mold
+    l, h, w = b.length_mm, b.height_mm, b.width_mm
+    depth = min(1.0, h / 4.0)
+    rp, rv = m.pour_diameter_mm / 2.0, m.vent_diameter_mm / 2.0
+    up = pose.up
+
+    def hole(kind: str, x: float, z: float, r: float) -> Hole:
+        """Through the top half: down past P where the disk leaves the body (a blind floor
+        there would face down when the half prints ceiling down), else into the cavity."""
+        xs = np.linspace(x - r, x + r, 41)
+        yy = _top_face_y(curve, xs, h)
+        inside = (abs(z) + r <= w / 2.0 and x - r >= max(0.0, float(tx_ends[0]))
+                  and x + r <= min(l, float(tx_ends[1])))
+        y0 = float(yy.min()) - depth if inside else float(parting_y(curve, l, xs).min()) - 1.0
+        return Hole(kind, float(x), float(z), r, y0)
+
+    tx_ends = curve.offset_points([0.0, l], h / 2)[:, 0]
+    low_start = up[0] >= 0.0
+    end = 0.0 if low_start else l
+    tx = float(curve.offset_points([end], h / 2)[0, 0])
+    gate = min(POUR_GATE_MM, rp)
+    xp = tx - rp + gate if low_start else tx + rp - gate
+    sign = 1.0 if up[2] >= 0 else -1.0
+    zmax = max(0.0, w / 2.0 - rp)
+    best = None
+    r = design.channels.radius_mm
+    for zp in np.linspace(-sign * zmax, sign * zmax, max(2, int(2 * zmax / 0.5) + 1)):
+        ty = float(_top_face_y(curve, [xp], h)[0])
+        c = fall_clearance(pose, np.array([xp, ty, zp]), rp, core_paths, r)
+        if c >= POUR_CORE_CLEAR_MM:
+            best = (float(zp), c)
+            break
+        if best is None or c > best[1]:
+            best = (float(zp), c)
+    assert best is not None
+    holes = [hole("pour", xp, best[0], rp + SPIGOT_WALL_MM + m.pin_clearance_mm)]
+    pts = ceiling_maxima(curve, l, h, w, pose, design.fabrication.core.chordal_tolerance_mm)
+    xs_top = curve.offset_points([0.0, l], h / 2)[:, 0]
+    for pt in pts:
+        x = float(pt[0])
+        if abs(x - xs_top[1]) < 1e-9:
+            x -= rv / 2.0
+        elif abs(x - xs_top[0]) < 1e-9:
+            x += rv / 2.0
+        z = float(pt[2]) - np.sign(pt[2]) * rv / 2.0
+        if np.hypot(x - xp, z - best[0]) < rp + rv + m.wall_mm:
+            continue   # the pour itself opens this high point
+        holes.append(hole("vent", x, z, rv))
+    return tuple(holes), best[1]
 
 
 def _bed_len(design: Design, width: float) -> tuple[float, str]:
@@ -276,6 +403,9 @@ def mold_plan(design: Design, core_paths: dict[int, Path]) -> MoldPlan:
                                                                                       h / 2)])
     x_lo = float(min(ends[:, 0].min(), 0.0)) - wall
     x_hi = float(max(ends[:, 0].max(), l)) + wall
+    pose = casting_pose(design)
+    holes_t, clearance = _openings(design, curve, pose, core_paths)
+    x_lo = min(x_lo, min(o.x - o.radius for o in holes_t) - wall)
     xs = np.linspace(0.0, l, 2001)
     bot = curve.offset_points(xs, -h / 2)[:, 1]
     top = curve.offset_points(xs, h / 2)[:, 1]
@@ -292,24 +422,6 @@ def mold_plan(design: Design, core_paths: dict[int, Path]) -> MoldPlan:
     t_len = 2.0 * m.pin_diameter_mm
     seats = _seats(design, core_paths, (x_lo, x_hi), curve)
 
-    holes = []
-    t0x = float(curve.offset_points([0.0], h / 2)[0, 0])
-    tlx = float(curve.offset_points([l], h / 2)[0, 0])
-    depth = min(1.0, h / 4.0)
-    rp, rv = m.pour_diameter_mm / 2.0, m.vent_diameter_mm / 2.0
-    xp = max(t0x, 0.0) + rp + OVERLAP_MM
-    xv = min(tlx, l) - rv - OVERLAP_MM
-
-    def hole(kind: str, x: float, r: float) -> Hole:
-        yy = _top_face_y(curve, np.linspace(x - r, x + r, 41), h)
-        return Hole(kind, x, 0.0, r, float(yy.min()) - depth)
-
-    holes.append(hole("pour", xp, rp))
-    for xc in _crests(curve, l):
-        if xc - rv > xp + rp + wall and xc + rv < xv - rv - wall:
-            holes.append(hole("vent", xc, rv))
-    holes.append(hole("vent", xv, rv))
-    holes_t = tuple(holes)
 
     pmax_all = float(max(p_ext.max(), curve.a0))
     pin_height = float(min(1.5 * m.pin_diameter_mm, y_ceil - pmax_all - 1.0))
@@ -340,8 +452,20 @@ def mold_plan(design: Design, core_paths: dict[int, Path]) -> MoldPlan:
         if hi < lo:
             hi = lo = 0.5 * (lo + hi)
         sections.append(Section(i + 1, x0, x1, i < n - 1, i > 0, (lo, hi), room))
+    pour = next(o for o in holes_t if o.kind == "pour")
+    rp = m.pour_diameter_mm / 2.0
+    r_out = pour.radius + max(1.2, wall / 2.0)
+    up = pose.up
+    lean = np.array([up[0], 0.0, up[2]])
+    lean = lean / np.linalg.norm(lean) if np.linalg.norm(lean) > 0 else lean
+    rims = [np.array([o.x, y_ceil, o.z]) + o.radius * lean for o in holes_t if o.kind == "vent"]
+    y1 = riser_top_y(pose, (pour.x, pour.z), rims, design.fabrication.casting.riser_margin_mm)
+    riser = Riser(pour.x, pour.z, rp, r_out, pour.radius - m.pin_clearance_mm,
+                  y_ceil - wall / 2.0, y_ceil, max(y1, y_ceil + 1.0))
+    holes_t = tuple(Hole(o.kind, o.x, o.z, o.radius, o.y0, riser.y1 if o.kind == "pour" else
+                         None) for o in holes_t)
     return MoldPlan(curve, l, x_lo, x_hi, y_floor, y_ceil, z_half, z_flange, wall, r_pin, r_hole,
                     pin_height, t_len, m.pin_clearance_mm, seats, holes_t, tuple(sections),
-                    bed_len, m.split)
+                    bed_len, m.split, pose, riser, clearance)
 
 

@@ -12,7 +12,7 @@ from ...geometry.path import Path
 from ...geometry.profile import OffsetCurve2D, Polyline2D, Profile2D
 from ..body import body_part
 from ..description import Box, Cylinder, Difference, Intersection, Node, Part, Prism, Union_
-from .placement import print_transform
+from .placement import print_transform, riser_transform
 from .plan import OVERLAP_MM, MoldPlan, Section, mold_plan
 
 def _half_profile(plan: MoldPlan, half: str) -> Profile2D:
@@ -57,8 +57,7 @@ def _half_solid(plan: MoldPlan, half: str, cavity: Node) -> Node:
         return Difference(base, (cavity, *seats))
     holes = [p for s in plan.sections
              for p in _pins(plan, s, plan.r_hole - plan.r_pin, plan.y_floor, plan.y_ceil + 1.0)]
-    openings = [Cylinder((o.x, o.y0, o.z), (o.x, plan.y_ceil + 1.0, o.z), o.radius)
-                for o in plan.holes]
+    openings: list[Node] = [o.node(plan.y_ceil + 1.0) for o in plan.holes]
     return Difference(block, (cavity, *seats, *holes, *openings))
 
 
@@ -117,6 +116,10 @@ def parts_of_plan(design: Design, plan: MoldPlan) -> list[Part]:
             out.append(Part(name=name, role=f"mold_{half}", material="PLA", solid=solid,
                             print_transform=print_transform(plan, half, s, bed),
                             section=s.index if n > 1 else None))
+    if plan.riser is not None:
+        out.append(Part(name="mold_riser", role="mold_riser", material="PLA",
+                        solid=plan.riser.node(), print_transform=riser_transform(plan, bed),
+                        exact_volume_mm3=plan.riser.exact_volume_mm3))
     return out
 
 

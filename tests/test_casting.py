@@ -1,0 +1,117 @@
+"""Casting pose, vents, pour and the air-trap check on the real mold meshes: a flat ceiling
+with one end vent fails, the tilted pose with vents over every high point passes."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from conftest import design_from as design
+
+from softwave_cad.kernels.mesh import build_mesh
+from softwave_cad.layout.windows import make_layout
+from softwave_cad.parts.body import body_part
+from softwave_cad.parts.mold.plan import Hole, fall_clearance
+from softwave_cad.parts.mold.pose import casting_pose
+from softwave_cad.parts.molds import mold_checks, mold_plan, parts_of_plan
+from softwave_cad.proof.air_trap import air_pockets, fill_space
+from softwave_cad.routing import route_networks
+
+TOL = 0.02
+
+
+def paths_of(d):
+    return route_networks(d, make_layout(d))
+
+
+def pockets(d, plan):
+    meshes = [build_mesh(p.solid, TOL) for p in parts_of_plan(d, plan)]
+    cols = [build_mesh(c, TOL) for c in plan.opening_columns()]
+    space = fill_space(build_mesh(body_part(d).solid, TOL), cols, meshes)
+    return air_pockets(space, plan.pose.up, plan.y_ceil)
+
+
+def test_pose_is_a_rotation_raising_the_far_end_and_the_plus_z_side():
+    d = design("straight")
+    pose = casting_pose(d, tilt_x_deg=2.0, tilt_z_deg=3.0)
+    r = np.asarray(pose.rotation)
+    assert r @ r.T == pytest.approx(np.eye(3), abs=1e-12) and np.linalg.det(r) == pytest.approx(1)
+    up = pose.up
+    # design y is up when level; the tilts give up = (sin 3 deg, ., cos 3 deg sin 2 deg)
+    assert casting_pose(d, 0.0, 0.0).up == pytest.approx([0.0, 1.0, 0.0], abs=1e-12)
+    assert up[0] == pytest.approx(np.sin(np.radians(3.0)), abs=1e-12)
+    assert up[2] == pytest.approx(np.cos(np.radians(3.0)) * np.sin(np.radians(2.0)), abs=1e-12)
+    assert pose.height(np.array([[280.0, 0, 0]]))[0] > pose.height(np.array([[0.0, 0, 0]]))[0]
+
+
+def _old_straight_plan(d, plan):
+    """The straight mold as it was: level, an 8 mm pour at x = 5 and one 3 mm vent at x = 278,
+    both on the centre line."""
+    y0 = d.body.height_mm / 2 - 1.0
+    holes = (Hole("pour", 5.0, 0.0, 4.0, y0), Hole("vent", 278.0, 0.0, 1.5, y0))
+    return replace(plan, holes=holes, riser=None, pose=casting_pose(d, 0.0, 0.0))
+
+
+def test_flat_ceiling_with_one_end_vent_fails_air_trap_and_the_tilted_design_passes():
+    d = design("straight", fabrication__printer__bed_x_mm=400.0)
+    plan = mold_plan(d, paths_of(d))
+    old = pockets(d, _old_straight_plan(d, plan))
+    w, l = d.body.width_mm, d.body.length_mm
+    assert old.pockets >= 1
+    assert old.largest_mm2 > 0.9 * (l * w - np.pi * (4.0**2 + 1.5**2))   # nearly all ceiling
+    # the same old vents in the tilted pose: the far top corner (280, 4.5, 35) is trapped
+    tilted_old = pockets(d, replace(_old_straight_plan(d, plan), pose=plan.pose))
+    assert tilted_old.pockets >= 1
+    assert tilted_old.worst_point == pytest.approx((l, d.body.height_mm / 2, w / 2), abs=1e-6)
+    # the design: vent over the high corner, pour at the low end
+    new = pockets(d, plan)
+    assert new.pockets == 0 and new.largest_mm2 == 0.0
+    assert new.ceiling_mm2 > l * w                      # the walls that lean over count too
+
+
+@pytest.mark.parametrize("name", ["precurved", "straight"])
+def test_level_pose_traps_air_under_every_crest(name):
+    d = design(name, fabrication__printer__bed_x_mm=400.0)
+    plan = mold_plan(d, paths_of(d))
+    level = pockets(d, replace(plan, pose=casting_pose(d, 0.0, 0.0)))
+    assert level.pockets >= 1 and level.largest_mm2 > 1000.0
+    assert pockets(d, plan).pockets == 0
+
+
+def test_precurved_without_its_crest_vents_fails():
+    d = design("precurved", fabrication__printer__bed_x_mm=400.0)
+    plan = mold_plan(d, paths_of(d))
+    vents = [h for h in plan.holes if h.kind == "vent"]
+    assert len(vents) == 3
+    for drop in vents:
+        res = pockets(d, replace(plan, holes=tuple(h for h in plan.holes if h is not drop)))
+        assert res.pockets == 1
+        # the trapped high point is the one that vent covered
+        assert np.hypot(res.worst_point[0] - drop.x, res.worst_point[2] - drop.z) < drop.radius
+
+
+def test_old_pour_lands_on_network_1s_first_crossing_and_the_new_one_is_clear():
+    d = design("straight")
+    paths = paths_of(d)
+    plan = mold_plan(d, paths)
+    r = d.channels.radius_mm
+    top = d.body.height_mm / 2
+    old = fall_clearance(casting_pose(d, 0.0, 0.0), np.array([5.0, top, 0.0]), 4.0,
+                         {1: paths[1]}, r)
+    assert old < 0.0                       # the stream hits the crossing at x = 6
+    res = {c.name: c for c in mold_checks(d, plan=plan)}
+    assert res["pour_clear_of_cores"].passed and plan.pour_core_clearance >= 1.0
+    bad = replace(plan, pour_core_clearance=old)
+    assert not {c.name: c for c in mold_checks(d, plan=bad)}["pour_clear_of_cores"].passed
+
+
+def test_riser_stands_above_every_vent_in_the_pose():
+    for name in ("straight", "precurved"):
+        d = design(name)
+        plan = mold_plan(d, paths_of(d))
+        up = plan.pose.up
+        r = plan.riser
+        top = np.array([r.x, r.y1, r.z]) @ up
+        for v in (h for h in plan.holes if h.kind == "vent"):
+            assert top >= np.array([v.x, plan.y_ceil, v.z]) @ up + d.fabrication.casting.riser_margin_mm - 1e-9
