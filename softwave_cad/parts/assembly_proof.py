@@ -168,8 +168,15 @@ def _overlap(meshes: list[MeshData], op: str = "intersection") -> tuple[float, f
 
 
 def assembly_proof(design: Design, plan: MoldPlan, mold: dict[str, MeshData],
-                   cores: dict[int, MeshData], tol: float) -> AssemblyProof:
+                   cores: dict[int, MeshData], tol: float,
+                   first_pour: dict[str, MeshData] | None = None,
+                   first_layer: MeshData | None = None) -> AssemblyProof:
     """Every figure and check of the closed-mold assembly (meshes in design coordinates).
+
+    ``mold`` holds the parts of the (last) pour with the cores in; for the two-pour method
+    ``first_pour`` the parts of pour 1 (bottom half and insert) and ``first_layer`` the cured
+    layer: pour 1's parts must not overlap, its cavity must equal the layer, and the layer
+    must touch neither the second pour's mold nor the cores more than a tessellation sliver.
 
     Overlaps pass when their mean thickness 2V/A is at most the chordal tolerance ``tol``
     (touching faces tessellated differently share such slivers; a real overlap is thicker).
@@ -234,8 +241,8 @@ def assembly_proof(design: Design, plan: MoldPlan, mold: dict[str, MeshData],
     # cavity of the closed mold
     lo, hi = body_mesh.bbox
     box = build_mesh(Box(lo, hi), tol)
-    openings = [build_mesh(Cylinder((o.x, o.y0, o.z), (o.x, plan.y_ceil + 1.0, o.z), o.radius),
-                           tol) for o in plan.holes] + seat_meshes
+    openings = [build_mesh(c, tol) for c in plan.opening_columns()
+                + plan.opening_columns(first=True)] + seat_meshes
     extra = mesh_boolean([mesh_boolean(openings, "union"), body_mesh], "difference")
     tools = [mold[nm] for nm in names] + ([extra] if extra.triangles else [])
     cavity = mesh_boolean([box, *tools], "difference")
@@ -257,12 +264,51 @@ def assembly_proof(design: Design, plan: MoldPlan, mold: dict[str, MeshData],
     res.checks.append(check("cavity_closed_by_halves", gap, "<=", 1e-6 * exact, "mm3",
                             f"the closed mold leaves {gap:.4g} mm3 more or less than the body "
                             f"mesh empty (a gap or overlap between parts)", GROUP))
+    if first_pour is not None and first_layer is not None:
+        _first_pour_proof(res, plan, first_pour, first_layer, mold, cores, body_mesh, box,
+                          seat_meshes, tol, record)
     rho = design.body.density_kg_m3
     sil = exact - core_in_body
     res.figures["core_volume_in_body_mm3"] = core_in_body
     res.figures["silicone_volume_mm3"] = sil
     res.figures["silicone_mass_g"] = sil * rho * 1e-6
     return res
+
+
+def _first_pour_proof(res: AssemblyProof, plan: MoldPlan, first: dict[str, MeshData],
+                      layer: MeshData, second: dict[str, MeshData], cores: dict[int, MeshData],
+                      body: MeshData, box: MeshData, seats: list[MeshData], tol: float,
+                      record) -> None:
+    """Pour 1 of two: parts disjoint, its closed cavity equal to the cured layer, the layer
+    clear of the second pour's mold and of the cores."""
+    names = sorted(first)
+    worst = (0.0, 0.0, "")
+    for i in range(len(names)):
+        for j in range(i + 1, len(names)):
+            v, t = _overlap([first[names[i]], first[names[j]]])
+            if t > worst[1]:
+                worst = (v, t, f"{names[i]} & {names[j]} overlap")
+    record("first_pour_parts_disjoint", "first_pour_parts_overlap", *worst)
+    cols = [build_mesh(c, tol) for c in plan.opening_columns(first=True)] + seats
+    extra = mesh_boolean([mesh_boolean(cols, "union"), body], "difference")
+    cavity = mesh_boolean([box, *first.values(), *([extra] if extra.triangles else [])],
+                          "difference")
+    gap = abs(cavity.volume - layer.volume)
+    res.figures["first_pour_cavity_mm3"] = cavity.volume
+    res.figures["first_layer_volume_mm3"] = layer.volume
+    res.checks.append(check("first_pour_cavity_is_the_layer", gap, "<=", 1e-6 * layer.volume,
+                            "mm3", f"pour 1's closed cavity {cavity.volume:.1f} mm3 vs the "
+                            f"cured layer {layer.volume:.1f} mm3", GROUP))
+    worst = (0.0, 0.0, "")
+    for name, m in sorted(second.items()):
+        v, t = _overlap([layer, m])
+        if t > worst[1]:
+            worst = (v, t, f"the first layer enters {name}")
+    for n, cm in sorted(cores.items()):
+        v, t = _overlap([layer, cm])
+        if t > worst[1]:
+            worst = (v, t, f"core {n} enters the first layer")
+    record("first_layer_clear", "first_layer_overlap", *worst)
 
 
 def overhang_area(mesh: MeshData, max_angle_deg: float = 45.0, bed_z: float = 0.0,

@@ -31,6 +31,7 @@ class BuildContext:
     timings_s: dict[str, float] = field(default_factory=dict)
     artifacts: dict[str, Any] = field(default_factory=dict)
     messages: list[str] = field(default_factory=list)
+    sections: dict[str, Any] = field(default_factory=dict)   # extra top-level manifest keys
 
     def add_file(self, path: Path, role: str, material: str | None = None,
                  **extra: Any) -> dict[str, Any]:

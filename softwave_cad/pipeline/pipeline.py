@@ -104,6 +104,7 @@ def _write_manifest(ctx: BuildContext, rep: Any) -> None:
         "solids": ctx.solids,
         "timings_s": ctx.timings_s,
         "messages": ctx.messages,
+        **ctx.sections,
     }
     p = ctx.out_dir / "manifest.json"
     p.write_text(json.dumps(man, indent=2, default=_json_default))

@@ -24,7 +24,8 @@ from ..parts.assembly_proof import assembly_proof, overhang_area
 from ..parts.body import body_part
 from ..parts.cores import core_parts
 from ..parts.description import Part
-from ..parts.molds import MoldPlan, mold_checks, mold_plan, parts_of_plan
+from ..parts.mold.casting import casting_steps, core_support, ports, silicone_per_pour
+from ..parts.molds import MoldPlan, first_layer_part, mold_checks, mold_plan, parts_of_plan
 from ..proof.air_trap import air_pockets, fill_space
 from ..proof.mesh_proof import abs_volume_error_bound, diagnose_file, proof_checks, require
 from ..routing import route_networks
@@ -33,16 +34,21 @@ from .context import BuildContext
 STL_VOLUME_REL = 1e-5     # float32 STL rounding of a kernel mesh, relative volume
 STL_BBOX_MM = 1e-3        # float32 rounding of coordinates up to ~1 m
 ASSEMBLY = "assembly.3mf"
+INSERT_LIFT_MM = 20.0     # gap above the riser top at which assembly.3mf shows the insert
 
 
 def expected_genus(plan: MoldPlan, part: Part) -> int:
     """Through holes of a part: pour, vents and pin holes of the top half in its x range."""
     if part.role == "mold_riser":
         return 1
-    if part.role != "mold_top":
-        return 0
     secs = [s for s in plan.sections if part.section is None or s.index == part.section]
     x0, x1 = min(s.x0 for s in secs), max(s.x1 for s in secs)
+    if part.role == "mold_bottom":    # pour 1 of two goes through the bottom half
+        return sum(1 for h in plan.holes_first if x0 < h.x < x1)
+    if part.role == "mold_insert":    # pin holes only
+        return 2 * len(secs)
+    if part.role != "mold_top":
+        return 0
     holes = sum(1 for h in plan.holes if x0 < h.x < x1)
     return holes + 2 * len(secs)
 
@@ -128,22 +134,39 @@ def prove_assembly_file(path, objects: dict[str, MeshData]) -> dict[str, Any]:
     return {"objects": sorted(got), "volume_rel_max": worst_v, "bbox_dev_max_mm": worst_b}
 
 
-def air_trap_checks(design, plan: MoldPlan, meshes: dict[str, MeshData], tol: float
-                    ) -> dict[str, Any]:
-    """``air_trap`` of the pour on the real mold meshes in the casting pose: pockets (count)
-    and the largest pocket (mm^2), each a check with bound 0."""
+def air_trap_checks(design, plan: MoldPlan, meshes: dict[str, MeshData], roles: dict[str, str],
+                    tol: float) -> dict[str, Any]:
+    """``air_trap`` of each pour on the real mold meshes in its casting pose: pockets (count)
+    and the largest pocket (mm^2), each a check with bound 0 (suffix ``_pour_N`` for two
+    pours)."""
     body = build_mesh(body_part(design).solid, tol)
-    cols = [build_mesh(c, tol) for c in plan.opening_columns()]
-    space = fill_space(body, cols, list(meshes.values()))
-    res = air_pockets(space, plan.pose.up, plan.y_ceil)
-    where = (f"; the worst at design ({', '.join(f'{v:.1f}' for v in res.worst_point)}) mm"
-             if res.worst_point else "")
-    detail = (f"{res.pockets} air pocket(s) under the cavity ceiling in the casting pose "
-              f"(tilt {plan.pose.tilt_x_deg:g} deg about x, {plan.pose.tilt_z_deg:g} deg about "
-              f"z), largest {res.largest_mm2:.1f} mm2 of {res.ceiling_mm2:.0f} mm2{where}")
-    checks = [check("air_trap", res.pockets, "<=", 0, "pockets", detail, "mold"),
-              check("air_trap_area", res.largest_mm2, "<=", 0.0, "mm2", detail, "mold")]
-    return {"pour_1": res.as_dict(), "pose": plan.pose.as_dict(), "checks": checks}
+    pours = []
+    if plan.two_pour:   # pour 1: bottom half upside down on the insert; pour 2: the rest
+        assert plan.pose_first is not None
+        pours.append(("pour 1 (first layer)", plan.pose_first, True,
+                      [m for k, m in meshes.items() if roles[k] in ("mold_bottom",
+                                                                      "mold_insert")]))
+    pours.append((f"pour {len(pours) + 1}" + (" (second layer)" if pours else ""), plan.pose,
+                  False, [m for k, m in meshes.items() if roles[k] != "mold_insert"]))
+    checks, figs = [], {}
+    for i, (label, pose, first, molds) in enumerate(pours):
+        cols = [build_mesh(c, tol) for c in plan.opening_columns(first=first)]
+        space = fill_space(body, cols, molds)
+        res = air_pockets(space, pose.up, plan.y_floor if first else plan.y_ceil,
+                          -1 if first else 1)
+        where = (f"; the worst at design ({', '.join(f'{v:.1f}' for v in res.worst_point)}) mm"
+                 if res.worst_point else "")
+        detail = (f"{label}: {res.pockets} air pocket(s) under the cavity ceiling in the casting "
+                  f"pose (tilt {pose.tilt_x_deg:g} deg about x, {pose.tilt_z_deg:g} deg about z"
+                  f"{', upside down' if first else ''}), largest {res.largest_mm2:.1f} mm2 of "
+                  f"{res.ceiling_mm2:.0f} mm2{where}")
+        sfx = f"_pour_{i + 1}" if len(pours) > 1 else ""
+        checks += [check(f"air_trap{sfx}", res.pockets, "<=", 0, "pockets", detail, "mold"),
+                   check(f"air_trap_area{sfx}", res.largest_mm2, "<=", 0.0, "mm2", detail,
+                         "mold")]
+        figs[f"pour_{i + 1}"] = {"label": label, **res.as_dict(), "pose": pose.as_dict(),
+                                 "fill_space_mm3": space.volume}
+    return {**figs, "checks": checks}
 
 
 def run(ctx: BuildContext) -> None:
@@ -205,7 +228,8 @@ def run(ctx: BuildContext) -> None:
     ctx.timings_s["molds_files_and_proofs"] = time.perf_counter() - t_files - t_kernel
 
     ts = time.perf_counter()
-    trap = air_trap_checks(d, plan, meshes, tol)
+    roles = {p.name: p.role for p in parts}
+    trap = air_trap_checks(d, plan, meshes, roles, tol)
     ctx.timings_s["molds_air_trap"] = time.perf_counter() - ts
     ctx.figures["air_trap"] = {k: v for k, v in trap.items() if k != "checks"}
     ctx.figures["mold_checks"] += [c.as_dict() for c in trap["checks"]]
@@ -216,8 +240,13 @@ def run(ctx: BuildContext) -> None:
             for c in bad), [c.name for c in bad])
 
     ts = time.perf_counter()
-    proof = assembly_proof(d, plan, meshes, {i + 1: core_meshes[k] for i, k in
-                                             enumerate(sorted(core_meshes))}, tol)
+    second = {k: m for k, m in meshes.items() if roles[k] != "mold_insert"}
+    layer = build_mesh(first_layer_part(d, plan).solid, tol) if plan.two_pour else None
+    proof = assembly_proof(d, plan, second, {i + 1: core_meshes[k] for i, k in
+                                             enumerate(sorted(core_meshes))}, tol,
+                           first_pour={k: m for k, m in meshes.items()
+                                       if roles[k] in ("mold_bottom", "mold_insert")}
+                           if plan.two_pour else None, first_layer=layer)
     ctx.timings_s["molds_assembly_proof"] = time.perf_counter() - ts
     ctx.figures["assembly"] = {**proof.figures,
                                "checks": [c.as_dict() for c in proof.checks]}
@@ -226,13 +255,58 @@ def run(ctx: BuildContext) -> None:
             f"{c.name} = {c.figure:.4g} (bound {c.relation} {c.bound:.4g}): {c.detail}"
             for c in proof.failed()))
 
-    objects = {**{k: core_meshes[k] for k in sorted(core_meshes)}, **meshes}
+    # the insert is shown lifted clear above the closed mold (it and the top half take turns)
+    lift = np.eye(4)
+    lift[1, 3] = INSERT_LIFT_MM + (plan.riser.y1 if plan.riser else plan.y_ceil) - plan.y_floor
+    shown = {k: (m.transformed(lift) if roles[k] == "mold_insert" else m)
+             for k, m in meshes.items()}
+    objects = {**{k: core_meshes[k] for k in sorted(core_meshes)}, **shown}
+    if layer is not None:
+        objects["silicone_first_pour"] = layer
     asm = write_3mf(ctx.out_dir / ASSEMBLY, [(k, v, None) for k, v in objects.items()])
     asm_proof = prove_assembly_file(asm, objects)
     ctx.add_file(asm, "assembly (design coordinates)", None, proof=asm_proof,
                  transforms_design_to_print={p.name: [list(r) for r in p.print_transform]
-                                             for p in parts})
+                                             for p in parts},
+                 shown_moved_mm={k: lift[:3, 3].tolist() for k in meshes
+                                 if roles[k] == "mold_insert"},
+                 materials={**{k: "PVA" for k in core_meshes},
+                            **{p.name: p.material for p in parts},
+                            **({"silicone_first_pour": "silicone"} if layer else {})})
+    if layer is not None:
+        ctx.add_solid("silicone_first_pour", role="silicone_first_pour", material="silicone",
+                      volume_mm3=layer.volume, triangles=layer.triangles,
+                      bbox_design_mm=[list(b) for b in layer.bbox], printed=False)
     f = proof.figures
+    body_mesh_v = f["body_mesh_volume_mm3"]
+    pours = []
+    if plan.two_pour:
+        layer_v = f["first_layer_volume_mm3"]
+        pours.append(silicone_per_pour(d, "pour 1 (first layer)", layer_v,
+                                       trap["pour_1"]["fill_space_mm3"] - layer_v))
+    last = trap[f"pour_{len(pours) + 1}"]
+    net = f["silicone_volume_mm3"] - (f["first_layer_volume_mm3"] if plan.two_pour else 0.0)
+    pours.append(silicone_per_pour(d, "pour 2 (second layer)" if plan.two_pour else "pour",
+                                   net, last["fill_space_mm3"] - body_mesh_v))
+    ctx.sections["casting"] = {
+        "support": d.fabrication.core.support,
+        "pose": plan.pose.as_dict(),
+        "pours": [{"pour": p["pour"], "air_trap": {k: v for k, v in trap[f"pour_{i + 1}"].items()
+                                                   if k != "pose"},
+                   "pose": trap[f"pour_{i + 1}"]["pose"],
+                   "openings": [{"kind": o.kind, "through": f"mold_{o.half}",
+                                 "centre_design_mm": [o.x, o.y0, o.z], "diameter_mm": 2 * o.radius,
+                                 "outer_end_y_mm": o.top}
+                                for o in (plan.holes_first if p["pour"].startswith("pour 1")
+                                          and plan.two_pour else plan.holes)]}
+                  for i, p in enumerate(pours)],
+        "vents": [[o.x, plan.y_ceil, o.z] for o in plan.holes if o.kind == "vent"]
+        + [[o.x, plan.y_floor, o.z] for o in plan.holes_first if o.kind == "vent"],
+        "silicone": pours,
+        "steps": casting_steps(d, plan, parts, pours),
+    }
+    ctx.sections["ports"] = ports(d, paths)
+    ctx.figures["core_support"] = core_support(plan, paths, d.body.length_mm)
     ctx.figures["cavity_volume_mm3"] = f["cavity_volume_mm3"]
     ctx.figures["body_exact_volume_mm3"] = f["body_exact_volume_mm3"]
     ctx.figures["cavity_vs_exact_relative"] = f["cavity_vs_exact_relative"]
@@ -245,4 +319,8 @@ def run(ctx: BuildContext) -> None:
         f"{f['body_exact_volume_mm3']:.0f} mm3 ({100 * f['cavity_vs_exact_relative']:+.4f} %); "
         f"silicone to mix {f['silicone_mass_g']:.1f} g "
         f"({f['silicone_volume_mm3']:.0f} mm3 at {d.body.density_kg_m3:g} kg/m3)")
+    ctx.messages.append("casting: " + "; ".join(
+        f"{p['pour']}: {p['part_a_g']:.1f} g A + {p['part_b_g']:.1f} g B" for p in pours)
+        + f" ({d.fabrication.casting.silicone}, {100 * d.fabrication.casting.loss_allowance:g} %"
+        " allowance, sprue and vents included)")
     ctx.timings_s["molds"] = time.perf_counter() - t0

@@ -25,6 +25,7 @@ from ..kernels.mesh import mesh_boolean
 from ..kernels.meshdata import MeshData
 
 SIDEWAYS = 1e-9       # faces with up-component above SIDEWAYS are ceiling
+LEVEL = 1e-12         # a face whose up-component is within this of 1 is level
 
 
 @dataclass(frozen=True)
@@ -51,9 +52,14 @@ def fill_space(cavity: MeshData, columns: list[MeshData], mold: list[MeshData]) 
     return mesh_boolean([region, *mold], "difference") if mold else region
 
 
-def air_pockets(space: MeshData, up: NDArray[np.float64], open_y: float) -> AirTrap:
+def air_pockets(space: MeshData, up: NDArray[np.float64], open_y: float, side: int = 1,
+                min_depth: float = 0.0) -> AirTrap:
     """Pockets of the fill space ``space`` (outward normals) with ``up`` (design coordinates)
-    the casting pose's up; vertices at design y >= ``open_y`` are open to the air."""
+    the casting pose's up; vertices at design y >= ``open_y`` (``side`` = -1: y <= open_y, a
+    mold poured upside down) are open to the air. A pocket no deeper than ``min_depth`` (its
+    highest trapped point above the lowest drained point it spills to) whose ceiling has no
+    level face is a tessellation facet of a steep surface, not a pocket (pass the chordal
+    tolerance); a level face traps air at any depth."""
     v = np.asarray(space.vertices, float)
     f = np.asarray(space.faces, np.int64)
     up = np.asarray(up, float) / np.linalg.norm(up)
@@ -66,7 +72,7 @@ def air_pockets(space: MeshData, up: NDArray[np.float64], open_y: float) -> AirT
     a = np.concatenate([cf[:, 0], cf[:, 1], cf[:, 2], cf[:, 1], cf[:, 2], cf[:, 0]])
     b = np.concatenate([cf[:, 1], cf[:, 2], cf[:, 0], cf[:, 0], cf[:, 1], cf[:, 2]])
     adj = coo_matrix((np.ones(len(a)), (a, b)), shape=(len(v), len(v))).tocsr()
-    drained = v[:, 1] >= open_y - TOL.length_mm
+    drained = side * (v[:, 1] - open_y) >= -TOL.length_mm
     eps = TOL.length_mm
     indptr, indices = adj.indptr, adj.indices
     for i in np.argsort(-h, kind="stable"):
@@ -91,6 +97,22 @@ def air_pockets(space: MeshData, up: NDArray[np.float64], open_y: float) -> AirT
     inc = coo_matrix((np.ones(int(keep.sum())), (rows[keep], cols[keep])),
                      shape=(len(tf), len(v))).tocsr()
     k, labels = connected_components(inc @ inc.T, directed=False)
+    level = nz[ids] > 1.0 - LEVEL
+    keep_pocket = np.zeros(k, dtype=bool)
+    for j in range(k):
+        pf = tf[labels == j]
+        pv = np.unique(pf[~drained[pf]])
+        top_h = float(h[pv].max())
+        nb = np.unique(np.concatenate([indices[indptr[i]:indptr[i + 1]] for i in pv]))
+        nb = nb[drained[nb]]
+        spill = float(h[nb].min()) if nb.size else -np.inf
+        keep_pocket[j] = bool(level[labels == j].any()) or top_h - spill > min_depth
+    if not keep_pocket.any():
+        return AirTrap(0, 0.0, 0.0, ceiling_mm2, None, len(v))
+    sel = keep_pocket[labels]
+    tf, ids, labels = tf[sel], ids[sel], np.searchsorted(np.flatnonzero(keep_pocket),
+                                                          labels[sel])
+    k = int(keep_pocket.sum())
     areas = np.bincount(labels, weights=0.5 * area2[ids], minlength=k)
     worst = int(np.argmax(areas))
     wf = tf[labels == worst].ravel()

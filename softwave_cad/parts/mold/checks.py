@@ -36,7 +36,8 @@ def mold_checks(design: Design, parts: list[Part] | None = None,
               f"{pr.bed_y_mm:g} mm" + ("" if plan.split else
                                        " (fabrication.mold.split = false)"))
     out.append(check("mold_fits_bed", longest, "<=", plan.bed_len, "mm", detail, GROUP))
-    tallest = max(plan.half_height(hf, s) for hf in ("bottom", "top") for s in plan.sections)
+    halves = ("bottom", "top", "insert") if plan.two_pour else ("bottom", "top")
+    tallest = max(plan.half_height(hf, s) for hf in halves for s in plan.sections)
     out.append(check("mold_print_height", tallest, "<=", pr.max_height_mm, "mm",
                      f"a mold half is {tallest:.2f} mm tall", GROUP))
     h = design.body.height_mm

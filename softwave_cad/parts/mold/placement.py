@@ -15,8 +15,9 @@ def print_transform(plan: MoldPlan, half: str, s: Section, bed: tuple[float, flo
         r = np.array([[1.0, 0, 0], [0, 0, -1.0], [0, 1.0, 0]])
         t = np.array([-s.x0, plan.z_half, -plan.y_floor])
     else:                  # rotation about x by -90 deg: (x, y, z) -> (x, z, -y)
-        r = np.array([[1.0, 0, 0], [0, 0, 1.0], [0, -1.0, 0]])
-        t = np.array([-s.x0, plan.z_half, plan.y_ceil])
+        r = np.array([[1.0, 0, 0], [0, 0, 1.0], [0, -1.0, 0]])   # top: ceiling down,
+        t = np.array([-s.x0, plan.z_half,                         # insert: its back down
+                      plan.y_insert if half == "insert" else plan.y_ceil])
     m = np.eye(4)
     m[:3, :3], m[:3, 3] = r, t
     fx, fy = plan.section_footprint(s), plan.footprint_width
@@ -44,7 +45,7 @@ def riser_transform(plan: MoldPlan, bed: tuple[float, float]) -> tuple[tuple[flo
 
 def half_of(part: Part) -> str:
     """"bottom" or "top": the mold half a part belongs to, from its role."""
-    if part.role not in ("mold_bottom", "mold_top"):
+    if part.role not in ("mold_bottom", "mold_top", "mold_insert"):
         raise ValueError(f"{part.name} (role {part.role!r}) is not a mold half")
     return part.role.split("_", 1)[1]
 
@@ -61,6 +62,7 @@ def design_bounds(plan: MoldPlan, part: Part) -> tuple[np.ndarray, np.ndarray]:
     x1 = s.x1 + (plan.tongue_len if s.tongue else 0.0)
     pmin, pmax = plan.parting_range(s.x0, x1)
     y0, y1 = ((plan.y_floor, pmax + plan.pin_height) if half == "bottom"
+              else (pmin - plan.ridge_radius, plan.y_insert) if half == "insert"
               else (pmin, plan.y_ceil))
     return (np.array([s.x0, y0, -plan.z_half]), np.array([x1, y1, plan.z_half]))
 

@@ -17,7 +17,7 @@ right) in each side flange. Cuts keep clear of the pour and vents.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -28,13 +28,16 @@ from ...wave.precurve import PreCurve
 from ...wave.body_curve import body_curve
 from ..body import check_no_cusp
 from ..description import Cylinder, Difference, Node, Sweep, Union_
-from .pose import CastingPose, casting_pose, ceiling_maxima, riser_top_y
+from .pose import CastingPose, casting_pose, ceiling_maxima, flipped, riser_top_y
 
 GROUP = "mold"
 OVERLAP_MM = 0.5      # tools reach this far past a face they open, never end on it
 FLUSH_MM = 0.5        # a stub end closer than this to the mold face is treated as flush
 MAX_SECTIONS = 64
 POUR_GATE_MM = 2.0    # the pour disk reaches this far over the body's low end face
+RIDGE_LIFT_MM = 0.42   # the insert's ridges are centred this far above the core centreline,
+#                       so they meet P at an angle (no undercut from facets or from arcs off P)
+RIDGE_GAP_MM = 0.05   # the groove bottom lies seat clearance + this below the core
 SPIGOT_WALL_MM = 1.2   # wall of the riser's spigot in the pour hole
 POUR_CORE_CLEAR_MM = 1.0   # the pour's fall column keeps this far from any core
 CORE_STEP_MM = 0.5    # core centreline sample spacing for the pour clearance
@@ -67,11 +70,14 @@ class Hole:
     z: float
     radius: float
     y0: float         # bottom of the tool, inside the cavity
-    top: float | None = None   # top of the opening (riser top for the pour); None: y_ceil
+    top: float | None = None   # outer end of the opening (the riser's for the pour); None:
+    #                            the mold face it goes through
+    half: str = "top"          # the half it goes through ("bottom": the first of two pours)
 
-    def node(self, y_top: float) -> Cylinder:
-        """The opening as a vertical cylinder from inside the cavity up to ``y_top``."""
-        return Cylinder((self.x, self.y0, self.z), (self.x, y_top, self.z), self.radius)
+    def node(self, y_out: float) -> Cylinder:
+        """The opening as a vertical cylinder from inside the cavity (``y0``) out to
+        ``y_out`` (above the top half, or below the bottom half)."""
+        return Cylinder((self.x, self.y0, self.z), (self.x, y_out, self.z), self.radius)
 
 
 @dataclass(frozen=True)
@@ -93,17 +99,19 @@ class Riser:
     def node(self) -> Node:
         """The riser tube with its spigot (design coordinates)."""
         c = (self.x, 0.0, self.z)
+        sgn = 1.0 if self.y1 > self.y_seat else -1.0   # -1: under an upside-down mold
         tube = Cylinder((c[0], self.y_seat, c[2]), (c[0], self.y1, c[2]), self.r_out)
-        spigot = Cylinder((c[0], self.y0, c[2]), (c[0], self.y_seat + OVERLAP_MM, c[2]),
+        spigot = Cylinder((c[0], self.y0, c[2]), (c[0], self.y_seat + sgn * OVERLAP_MM, c[2]),
                           self.r_spigot)
-        bore = Cylinder((c[0], self.y0 - 1.0, c[2]), (c[0], self.y1 + 1.0, c[2]), self.r_in)
+        bore = Cylinder((c[0], self.y0 - sgn, c[2]), (c[0], self.y1 + sgn, c[2]), self.r_in)
         return Difference(Union_((tube, spigot)), (bore,))
 
     @property
     def exact_volume_mm3(self) -> float:
         """pi (r_out^2 - r_in^2) (y1 - y_seat) + pi (r_spigot^2 - r_in^2) (y_seat - y0)."""
-        return float(np.pi * ((self.r_out ** 2 - self.r_in ** 2) * (self.y1 - self.y_seat)
-                              + (self.r_spigot ** 2 - self.r_in ** 2) * (self.y_seat - self.y0)))
+        return float(np.pi * ((self.r_out ** 2 - self.r_in ** 2) * abs(self.y1 - self.y_seat)
+                              + (self.r_spigot ** 2 - self.r_in ** 2)
+                              * abs(self.y_seat - self.y0)))
 
 
 @dataclass(frozen=True)
@@ -145,7 +153,18 @@ class MoldPlan:
     pose: CastingPose | None = None
     riser: Riser | None = None
     pour_core_clearance: float = float("inf")   # fall column of the pour to the nearest core
+    support: str = "standoffs"    # "two_pour": an insert closes the bottom half for pour 1
+    y_insert: float = 0.0         # flat back of the first-pour insert (two_pour)
+    ridge_radius: float = 0.0     # the insert's half-tube ridges: the seat radius r + c
+    holes_first: tuple[Hole, ...] = ()    # pour and vents of pour 1, through the bottom half
+    pose_first: CastingPose | None = None  # pour 1 upside down: the bottom half on top
+    riser_first: Riser | None = None       # the same riser, under the bottom half
+    pour_first_clearance: float = float("inf")
+    core_paths: tuple[tuple[int, Path], ...] = ()   # the routed cores the ridges follow
 
+    @property
+    def two_pour(self) -> bool:
+        return self.support == "two_pour"
     def parting_y(self, x) -> np.ndarray:
         """P(x): y0 on [0, l], tangent lines past the ends."""
         return parting_y(self.curve, self.length, x)
@@ -166,8 +185,12 @@ class MoldPlan:
         ext = ext[(ext >= max(x0, 0.0)) & (ext <= min(x1, self.length))]
         return ext if ext.size else np.array([x0])
 
-    def opening_columns(self) -> list[Cylinder]:
-        """Pour and vents as open columns from inside the cavity to 1 mm past their tops."""
+    def opening_columns(self, first: bool = False) -> list[Cylinder]:
+        """Pour and vents of pour 2 (or of pour 1, through the bottom half) as open columns
+        from inside the cavity to 1 mm past their outer ends."""
+        if first:
+            return [o.node((o.top if o.top is not None else self.y_floor) - 1.0)
+                    for o in self.holes_first]
         return [o.node((o.top if o.top is not None else self.y_ceil) + 1.0)
                 for o in self.holes]
 
@@ -179,11 +202,14 @@ class MoldPlan:
         return (s.x1 - s.x0) + (self.tongue_len if s.tongue else 0.0)
 
     def half_height(self, half: str, s: Section) -> float:
-        """Print height of a section of ``half`` ("bottom" with its pins, or "top")."""
+        """Print height of a section of ``half`` ("bottom" with its pins, "top", or "insert"
+        with its ridges)."""
         lo, hi = self.parting_range(s.x0, s.x1)
         if half == "bottom":
             top = hi + self.pin_height if self.r_pin > 0 else hi
             return top - self.y_floor
+        if half == "insert":
+            return self.y_insert - lo + self.ridge_radius
         return self.y_ceil - lo
 
 
@@ -278,11 +304,15 @@ def fall_clearance(pose: CastingPose, centre: np.ndarray, radius: float,
 
 
 def _openings(design: Design, curve: PreCurve, pose: CastingPose,
-              core_paths: dict[int, Path]) -> tuple[tuple[Hole, ...], float]:
+              core_paths: dict[int, Path], half: str = "top"
+              ) -> tuple[tuple[Hole, ...], float]:
     """The pour at the low end face (its disk reaching POUR_GATE_MM over the body, at the
     lowest z whose fall column clears every core) and a vent over every high point of the
-    ceiling in the pose; and the pour's clearance to the cores (mm)."""
+    ceiling in the pose, through ``half`` (the top half; the bottom half for the first of two
+    pours, poured upside down, its ceiling the bottom face); and the pour's clearance to the
+    cores (to the insert's ridges, radius r + c, for pour 1) (mm)."""
     b, m = design.body, design.fabrication.mold
+    face = 1.0 if half == "top" else -1.0
     l, h, w = b.length_mm, b.height_mm, b.width_mm
     depth = min(1.0, h / 4.0)
     rp, rv = m.pour_diameter_mm / 2.0, m.vent_diameter_mm / 2.0
@@ -292,24 +322,28 @@ def _openings(design: Design, curve: PreCurve, pose: CastingPose,
         """Through the top half: down past P where the disk leaves the body (a blind floor
         there would face down when the half prints ceiling down), else into the cavity."""
         xs = np.linspace(x - r, x + r, 41)
-        yy = _top_face_y(curve, xs, h)
+        yy = curve.offset_points(xs, face * h / 2.0)[:, 1]
         inside = (abs(z) + r <= w / 2.0 and x - r >= max(0.0, float(tx_ends[0]))
                   and x + r <= min(l, float(tx_ends[1])))
-        y0 = float(yy.min()) - depth if inside else float(parting_y(curve, l, xs).min()) - 1.0
-        return Hole(kind, float(x), float(z), r, y0)
+        pp = parting_y(curve, l, xs)
+        if face > 0:
+            y0 = float(yy.min()) - depth if inside else float(pp.min()) - 1.0
+        else:
+            y0 = float(yy.max()) + depth if inside else float(pp.max()) + 1.0
+        return Hole(kind, float(x), float(z), r, y0, None, half)
 
-    tx_ends = curve.offset_points([0.0, l], h / 2)[:, 0]
+    tx_ends = curve.offset_points([0.0, l], face * h / 2)[:, 0]
     low_start = up[0] >= 0.0
     end = 0.0 if low_start else l
-    tx = float(curve.offset_points([end], h / 2)[0, 0])
+    tx = float(curve.offset_points([end], face * h / 2)[0, 0])
     gate = min(POUR_GATE_MM, rp)
     xp = tx - rp + gate if low_start else tx + rp - gate
     sign = 1.0 if up[2] >= 0 else -1.0
     zmax = max(0.0, w / 2.0 - rp)
     best = None
-    r = design.channels.radius_mm
+    r = design.channels.radius_mm + (0.0 if face > 0 else m.seat_clearance_mm)
     for zp in np.linspace(-sign * zmax, sign * zmax, max(2, int(2 * zmax / 0.5) + 1)):
-        ty = float(_top_face_y(curve, [xp], h)[0])
+        ty = float(curve.offset_points([xp], face * h / 2)[0, 1])
         c = fall_clearance(pose, np.array([xp, ty, zp]), rp, core_paths, r)
         if c >= POUR_CORE_CLEAR_MM:
             best = (float(zp), c)
@@ -318,8 +352,9 @@ def _openings(design: Design, curve: PreCurve, pose: CastingPose,
             best = (float(zp), c)
     assert best is not None
     holes = [hole("pour", xp, best[0], rp + SPIGOT_WALL_MM + m.pin_clearance_mm)]
-    pts = ceiling_maxima(curve, l, h, w, pose, design.fabrication.core.chordal_tolerance_mm)
-    xs_top = curve.offset_points([0.0, l], h / 2)[:, 0]
+    pts = ceiling_maxima(curve, l, face * h / 2, w, pose,
+                         design.fabrication.core.chordal_tolerance_mm)
+    xs_top = tx_ends
     for pt in pts:
         x = float(pt[0])
         if abs(x - xs_top[1]) < 1e-9:
@@ -405,7 +440,11 @@ def mold_plan(design: Design, core_paths: dict[int, Path]) -> MoldPlan:
     x_hi = float(max(ends[:, 0].max(), l)) + wall
     pose = casting_pose(design)
     holes_t, clearance = _openings(design, curve, pose, core_paths)
-    x_lo = min(x_lo, min(o.x - o.radius for o in holes_t) - wall)
+    two_pour = design.fabrication.core.support == "two_pour"
+    pose1 = flipped(pose) if two_pour else None
+    holes1, clearance1 = (_openings(design, curve, pose1, core_paths, "bottom")
+                          if pose1 is not None else ((), float("inf")))
+    x_lo = min(x_lo, min(o.x - o.radius for o in holes_t + holes1) - wall)
     xs = np.linspace(0.0, l, 2001)
     bot = curve.offset_points(xs, -h / 2)[:, 1]
     top = curve.offset_points(xs, h / 2)[:, 1]
@@ -429,9 +468,9 @@ def mold_plan(design: Design, core_paths: dict[int, Path]) -> MoldPlan:
     # a section must hold its groove (left), a pin clear of it, walls
     min_len = t_len + m.pin_clearance_mm + 2.0 * wall + 2.0 * r_hole
     cuts, feasible = _sections(x_lo, x_hi, bed_len, t_len, min_len,
-                               _forbidden(holes_t, wall), m.split)
+                               _forbidden(holes_t + holes1, wall), m.split)
     if m.split and not feasible:
-        bad = _forbidden(holes_t, wall)
+        bad = _forbidden(holes_t + holes1, wall)
         need = min_len + t_len
         while need < x_hi - x_lo and not _sections(x_lo, x_hi, need, t_len, min_len, bad,
                                                    True)[1]:
@@ -458,14 +497,29 @@ def mold_plan(design: Design, core_paths: dict[int, Path]) -> MoldPlan:
     up = pose.up
     lean = np.array([up[0], 0.0, up[2]])
     lean = lean / np.linalg.norm(lean) if np.linalg.norm(lean) > 0 else lean
+    margin = design.fabrication.casting.riser_margin_mm
     rims = [np.array([o.x, y_ceil, o.z]) + o.radius * lean for o in holes_t if o.kind == "vent"]
-    y1 = riser_top_y(pose, (pour.x, pour.z), rims, design.fabrication.casting.riser_margin_mm)
+    tall = riser_top_y(pose, (pour.x, pour.z), rims, margin) - y_ceil
+    riser1 = None
+    if pose1 is not None:   # the same riser must stand tall enough for both pours
+        p1 = next(o for o in holes1 if o.kind == "pour")
+        rims1 = [np.array([o.x, y_floor, o.z]) + o.radius * lean * np.array([1, 0, -1])
+                 for o in holes1 if o.kind == "vent"]
+        tall = max(tall, y_floor - riser_top_y(pose1, (p1.x, p1.z), rims1, margin))
+    tall = max(tall, 1.0)
     riser = Riser(pour.x, pour.z, rp, r_out, pour.radius - m.pin_clearance_mm,
-                  y_ceil - wall / 2.0, y_ceil, max(y1, y_ceil + 1.0))
-    holes_t = tuple(Hole(o.kind, o.x, o.z, o.radius, o.y0, riser.y1 if o.kind == "pour" else
-                         None) for o in holes_t)
+                  y_ceil - wall / 2.0, y_ceil, y_ceil + tall)
+    holes_t = tuple(replace(o, top=riser.y1 if o.kind == "pour" else None) for o in holes_t)
+    if pose1 is not None:
+        riser1 = Riser(p1.x, p1.z, rp, r_out, riser.r_spigot, y_floor + wall / 2.0, y_floor,
+                       y_floor - tall)
+        holes1 = tuple(replace(o, top=riser1.y1 if o.kind == "pour" else None) for o in holes1)
+    r_ridge = r_seat + RIDGE_LIFT_MM + RIDGE_GAP_MM if two_pour else 0.0
+    y_ins = y_ceil if two_pour else 0.0   # the plate fills the cavity above P
     return MoldPlan(curve, l, x_lo, x_hi, y_floor, y_ceil, z_half, z_flange, wall, r_pin, r_hole,
                     pin_height, t_len, m.pin_clearance_mm, seats, holes_t, tuple(sections),
-                    bed_len, m.split, pose, riser, clearance)
+                    bed_len, m.split, pose, riser, clearance,
+                    design.fabrication.core.support, y_ins, r_ridge, holes1, pose1, riser1,
+                    clearance1, tuple(sorted(core_paths.items())))
 
 

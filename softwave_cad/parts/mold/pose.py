@@ -67,15 +67,24 @@ def casting_pose(design: Design, tilt_x_deg: float | None = None,
     return CastingPose(tuple(tuple(float(v) for v in row) for row in r), float(ax), float(az))
 
 
-def ceiling_maxima(curve: PreCurve, length: float, height: float, width: float,
+def flipped(pose: CastingPose) -> CastingPose:
+    """The pose turned upside down about the body axis x (design y and z reversed): the pose
+    of the first pour of the two-pour method, the bottom half on top of the insert."""
+    r = np.asarray(pose.rotation, float) @ np.diag([1.0, -1.0, -1.0])
+    return CastingPose(tuple(tuple(float(v) for v in row) for row in r), pose.tilt_x_deg,
+                       pose.tilt_z_deg)
+
+
+def ceiling_maxima(curve: PreCurve, length: float, face_offset: float, width: float,
                    pose: CastingPose, tol: float) -> list[NDArray[np.float64]]:
-    """Design points of the local maxima of the body's top face in the pose: along the top
-    face's high edge (z = +w/2 when the +z side rises), ends included (mm). The face is taken
-    as the kernels tessellate it (chordal tolerance ``tol``), so a vent covers the vertex the
-    mesh actually peaks at, not only the exact crest (they differ by up to half a chord)."""
+    """Design points of the local maxima in the pose of the body face at normal offset
+    ``face_offset`` (+h/2 the top face, -h/2 the bottom face), along its high edge (z = +w/2
+    when the +z side rises), ends included (mm). The face is taken as the kernels tessellate
+    it (chordal tolerance ``tol``), so a vent covers the vertex the mesh actually peaks at, not
+    only the exact crest (they differ by up to half a chord)."""
     up = pose.up
     zs = width / 2.0 if up[2] >= 0 else -width / 2.0
-    top = OffsetCurve2D(curve, 0.0, length, height / 2.0).sample(tol)
+    top = OffsetCurve2D(curve, 0.0, length, face_offset).sample(tol)
     f = top @ up[:2]
     idx = [i for i in range(1, len(f) - 1) if f[i] > f[i - 1] and f[i] >= f[i + 1]]
     if f[0] > f[1]:
@@ -88,7 +97,7 @@ def ceiling_maxima(curve: PreCurve, length: float, height: float, width: float,
 def riser_top_y(pose: CastingPose, pour_xz: tuple[float, float],
                 vent_tops: list[NDArray[np.float64]], margin: float) -> float:
     """Design y of the riser top at the pour (x, z) that stands ``margin`` above every vent
-    top in the casting pose (mm)."""
+    top in the casting pose (mm; below the mold when the pose is upside down)."""
     up = pose.up
     need = max(float(pose.height(np.asarray(v)[None, :])[0]) for v in vent_tops) + margin
     return float((need - up[0] * pour_xz[0] - up[2] * pour_xz[1]) / up[1])

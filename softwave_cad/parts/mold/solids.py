@@ -7,13 +7,18 @@ every feature is a vertical prism and nothing needs support.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
+import numpy as np
+
 from ...design.schema import Design
-from ...geometry.path import Path
+from ...geometry.path import Arc, Line, Path
 from ...geometry.profile import OffsetCurve2D, Polyline2D, Profile2D
 from ..body import body_part
-from ..description import Box, Cylinder, Difference, Intersection, Node, Part, Prism, Union_
+from ..description import (Box, Cylinder, Difference, Intersection, Node, Part, Prism, Sweep,
+                           Union_)
 from .placement import print_transform, riser_transform
-from .plan import OVERLAP_MM, MoldPlan, Section, mold_plan
+from .plan import OVERLAP_MM, RIDGE_LIFT_MM, MoldPlan, Section, mold_plan
 
 def _half_profile(plan: MoldPlan, half: str) -> Profile2D:
     """(x, y) outline of a half, counter-clockwise, its mold-side edge along P(x)."""
@@ -28,10 +33,11 @@ def _half_profile(plan: MoldPlan, half: str) -> Profile2D:
             OffsetCurve2D(c, l, 0.0, 0.0),
             Polyline2D((p0, a, (plan.x_lo, plan.y_floor))),
         ))
+    y_top = plan.y_insert if half == "insert" else plan.y_ceil
     return Profile2D((
         Polyline2D((a, p0)),
         OffsetCurve2D(c, 0.0, l, 0.0),
-        Polyline2D((p1, b, (plan.x_hi, plan.y_ceil), (plan.x_lo, plan.y_ceil), a)),
+        Polyline2D((p1, b, (plan.x_hi, y_top), (plan.x_lo, y_top), a)),
     ))
 
 
@@ -47,14 +53,47 @@ def _pins(plan: MoldPlan, s: Section, grow: float, y_lo: float | None, y_hi: flo
     return out
 
 
-def _half_solid(plan: MoldPlan, half: str, cavity: Node) -> Node:
-    """One whole half (all sections) with cavity, seats, pins or holes, pour and vents."""
+def lifted(path: Path, dy: float) -> Path:
+    """The path moved by ``dy`` along design y (mm)."""
+    out = []
+    for seg in path.segments:
+        if isinstance(seg, Line):
+            out.append(Line(tuple(np.add(seg.p0, (0, dy, 0))), tuple(np.add(seg.p1, (0, dy, 0)))))
+        elif isinstance(seg, Arc):
+            out.append(replace(seg, center=tuple(np.add(seg.center, (0, dy, 0)))))
+        else:
+            out.append(replace(seg, dy=seg.dy + dy))
+    return Path(tuple(out))
+
+
+def ridges(plan: MoldPlan, core_paths: dict[int, Path], cavity: Node) -> list[Node]:
+    """The insert's ridges: inside the body each core's path lifted by RIDGE_LIFT_MM and swept
+    at ``plan.ridge_radius`` (the groove bottom seat clearance + RIDGE_GAP_MM under the core,
+    the ridge meeting P at an angle); outside the body the stub seats themselves, which the
+    ridges fill so the first pour cannot run out along them."""
+    inside = [Intersection((Sweep(lifted(p, RIDGE_LIFT_MM), plan.ridge_radius, "circle"),
+                            cavity)) for _, p in sorted(core_paths.items())]
+    clip = Box((plan.x_lo, plan.y_floor - 1.0, -plan.z_half - 1.0),
+               (plan.x_hi, plan.y_ceil + 1.0, plan.z_half + 1.0))
+    return inside + [Intersection((s.node(), clip)) for s in plan.seats]
+
+
+def _half_solid(plan: MoldPlan, half: str, cavity: Node,
+                core_paths: dict[int, Path] | None = None) -> Node:
+    """One whole half (all sections) with cavity, seats, pins or holes, pour and vents; or the
+    first-pour insert (plate from P up to y_insert, ridges, pin holes)."""
     block = Prism(_half_profile(plan, half), -plan.z_half, plan.z_half)
     seats = [s.node() for s in plan.seats]
     if half == "bottom":
         pins = [p for s in plan.sections for p in _pins(plan, s, 0.0, None, None)]
         base: Node = Union_((block, *pins)) if pins else block
-        return Difference(base, (cavity, *seats))
+        first = [o.node(plan.y_floor - 1.0) for o in plan.holes_first]
+        return Difference(base, (cavity, *seats, *first))
+    if half == "insert":
+        holes = [p for s in plan.sections for p in _pins(plan, s, plan.r_hole - plan.r_pin,
+                                                        plan.y_floor, plan.y_ceil + 1.0)]
+        return Difference(Union_((block, *ridges(plan, core_paths or {}, cavity))),
+                          tuple(holes))
     holes = [p for s in plan.sections
              for p in _pins(plan, s, plan.r_hole - plan.r_pin, plan.y_floor, plan.y_ceil + 1.0)]
     openings: list[Node] = [o.node(plan.y_ceil + 1.0) for o in plan.holes]
@@ -90,14 +129,29 @@ def mold_parts(design: Design, core_paths: dict[int, Path]) -> list[Part]:
     return parts_of_plan(design, plan)
 
 
+def first_layer_part(design: Design, plan: MoldPlan) -> Part:
+    """The cured first pour of the two-pour method, in place: the body below the parting
+    surface with the seat groove of every core (minus the insert's ridges); the sprues of its
+    pour and vents cut off flush with the body. Silicone, not printed."""
+    cavity = body_part(design).solid
+    below = Prism(_half_profile(plan, "bottom"), -plan.z_half, plan.z_half)
+    grooves = ridges(plan, dict(plan.core_paths), cavity)[:len(plan.core_paths)]
+    solid = Difference(Intersection((cavity, below)), tuple(grooves))
+    return Part(name="silicone_first_pour", role="silicone_first_pour", material="silicone",
+                solid=solid)
+
+
 def parts_of_plan(design: Design, plan: MoldPlan) -> list[Part]:
-    """The description nodes of a plan (one Part per half or section)."""
+    """The description nodes of a plan (one Part per half or section; the riser; for two
+    pours the insert, whose ridges follow the plan's core paths)."""
+    core_paths = dict(plan.core_paths)
     cavity = body_part(design).solid
     pr = design.fabrication.printer
     bed = (pr.bed_x_mm, pr.bed_y_mm)
     out = []
-    for half in ("bottom", "top"):
-        whole = _half_solid(plan, half, cavity)
+    halves = ("bottom", "top", "insert") if plan.two_pour else ("bottom", "top")
+    for half in halves:
+        whole = _half_solid(plan, half, cavity, core_paths)
         n = len(plan.sections)
         for s in plan.sections:
             if n == 1:

@@ -1,0 +1,137 @@
+"""The casting plan: silicone per pour (cavity, sprue and vents, loss allowance, parts A and B),
+the ports of each network, what holds each core, and the steps a shop follows (g, mm, mm^3).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ...design.schema import Design
+from ...geometry.path import Path
+from ..description import Part
+from .plan import MoldPlan, core_points
+
+SUPPORT_STEP_MM = 5.0     # spacing of the support points listed along a seat groove
+
+
+def silicone_per_pour(design: Design, label: str, cavity_mm3: float, sprue_mm3: float
+                      ) -> dict[str, Any]:
+    """Volume and grams to mix for one pour: (cavity + sprue and vents) x (1 + loss) x density,
+    split into parts A and B by the mix ratio (by weight)."""
+    c = design.fabrication.casting
+    rho = design.body.density_kg_m3 * 1e-6        # g/mm^3
+    net = cavity_mm3 + sprue_mm3
+    mass = net * (1.0 + c.loss_allowance) * rho
+    a = mass * c.mix_ratio_a_per_b / (1.0 + c.mix_ratio_a_per_b)
+    return {"pour": label, "cavity_mm3": cavity_mm3, "sprue_and_vents_mm3": sprue_mm3,
+            "loss_allowance": c.loss_allowance, "density_g_cm3": rho * 1e3,
+            "mix_g": mass, "part_a_g": a, "part_b_g": mass - a,
+            "mix_ratio_a_per_b_by_weight": c.mix_ratio_a_per_b, "silicone": c.silicone}
+
+
+def ports(design: Design, core_paths: dict[int, Path]) -> list[dict[str, Any]]:
+    """Per network: the inlet (the channel end in the x = 0 end face) and the flush end (x = l),
+    where each stub leaves the body (design coordinates, mm)."""
+    c = design.fabrication.casting
+    out = []
+    for n, p in sorted(core_paths.items()):
+        for role, seg, pt in (("inlet", p.segments[0], p.segments[0].p1),
+                              ("flush", p.segments[-1], p.segments[-1].p0)):
+            u = np.subtract(seg.p1, seg.p0)
+            u = u / np.linalg.norm(u)
+            out.append({"network": n, "role": role, "label": f"{n}",
+                        "position_design_mm": [float(v) for v in pt],
+                        "axis": [float(v) for v in (u if role == "flush" else -u)],
+                        "channel_diameter_mm": 2 * design.channels.radius_mm,
+                        "socket_diameter_mm": c.tube_outer_diameter_mm if role == "inlet"
+                        else None,
+                        "socket_depth_mm": c.socket_depth_mm if role == "inlet" else None,
+                        "after_dissolving": "tube glued in (Sil-Poxy), Luer connector"
+                        if role == "inlet" else "plugged with Sil-Poxy"})
+    return out
+
+
+def core_support(plan: MoldPlan, core_paths: dict[int, Path], length: float
+                 ) -> dict[int, dict[str, Any]]:
+    """What holds each core in the pour. Two pours: the core lies along its whole centreline
+    inside the body in the cured first layer's groove, and its stubs in the seats; one pour:
+    only the stub seats hold it."""
+    out = {}
+    for n, pts in core_points(core_paths).items():
+        inside = pts[(pts[:, 0] >= 0.0) & (pts[:, 0] <= length)]
+        if plan.two_pour:
+            step = max(1, int(round(SUPPORT_STEP_MM / 0.5)))
+            out[n] = {"method": "two_pour", "continuous": True,
+                      "groove_radius_mm": plan.ridge_radius,
+                      "groove_centre_above_core_mm": plan.ridge_radius
+                      - (plan.seats[0].radius if plan.seats else 0.0),
+                      "support_points_design_mm": inside[::step].tolist(),
+                      "seats": "both stubs in half-round seats"}
+        else:
+            ends = [s for s in plan.seats]
+            out[n] = {"method": "stub_seats_only", "continuous": False,
+                      "support_points_design_mm": [list(s.p0) for s in ends
+                                                   if any(np.allclose(s.p0, q, atol=1.0)
+                                                          for q in pts)],
+                      "seats": "both stubs in half-round seats"}
+    return out
+
+
+def casting_steps(design: Design, plan: MoldPlan, parts: list[Part],
+                  silicone: list[dict[str, Any]]) -> list[str]:
+    """Plain-language steps from printing to connecting the tubes."""
+    c, pr = design.fabrication.casting, design.fabrication.printer
+    by_role: dict[str, list[str]] = {}
+    for p in parts:
+        by_role.setdefault(p.role, []).append(p.name)
+    prints = "; ".join(f"{len(v)} x {k.replace('_', ' ')} ({', '.join(v)})"
+                       for k, v in by_role.items())
+    up = plan.pose.as_dict()
+    steps = [
+        f"Print in PLA on the {pr.bed_x_mm:g} x {pr.bed_y_mm:g} mm bed, each part as placed in "
+        f"its STL (flat face down, no support): {prints}. Print the cores core_net1 and "
+        f"core_net2 in PVA.",
+        "Join the sections of each half by their tongues and grooves; check the pins of the "
+        "bottom half enter the holes of the top half (and of the insert) freely.",
+    ]
+    if plan.two_pour:
+        s1 = silicone[0]
+        steps += [
+            "Pour 1 (first layer): lay the insert on the bottom half (pins through its holes), "
+            "ridges down into the cavity; clamp the two together and turn them over, bottom "
+            f"half on top. Tilt the mold {up['tilt_z_deg']:g} deg so the pour end is low and "
+            f"{up['tilt_x_deg']:g} deg about the body axis (casting.pose of pour 1). Press the "
+            "riser's spigot into the pour hole of the bottom half.",
+            f"Mix {s1['part_a_g']:.1f} g part A + {s1['part_b_g']:.1f} g part B of "
+            f"{c.silicone} ({s1['mix_g']:.1f} g, {100 * c.loss_allowance:g} % allowance "
+            f"included), degas, and pour through the riser within the {c.pot_life_min:g} min "
+            "pot life until silicone stands in every vent.",
+            f"Cure about {c.cure_h:g} h at room temperature. Turn the mold back over, lift "
+            "the insert off: the first layer stays in the bottom half with a groove along "
+            "each core. Cut the sprues of its pour and vents flush.",
+            "Lay each PVA core into its groove (core_net1 in the groove that starts at the "
+            "inlet labelled 1), stubs in the seats.",
+        ]
+    lbl = "Pour 2 (second layer)" if plan.two_pour else "Pour"
+    s2 = silicone[-1]
+    steps += [
+        f"{lbl}: close the top half over the bottom half, pins in their holes; clamp. Tilt the "
+        f"mold {up['tilt_z_deg']:g} deg (pour end low) and {up['tilt_x_deg']:g} deg about the "
+        "body axis (casting.pose); press the riser into the top half's pour hole.",
+        f"Mix {s2['part_a_g']:.1f} g part A + {s2['part_b_g']:.1f} g part B of {c.silicone} "
+        f"({s2['mix_g']:.1f} g), degas, pour through the riser within {c.pot_life_min:g} min "
+        "until silicone stands in every vent; the riser stays fuller than the vents.",
+        f"Cure about {c.cure_h:g} h at room temperature, open the mold, cut the sprues flush.",
+        f"Dissolve the PVA: pump water at about {c.dissolve_water_c:g} C through each network "
+        "from its inlet (x = 0 end face) to its flush end (x = l end face) until it runs "
+        "clear; dry.",
+        "Glue the limited-strain layers (strain_layers.dxf) with the placement guide, "
+        "alternately on the top and bottom faces as labelled.",
+        f"Ports: plug each flush end with Sil-Poxy; glue a silicone tube of "
+        f"{c.tube_outer_diameter_mm:g} mm outer diameter into each inlet with Sil-Poxy "
+        f"(about {c.socket_depth_mm:g} mm deep) and fit a Luer connector; the manifest's "
+        "ports give the position of each network's inlet and flush end.",
+    ]
+    return steps
