@@ -53,6 +53,10 @@ def _pins(plan: MoldPlan, s: Section, grow: float, y_lo: float | None, y_hi: flo
     return out
 
 
+RIDGE_END_INSET_MM = 0.25   # the lifted ridge stops this short of the end faces, where the
+#                             seats (reaching OVERLAP_MM into the body) take over
+
+
 def lifted(path: Path, dy: float) -> Path:
     """The path moved by ``dy`` along design y (mm)."""
     out = []
@@ -71,8 +75,18 @@ def ridges(plan: MoldPlan, core_paths: dict[int, Path], cavity: Node) -> list[No
     at ``plan.ridge_radius`` (the groove bottom seat clearance + RIDGE_GAP_MM under the core,
     the ridge meeting P at an angle); outside the body the stub seats themselves, which the
     ridges fill so the first pour cannot run out along them."""
+    # the x = 0 end is cut on a slant (x grows as y falls) so its face, turned upside down
+    # and tilted for pour 1, leans away from the silicone instead of over it
+    yc = float(plan.parting_y(0.0)) + RIDGE_LIFT_MM
+    y0, y1 = plan.y_floor - 1.0, plan.y_ceil + 1.0
+    slant = 1.5 * np.tan(np.radians(plan.pose.tilt_z_deg)) if plan.pose else 0.0
+    x_at = lambda y: RIDGE_END_INSET_MM - slant * (y - yc)  # noqa: E731
+    slab = Prism(Profile2D((Polyline2D(((x_at(y0), y0), (plan.length - RIDGE_END_INSET_MM, y0),
+                                        (plan.length - RIDGE_END_INSET_MM, y1), (x_at(y1), y1),
+                                        (x_at(y0), y0))),)),
+                 -plan.z_half - 1.0, plan.z_half + 1.0)
     inside = [Intersection((Sweep(lifted(p, RIDGE_LIFT_MM), plan.ridge_radius, "circle"),
-                            cavity)) for _, p in sorted(core_paths.items())]
+                            cavity, slab)) for _, p in sorted(core_paths.items())]
     clip = Box((plan.x_lo, plan.y_floor - 1.0, -plan.z_half - 1.0),
                (plan.x_hi, plan.y_ceil + 1.0, plan.z_half + 1.0))
     return inside + [Intersection((s.node(), clip)) for s in plan.seats]
@@ -135,7 +149,7 @@ def first_layer_part(design: Design, plan: MoldPlan) -> Part:
     pour and vents cut off flush with the body. Silicone, not printed."""
     cavity = body_part(design).solid
     below = Prism(_half_profile(plan, "bottom"), -plan.z_half, plan.z_half)
-    grooves = ridges(plan, dict(plan.core_paths), cavity)[:len(plan.core_paths)]
+    grooves = ridges(plan, dict(plan.core_paths), cavity)
     solid = Difference(Intersection((cavity, below)), tuple(grooves))
     return Part(name="silicone_first_pour", role="silicone_first_pour", material="silicone",
                 solid=solid)
