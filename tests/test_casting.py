@@ -26,7 +26,9 @@ def paths_of(d):
 
 
 def pockets(d, plan):
-    meshes = [build_mesh(p.solid, TOL) for p in parts_of_plan(d, plan)]
+    """Air pockets of the last pour (the insert belongs to pour 1 of two)."""
+    meshes = [build_mesh(p.solid, TOL) for p in parts_of_plan(d, plan)
+              if p.role != "mold_insert"]
     cols = [build_mesh(c, TOL) for c in plan.opening_columns()]
     space = fill_space(build_mesh(body_part(d).solid, TOL), cols, meshes)
     return air_pockets(space, plan.pose.up, plan.y_ceil)
@@ -115,3 +117,64 @@ def test_riser_stands_above_every_vent_in_the_pose():
         top = np.array([r.x, r.y1, r.z]) @ up
         for v in (h for h in plan.holes if h.kind == "vent"):
             assert top >= np.array([v.x, plan.y_ceil, v.z]) @ up + d.fabrication.casting.riser_margin_mm - 1e-9
+
+
+# ---------------------------------------------------------------- two pours
+def test_first_layer_volume_is_the_lower_half_minus_the_grooves_by_pappus():
+    """Straight body: the cured first layer is w l h/2 minus, along every core inside the body,
+    the circular segment of the lifted ridge below P (Pappus: the segment's centroid is offset
+    only in y, so each line and arc in the plane sweeps area x length); the ends (seats, end
+    cuts) differ by at most one ridge disk 1 mm long per stub end."""
+    from softwave_cad.kernels.tube import circle_segments
+    from softwave_cad.parts.mold.plan import RIDGE_LIFT_MM
+    from softwave_cad.parts.molds import first_layer_part
+
+    d = design("straight", fabrication__printer__bed_x_mm=400.0,
+               fabrication__core__support="two_pour")
+    paths = paths_of(d)
+    plan = mold_plan(d, paths)
+    assert plan.two_pour
+    rho, dl = plan.ridge_radius, RIDGE_LIFT_MM
+    assert rho - dl == pytest.approx(d.channels.radius_mm + d.fabrication.mold.seat_clearance_mm
+                                     + 0.05)
+    seg = rho**2 * np.arccos(dl / rho) - dl * np.sqrt(rho**2 - dl**2)
+    stub = d.fabrication.core.stub_length_mm
+    inside = sum(p.length - 2 * stub for p in paths.values())
+    b = d.body
+    exact = b.width_mm * b.length_mm * b.height_mm / 2 - seg * inside
+    layer = build_mesh(first_layer_part(d, plan).solid, TOL)
+    n = circle_segments(rho, TOL)
+    deficit = (np.pi * rho**2 - 0.5 * n * rho**2 * np.sin(2 * np.pi / n)) * inside
+    ends = 4 * np.pi * rho**2 * 1.0
+    assert abs(layer.volume - exact) <= deficit + ends
+    assert deficit + ends < 0.1 * seg * inside   # the grooves' closed form decides, not slack
+
+
+def test_first_pour_vents_are_needed_and_the_core_support_is_the_whole_groove():
+    from softwave_cad.parts.mold.casting import core_support
+
+    d = design("straight", fabrication__printer__bed_x_mm=400.0,
+               fabrication__core__support="two_pour")
+    paths = paths_of(d)
+    plan = mold_plan(d, paths)
+    parts = parts_of_plan(d, plan)
+    first = [build_mesh(p.solid, TOL) for p in parts if p.role in ("mold_bottom", "mold_insert")]
+    body = build_mesh(body_part(d).solid, TOL)
+
+    def pour1(pl):
+        cols = [build_mesh(c, TOL) for c in pl.opening_columns(first=True)]
+        return air_pockets(fill_space(body, cols, first), pl.pose_first.up, pl.y_floor, -1)
+
+    assert pour1(plan).pockets == 0
+    # the bottom half's vent removed from the openings (the mold keeps its hole, so the air
+    # would reach the hole but nothing lets it out): trapped at the corner it vented
+    no_vent = replace(plan, holes_first=tuple(h for h in plan.holes_first if h.kind == "pour"))
+    res = pour1(no_vent)
+    assert res.pockets >= 1
+    sup = core_support(plan, paths, d.body.length_mm)
+    for n, p in paths.items():
+        assert sup[n]["method"] == "two_pour" and sup[n]["continuous"]
+        pts = np.asarray(sup[n]["support_points_design_mm"])
+        # points every 5 mm along the whole centreline inside the body
+        assert len(pts) >= 0.9 * (p.length - 2 * d.fabrication.core.stub_length_mm) / 5.0
+        assert pts[:, 0].min() < 10 and pts[:, 0].max() > d.body.length_mm - 10

@@ -102,7 +102,7 @@ class Core(_Strict):
     chordal_tolerance_mm: float = Field(0.02, gt=0, le=1,
                                         description="max chord error of mesh tessellation, mm")
     support: Literal["two_pour", "standoffs"] = Field(
-        "two_pour", description="what holds the cores in the pour: two_pour (a cured first "
+        "standoffs", description="what holds the cores in the pour: two_pour (a cured first "
         "layer with a seat groove, poured against a printed insert) or standoffs (PVA legs)")
 
 

@@ -26,6 +26,7 @@ from ..kernels.meshdata import MeshData
 
 SIDEWAYS = 1e-9       # faces with up-component above SIDEWAYS are ceiling
 LEVEL = 1e-12         # a face whose up-component is within this of 1 is level
+AREA_EPS_MM2 = 1e-6   # a "pocket" of slivers smaller than this has no area to hold air
 
 
 @dataclass(frozen=True)
@@ -106,7 +107,9 @@ def air_pockets(space: MeshData, up: NDArray[np.float64], open_y: float, side: i
         nb = np.unique(np.concatenate([indices[indptr[i]:indptr[i + 1]] for i in pv]))
         nb = nb[drained[nb]]
         spill = float(h[nb].min()) if nb.size else -np.inf
-        keep_pocket[j] = bool(level[labels == j].any()) or top_h - spill > min_depth
+        area = float(0.5 * area2[ids][labels == j].sum())
+        keep_pocket[j] = area > AREA_EPS_MM2 and (bool(level[labels == j].any())
+                                                  or top_h - spill > min_depth)
     if not keep_pocket.any():
         return AirTrap(0, 0.0, 0.0, ceiling_mm2, None, len(v))
     sel = keep_pocket[labels]

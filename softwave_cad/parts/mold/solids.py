@@ -75,15 +75,29 @@ def ridges(plan: MoldPlan, core_paths: dict[int, Path], cavity: Node) -> list[No
     at ``plan.ridge_radius`` (the groove bottom seat clearance + RIDGE_GAP_MM under the core,
     the ridge meeting P at an angle); outside the body the stub seats themselves, which the
     ridges fill so the first pour cannot run out along them."""
-    # the x = 0 end is cut on a slant (x grows as y falls) so its face, turned upside down
-    # and tilted for pour 1, leans away from the silicone instead of over it
-    yc = float(plan.parting_y(0.0)) + RIDGE_LIFT_MM
-    y0, y1 = plan.y_floor - 1.0, plan.y_ceil + 1.0
-    slant = 1.5 * np.tan(np.radians(plan.pose.tilt_z_deg)) if plan.pose else 0.0
-    x_at = lambda y: RIDGE_END_INSET_MM - slant * (y - yc)  # noqa: E731
-    slab = Prism(Profile2D((Polyline2D(((x_at(y0), y0), (plan.length - RIDGE_END_INSET_MM, y0),
-                                        (plan.length - RIDGE_END_INSET_MM, y1), (x_at(y1), y1),
-                                        (x_at(y0), y0))),)),
+    # each end is cut square to the stub, like the seat's own end (so the seat, reaching
+    # OVERLAP_MM into the body, overlaps it all round), leaning at least atan(1.5 tan tilt_z)
+    # at x = 0 and never back at x = l, so that upside down and tilted for pour 1 the cut
+    # leans away from the silicone instead of over it
+    c = plan.curve
+    lean = np.arctan(1.5 * np.tan(np.radians(plan.pose.tilt_z_deg))) if plan.pose else 0.0
+    a0 = max(float(np.arctan(c.dy(0.0))), float(lean))
+    al = min(float(np.arctan(c.dy(plan.length))), 0.0)
+    p0 = np.array([0.0, float(c.y(0.0))]) + RIDGE_END_INSET_MM * np.array([np.cos(a0),
+                                                                             np.sin(a0)])
+    pl = np.array([plan.length, float(c.y(plan.length))]) - RIDGE_END_INSET_MM * np.array(
+        [np.cos(al), np.sin(al)])
+    band = 2.0 * plan.ridge_radius      # the slanted cut spans the stub's ridge only
+    y_bot, y_top = plan.y_floor - 1.0, plan.y_ceil + 1.0
+
+    def at(p: np.ndarray, a: float, y: float) -> tuple[float, float]:
+        return (float(p[0] - (y - p[1]) * np.tan(a)), float(y))
+
+    lo0, hi0, lol, hil = p0[1] - band, p0[1] + band, pl[1] - band, pl[1] + band
+    quad = [(at(p0, a0, lo0)[0], y_bot), (at(pl, al, lol)[0], y_bot), at(pl, al, lol),
+            at(pl, al, hil), (at(pl, al, hil)[0], y_top), (at(p0, a0, hi0)[0], y_top),
+            at(p0, a0, hi0), at(p0, a0, lo0), (at(p0, a0, lo0)[0], y_bot)]
+    slab = Prism(Profile2D((Polyline2D(tuple(quad)),)),
                  -plan.z_half - 1.0, plan.z_half + 1.0)
     inside = [Intersection((Sweep(lifted(p, RIDGE_LIFT_MM), plan.ridge_radius, "circle"),
                             cavity, slab)) for _, p in sorted(core_paths.items())]
