@@ -8,11 +8,12 @@ import json
 
 import numpy as np
 import pytest
+from support import design_from, run_cli
 
-from conftest import design_from, run_cli
+from softwave_cad.foundation.errors import InputError, SoftwaveError
+from softwave_cad.layout.rules import make_layout
 from softwave_cad.pipeline.pipeline import build
-from softwave_cad.foundation.errors import SoftwaveError
-from softwave_cad.layout.windows import make_layout
+from softwave_cad.predict.discrete import discrete_working_point
 from softwave_cad.wave.schedule_of import nominal_pressure_of
 
 TABLES_ONLY = [("tables", "stage_tables")]
@@ -28,16 +29,17 @@ def test_tables_read_back(tmp_path, straight):
     for row, c in zip(rows, lay.channels):
         assert float(row["x_mm"]) == pytest.approx(c.x_mm, abs=1e-6)
         assert row["side"] in ("top", "bottom")
-        assert float(row["shift_mm"]) == pytest.approx(float(row["x_mm"]) - float(row["ideal_x_mm"]),
-                                                       abs=2e-6)
+        shift = float(row["x_mm"]) - float(row["ideal_x_mm"])
+        assert float(row["shift_mm"]) == pytest.approx(shift, abs=2e-6)
     sched = np.genfromtxt(out / "pressure_schedule.csv", delimiter=",", names=True)
     assert sched.dtype.names == ("t_s", "p1_mbar", "p2_mbar")
     p0 = nominal_pressure_of(straight, lay)
+    p_hat = discrete_working_point(straight, lay).p_hat_mbar
     f = straight.wave.frequency_hz
     t = sched["t_s"]
-    assert len(t) == 101 and t[-1] == pytest.approx(1 / f)
+    assert len(t) == 100 and t[-1] == pytest.approx(0.99 / f)   # end point not repeated
     s1 = np.sin(2 * np.pi * f * t + np.pi / 2)
-    expect = p0 * np.where(s1 < 0, 1.27 * s1, s1)
+    expect = p_hat * np.where(s1 < 0, 1.27 * s1, s1)
     assert np.allclose(sched["p1_mbar"], expect, atol=1e-3)
     man = json.loads((out / "manifest.json").read_text())
     for rec in man["files"]:
@@ -80,10 +82,17 @@ def test_failed_stage_leaves_nothing(tmp_path, precurved, monkeypatch):
 
 
 def test_rebuild_replaces_previous(tmp_path, precurved):
+    """An earlier build is replaced; a file the user saved into it is never deleted: the
+    rebuild refuses naming it (issue 13), and replaces the build once the file is moved."""
     a = build(precurved, tmp_path, stages=TABLES_ONLY)
-    (a / "stale.txt").write_text("old")
+    first = (a / "manifest.json").read_text()
+    (a / "notes.txt").write_text("mine")
+    with pytest.raises(InputError, match="notes.txt: was not written by the earlier build"):
+        build(precurved, tmp_path, stages=TABLES_ONLY)
+    assert (a / "notes.txt").read_text() == "mine" and (a / "manifest.json").read_text() == first
+    (a / "notes.txt").unlink()
     b = build(precurved, tmp_path, stages=TABLES_ONLY)
-    assert a == b and not (b / "stale.txt").exists()
+    assert a == b and (b / "manifest.json").read_text() != first  # new timings: a new build
     assert sorted(p.name for p in tmp_path.iterdir()) == ["precurved"]
 
 

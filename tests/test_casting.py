@@ -116,7 +116,8 @@ def test_riser_stands_above_every_vent_in_the_pose():
         r = plan.riser
         top = np.array([r.x, r.y1, r.z]) @ up
         for v in (h for h in plan.holes if h.kind == "vent"):
-            assert top >= np.array([v.x, plan.y_ceil, v.z]) @ up + d.fabrication.casting.riser_margin_mm - 1e-9
+            margin = d.fabrication.casting.riser_margin_mm
+            assert top >= np.array([v.x, plan.y_ceil, v.z]) @ up + margin - 1e-9
 
 
 # ---------------------------------------------------------------- two pours

@@ -9,10 +9,10 @@ import pytest
 from click.testing import CliRunner
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from support import examples, run_cli
 
 from softwave_cad.analysis.data_io import read_csv, read_npz, read_wave_data, write_csv
-from softwave_cad.analysis.identify import (coefficient_transformation, identify,
-                                            synthetic_wave)
+from softwave_cad.analysis.identify import coefficient_transformation, identify, synthetic_wave
 from softwave_cad.cli import cli
 from softwave_cad.foundation.errors import InputError
 from softwave_cad.wave.locomotion import analytic_twr
@@ -48,7 +48,7 @@ def test_coefficient_transformation_closed_form():
     assert um == pytest.approx(complex(-1.5, -2.5))
 
 
-@settings(max_examples=20, deadline=None)
+@settings(max_examples=examples(20), deadline=None)
 @given(st.floats(0.05, 3.0), st.floats(-np.pi, np.pi), st.floats(0.0, 3.0),
        st.floats(-np.pi, np.pi))
 def test_exact_recovery_known_k_and_f(ap, php, am, phm):
@@ -188,12 +188,12 @@ def test_reader_errors(tmp_path):
 def test_cli_analyze_json_and_output(tmp_path):
     up, um = 1.2 * np.exp(0.5j), 0.3
     data = _write_record(tmp_path / "w.csv", T, X, synthetic_wave(T, X, up, um, K, W))
-    out = tmp_path / "fit.json"
+    out = tmp_path / "fit"
     res = CliRunner().invoke(cli, ["analyze", str(data), "--frequency", "0.25", "--json",
                                    "-o", str(out)])
     assert res.exit_code == 0, res.output
     d = json.loads(res.output)
-    assert json.loads(out.read_text()) == d
+    assert json.loads((out / "analysis.json").read_text()) == d
     for key in ("twr", "direction", "u_plus_abs", "u_minus_abs", "wavenumber_per_mm",
                 "frequency_hz", "deviation_mm", "residual_rms_mm"):
         assert key in d
@@ -217,8 +217,6 @@ def test_cli_analyze_design_wavenumber(tmp_path):
 
 
 def test_cli_bad_data_exit_2(tmp_path):
-    import subprocess
-    import sys
     good = synthetic_wave(T, X, 1.0, 0.0, K, W)
     y = good.copy()
     y[:, 0] = np.nan
@@ -229,11 +227,10 @@ def test_cli_bad_data_exit_2(tmp_path):
         (_write_record(tmp_path / "few.csv", T, X[:5], good[:, :5]), [], "fewer samples"),
         (_write_record(tmp_path / "ill.csv", T, X / 100.0, good),
          ["--frequency", "0.25", "--design", "templates/straight.toml"], "ill-conditioned"),
-        (tmp_path / "missing.csv", [], "not found"),
+        (tmp_path / "missing.csv", [], "no such file"),
     ]
     for path, extra, words in cases:
-        proc = subprocess.run([sys.executable, "-c", "from softwave_cad.cli import main; main()",
-                               "analyze", str(path), *extra], capture_output=True, text=True)
+        proc = run_cli("analyze", str(path), *extra)
         assert proc.returncode == 2, (words, proc.stderr)
         lines = proc.stderr.strip().splitlines()
         assert len(lines) == 1 and words in lines[0] and "Traceback" not in proc.stderr

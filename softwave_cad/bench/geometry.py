@@ -10,19 +10,27 @@ pruned with per-triangle bounding spheres (provably the nearest triangle is kept
 
 from __future__ import annotations
 
-import importlib.util
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
+from .. import occ as occ_kernel
 from ..design.schema import Design
+from ..foundation.tolerances import TOL
+from ..geometry.path import Path as GPath
+from ..kernels.mesh import build_mesh
 from ..kernels.meshdata import MeshData
+from ..layout.rules import make_layout
+from ..parts.cores import core_parts, sweep_exact_volume
 from ..parts.description import Part, Sweep
+from ..routing.networks import route_networks
 from .chart import save_chart
+from .designs import template_design
 from .timing import measure, write_csv
 
 TOLERANCES = (0.2, 0.1, 0.05, 0.02, 0.01)
@@ -59,7 +67,7 @@ def point_mesh_distance(points: NDArray[np.float64], mesh: MeshData,
     best = np.full(len(pts), np.inf)
     _min_pairs(best, pts, tri, pi, ti, chunk)
     # radius classes: factor 4 apart
-    cls = np.floor(np.log(np.maximum(rad, 1e-12) / max(rad.min(), 1e-12)) / np.log(4.0))
+    cls = np.floor(np.log(np.maximum(rad, TOL.zero) / max(rad.min(), TOL.zero)) / np.log(4.0))
     for c in np.unique(cls):
         ids = np.flatnonzero(cls == c)
         sub = cKDTree(cen[ids])
@@ -106,21 +114,17 @@ def hausdorff(a: MeshData, b: MeshData, count: int = 2000, seed: int = 0) -> flo
 
 
 def occ_available() -> bool:
-    """Whether the OCC adapter (kernels/occ.py) and cadquery are installed."""
-    return (importlib.util.find_spec("softwave_cad.kernels.occ") is not None
-            and importlib.util.find_spec("OCP") is not None)
+    """Whether cadquery and its OCP are installed (the OCC kernel: ``softwave_cad.occ``)."""
+    return occ_kernel.available()
 
 
 def kernel_builders() -> dict[str, Callable[[Any, float], MeshData]]:
     """kernel name -> f(node, tol) -> MeshData; OCC builds the B-rep then tessellates."""
-    from ..kernels.mesh import build_mesh  # noqa: PLC0415
 
     out: dict[str, Callable[[Any, float], MeshData]] = {"mesh": build_mesh}
     if occ_available():
-        from ..kernels import occ  # noqa: PLC0415
-
         def occ_mesh(node: Any, tol: float) -> MeshData:
-            return occ.tessellate(occ.build_occ(node), tol, angular_tol(tol, node),
+            return occ_kernel.tessellate(occ_kernel.build_occ(node), tol, angular_tol(tol, node),
                                   relative=False)
 
         out["occ"] = occ_mesh
@@ -139,8 +143,6 @@ def core_piece(part: Part, segments: int = 9) -> Part:
     """The first ``segments`` segments of a core's path (stub, lane, fillet, crossings and
     U-turns of the first group) as a part with its exact Pappus volume; a small, fast object
     with every segment kind."""
-    from ..geometry.path import Path as GPath  # noqa: PLC0415
-    from ..parts.cores import sweep_exact_volume  # noqa: PLC0415
 
     sw = part.solid
     assert isinstance(sw, Sweep)
@@ -151,9 +153,6 @@ def core_piece(part: Part, segments: int = 9) -> Part:
 
 def template_cores(design: Design) -> list[Part]:
     """The core parts (exact Pappus volume) of a design: layout, routing, core_parts."""
-    from ..layout.windows import make_layout  # noqa: PLC0415
-    from ..parts.cores import core_parts  # noqa: PLC0415
-    from ..routing.serpentine import route_networks  # noqa: PLC0415
 
     return core_parts(design, route_networks(design, make_layout(design)))
 
@@ -201,7 +200,7 @@ def bench_part(part: Part, tolerances: tuple[float, ...], ref_tol: float,
 
 
 def equal_accuracy_ratios(rows: list[GeometryRow], fast: str = "mesh", slow: str = "occ"
-                          ) -> list[dict[str, float]]:
+                          ) -> list[dict[str, Any]]:
     """For each part and each Hausdorff distance H reached by ``fast``, the time ``slow``
     needs for the same H, interpolated log-log along its own tolerance sweep (only where H
     lies inside the range ``slow`` covered); ratio = slow time / fast time."""
@@ -255,7 +254,6 @@ def plot(rows: list[GeometryRow], path: Path) -> Path:
 
 def run(out_dir: Path, quick: bool = False) -> dict[str, Any]:
     """Bench the network-1 core of both templates; write geometry.csv and geometry.png."""
-    from .designs import template_design  # noqa: PLC0415
 
     out_dir = Path(out_dir)
     tols = QUICK_TOLERANCES if quick else TOLERANCES

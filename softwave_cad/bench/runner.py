@@ -7,13 +7,15 @@ import json
 import os
 import platform
 import time
-from datetime import datetime, timezone
+from collections.abc import Callable, Mapping
+from datetime import UTC, datetime
 from importlib import metadata
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 from ..foundation.errors import InputError
 from . import BENCHES
+from .designs import base_overrides
 
 
 def machine() -> dict[str, Any]:
@@ -33,7 +35,7 @@ def machine() -> dict[str, Any]:
                 mem = int(line.split()[1]) * 1024
     except OSError:
         pass
-    libs = {}
+    libs: dict[str, str | None] = {}
     for lib in ("numpy", "scipy", "manifold3d", "trimesh", "cadquery", "cadquery-ocp"):
         try:
             libs[lib] = metadata.version(lib)
@@ -45,16 +47,30 @@ def machine() -> dict[str, Any]:
 
 
 def run_benches(out_dir: Path, names: tuple[str, ...] = BENCHES, quick: bool = False,
-                progress: Callable[[str], None] | None = None) -> dict[str, Any]:
-    """Run each bench module's ``run(out_dir, quick)``; write and return bench.json."""
+                progress: Callable[[str], None] | None = None,
+                overrides: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """Run each bench module's ``run(out_dir, quick)``; write and return bench.json.
+
+    ``overrides`` (dotted keys, from ``--set``) change every design the benches make, under
+    the changes a bench makes itself; recorded in bench.json as ``overrides``."""
     out_dir = Path(out_dir)
     try:
         out_dir.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise InputError(f"{out_dir}: cannot create output folder ({exc.strerror})") from None
     summary: dict[str, Any] = {"machine": machine(), "quick": quick,
-                               "started": datetime.now(timezone.utc).isoformat(
-                                   timespec="seconds"), "benches": {}, "wall_s": {}}
+                               "started": datetime.now(UTC).isoformat(
+                                   timespec="seconds"), "benches": {}, "wall_s": {},
+                               "overrides": dict(overrides or {})}
+    with base_overrides(overrides):
+        _run_each(out_dir, names, quick, progress, summary)
+    (out_dir / "bench.json").write_text(json.dumps(summary, indent=2, default=_default))
+    json.loads((out_dir / "bench.json").read_text())
+    return summary
+
+
+def _run_each(out_dir: Path, names: tuple[str, ...], quick: bool,
+              progress: Callable[[str], None] | None, summary: dict[str, Any]) -> None:
     for name in names:
         if progress:
             progress(name)
@@ -62,9 +78,6 @@ def run_benches(out_dir: Path, names: tuple[str, ...] = BENCHES, quick: bool = F
         t0 = time.perf_counter()
         summary["benches"][name] = mod.run(out_dir, quick=quick)
         summary["wall_s"][name] = time.perf_counter() - t0
-    (out_dir / "bench.json").write_text(json.dumps(summary, indent=2, default=_default))
-    json.loads((out_dir / "bench.json").read_text())
-    return summary
 
 
 def _default(o: Any) -> Any:
@@ -116,10 +129,26 @@ def key_figures(summary: dict[str, Any]) -> list[tuple[str, str, str]]:
                      ", ".join(f"{k} {v:.2f}" for k, v in s["time_exponent"].items())))
     if "coldstart" in b:
         c = b["coldstart"]
-        rows += [("coldstart", "build STL / STL+STEP",
-                  f"{c['build_stl_s']:.2f} s / {c['build_stl_step_s']:.2f} s"),
+        step = (f"{c['build_stl_step_s']:.2f} s" if c["build_stl_step_s"] is not None
+                else "not run (cadquery not installed)")
+        rows += [("coldstart", "build STL / STL+STEP", f"{c['build_stl_s']:.2f} s / {step}"),
                  ("coldstart", "STL-only run imports cadquery/OCP",
                   "no" if c["stl_only_kernel_free"] else "YES (bug)")]
+    if "baseline" in b:
+        for name, t in b["baseline"]["templates"].items():
+            med, rat = t["medians_s"], t["ratios"]
+            cases = " / ".join(f"{c} {med[c]:.2f} s" for c in ("full", "bare", "cadquery",
+                                                                 "openscad") if c in med)
+            rows.append(("baseline", f"{name} whole processes (median)", cases))
+            if "full_over_bare" in rat:
+                cpu = t.get("cpu_ratios", {}).get("full_over_bare")
+                rows.append(("baseline", f"{name} full build / bare manifold3d script",
+                             f"x{rat['full_over_bare']:.2f}" + (
+                                 f" (CPU time x{cpu:.2f})" if cpu else "")))
+            for c in ("cadquery", "openscad"):
+                if f"{c}_over_full" in rat:
+                    rows.append(("baseline", f"{name} {c} / full build",
+                                 f"x{rat[f'{c}_over_full']:.2f}"))
     if "stability" in b:
         st = b["stability"]
         rows.append(("stability", f"{st['points']} points",
@@ -131,6 +160,11 @@ def key_figures(summary: dict[str, Any]) -> list[tuple[str, str, str]]:
         for bug in st["bugs"]:
             rows.append(("stability", f"BUG {bug['outcome']} in {bug['stage']}",
                          bug["detail"][:100]))
+    if "analysis" in b:
+        an = b["analysis"]
+        rows.append(("analysis", f"identify time vs frames (n^{an['time_exponent']:.2f})",
+                     ", ".join(f"{r['frames']}: {r['median_s']:.2f} s" for r in an["rows"])))
+        rows.append(("analysis", "largest U+/U- error", f"{an['max_u_error_mm']:.2e} mm"))
     return rows
 
 

@@ -6,10 +6,13 @@ from dataclasses import dataclass, field
 
 from ..design.schema import Design
 from ..foundation.errors import DesignCheckError
-from ..layout.types import Layout
-from ..layout.windows import make_layout
-from .design_checks import layout_checks
 from ..foundation.results import CheckResult
+from ..layout.rules import make_layout
+from ..layout.types import Layout
+from ..predict.checks import prediction_checks
+from .budget import budget_checks
+from .design_checks import layout_checks
+from .fabrication import fabrication_checks
 
 
 @dataclass
@@ -31,22 +34,25 @@ class CheckReport:
 def _extra_checks(design: Design, layout: Layout) -> list[CheckResult]:
     """Checks contributed by the routing, fabrication and prediction modules."""
     out: list[CheckResult] = []
-    from ..checks.fabrication import fabrication_checks  # noqa: PLC0415
     out += fabrication_checks(design, layout)
-    from ..predict.checks import prediction_checks  # noqa: PLC0415  (issue 5)
     out += prediction_checks(design, layout)
     return out
 
 
 def run_checks(design: Design, with_extras: bool = True) -> CheckReport:
-    """Make the layout and run every check; a layout that cannot be made is a failed check."""
+    """Make the layout and run every check; a layout that cannot be made is a failed check.
+
+    The bounded-work checks (``budget``) come first: a design over its limits is refused
+    before any layout or routing work, so `check` stays fast for every accepted file."""
     rep = CheckReport()
+    rep.results += budget_checks(design)
+    if not rep.passed:
+        return rep
     try:
         layout = make_layout(design)
     except DesignCheckError as exc:
         name = exc.checks[0] if exc.checks else "layout"
-        msg = str(exc).split(": ", 1)[-1]
-        rep.results.append(CheckResult(name, False, None, None, "", "", msg))
+        rep.results.append(CheckResult(name, False, None, None, "", "", exc.detail))
         return rep
     rep.layout = layout
     rep.results += layout_checks(design, layout)

@@ -1,20 +1,22 @@
 """CSG description of a solid part; kernel-neutral pure data (design coordinates, mm).
 
 A part is described once here and built by ``softwave_cad.kernels.mesh`` (manifold3d) or
-``softwave_cad.kernels.occ`` (cadquery/OCC). No geometry decision is made in a builder.
+``softwave_cad.occ`` (cadquery/OCC). No geometry decision is made in a builder.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Literal, Union
 
 import numpy as np
 
-from ..geometry.path import Path
+from ..foundation.errors import InternalError
 from ..geometry.profile import Profile2D
+from ..geometry.sweep import Sweep
 
 Vec3 = tuple[float, float, float]
+
+__all__ = ["Sweep"]  # a path swept by a profile: pure geometry (geometry.sweep), a CSG leaf here
 
 
 @dataclass(frozen=True)
@@ -33,17 +35,6 @@ class Cylinder:
 
 
 @dataclass(frozen=True)
-class Sweep:
-    """Profile swept along a G1 path; circle of ``radius`` or a teardrop with that radius
-    whose tip points +``tip`` (a unit vector normal to the path everywhere, e.g. +y)."""
-
-    path: Path
-    radius: float
-    profile: Literal["circle", "teardrop"] = "circle"
-    tip: Vec3 = (0.0, 1.0, 0.0)
-
-
-@dataclass(frozen=True)
 class Prism:
     """Profile in the (x, y) plane extruded along z from z0 to z1."""
 
@@ -54,21 +45,21 @@ class Prism:
 
 @dataclass(frozen=True)
 class Union_:
-    children: tuple["Node", ...]
+    children: tuple[Node, ...]
 
 
 @dataclass(frozen=True)
 class Difference:
-    base: "Node"
-    tools: tuple["Node", ...]
+    base: Node
+    tools: tuple[Node, ...]
 
 
 @dataclass(frozen=True)
 class Intersection:
-    children: tuple["Node", ...]
+    children: tuple[Node, ...]
 
 
-Node = Union[Box, Cylinder, Sweep, Prism, Union_, Difference, Intersection]
+Node = Box | Cylinder | Sweep | Prism | Union_ | Difference | Intersection
 
 
 @dataclass(frozen=True)
@@ -94,3 +85,9 @@ class Part:
     exact_volume_mm3: float | None = None
     section: int | None = None
     network: int | None = None
+
+    def exact_volume(self) -> float:
+        """The closed-form volume (mm^3); InternalError for a part that has none."""
+        if self.exact_volume_mm3 is None:
+            raise InternalError(f"Argument `part` {self.name!r} has to carry exact_volume_mm3.")
+        return self.exact_volume_mm3

@@ -13,6 +13,7 @@ from .placement import placed_bounds
 from .plan import GROUP, POUR_CORE_CLEAR_MM, MoldPlan, mold_plan
 from .solids import parts_of_plan
 
+
 def mold_checks(design: Design, parts: list[Part] | None = None,
                 plan: MoldPlan | None = None,
                 core_paths: dict[int, Path] | None = None) -> list[CheckResult]:

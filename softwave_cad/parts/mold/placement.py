@@ -7,6 +7,7 @@ import numpy as np
 from ..description import Part
 from .plan import MoldPlan, Section
 
+
 def print_transform(plan: MoldPlan, half: str, s: Section, bed: tuple[float, float]
                      ) -> tuple[tuple[float, ...], ...]:
     """Design -> bed: flat face down at Z = 0, footprint centred on the bed (turned 90 degrees

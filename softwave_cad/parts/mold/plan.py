@@ -23,9 +23,9 @@ import numpy as np
 
 from ...design.schema import Design
 from ...foundation.errors import DesignCheckError, FieldError
-from ...geometry.path import Line, Path
-from ...wave.precurve import PreCurve
+from ...geometry.path import Line, Path, vec3
 from ...wave.body_curve import body_curve
+from ...wave.precurve import PreCurve
 from ..body import check_no_cusp
 from ..description import Cylinder, Difference, Node, Sweep, Union_
 from .pose import CastingPose, casting_pose, ceiling_maxima, flipped, riser_top_y
@@ -228,10 +228,9 @@ def stub_lines(core_paths: dict[int, Path]) -> list[tuple[int, Line, bool]]:
     for n, p in sorted(core_paths.items()):
         for seg, start in ((p.segments[0], True), (p.segments[-1], False)):
             if not isinstance(seg, Line):
-                raise DesignCheckError(f"Check `stub_seat` failed: network {n} core path "
-                                       f"{'starts' if start else 'ends'} with a "
-                                       f"{type(seg).__name__}, not a straight stub.",
-                                       ["stub_seat"])
+                raise DesignCheckError.check_failed("stub_seat", f"network {n} core path "
+                                                    f"{'starts' if start else 'ends'} with a "
+                                                    f"{type(seg).__name__}, not a straight stub.")
             out.append((n, seg, start))
     return out
 
@@ -257,10 +256,10 @@ def _seats(design: Design, core_paths: dict[int, Path], plan_x: tuple[float, flo
         tang = np.array([1.0, float(curve.dy(end_x)), 0.0])
         tang /= np.linalg.norm(tang)
         if abs(abs(float(u @ tang)) - 1.0) > 1e-9 or abs(float(p_body[1] - curve.y(end_x))) > 1e-6:
-            raise DesignCheckError(f"Check `stub_seat` failed: network {n} stub at x = {end_x:g} "
-                                   f"does not leave along the mid-surface tangent, so it cannot "
-                                   f"sit in a half-round seat on the parting surface.",
-                                   ["stub_seat"])
+            raise DesignCheckError.check_failed(
+                "stub_seat", f"network {n} stub at x = {end_x:g} does not leave along the "
+                f"mid-surface tangent, so it cannot sit in a half-round seat on the parting "
+                f"surface.")
         face = x_lo if start else x_hi
         # distance along the stub from its body end to the plane x = face
         to_face = abs(face - p_body[0]) / abs(u[0])
@@ -271,7 +270,7 @@ def _seats(design: Design, core_paths: dict[int, Path], plan_x: tuple[float, flo
             seat_len, through = to_face + (r_seat * abs(u[1]) + 1.0) / abs(u[0]), True
         p0 = p_body - OVERLAP_MM * u
         p1 = p_body + seat_len * u
-        seats.append(Seat(tuple(map(float, p0)), tuple(map(float, p1)), r_seat, bool(through),
+        seats.append(Seat(vec3(p0), vec3(p1), r_seat, bool(through),
                           design.fabrication.core.profile))
     return tuple(seats)
 
@@ -406,7 +405,7 @@ def _sections(x_lo: float, x_hi: float, bed_len: float, t_len: float, min_len: f
         if foot - t_len < min_len:
             break
         cuts, prev, okay = [], x_lo, True
-        for i in range(1, n):
+        for _i in range(1, n):
             ideal = prev + (foot - t_len)
             lo = prev + min_len
             hi = prev + bed_len - t_len

@@ -21,7 +21,6 @@ from ...geometry.profile import OffsetCurve2D
 from ...wave.precurve import PreCurve
 
 
-
 def _rot(axis: int, angle: float) -> NDArray[np.float64]:
     c, s = np.cos(angle), np.sin(angle)
     i, j = [k for k in range(3) if k != axis]

@@ -15,10 +15,10 @@ from ...design.schema import Design
 from ...geometry.path import Arc, Line, Path
 from ...geometry.profile import OffsetCurve2D, Polyline2D, Profile2D
 from ..body import body_part
-from ..description import (Box, Cylinder, Difference, Intersection, Node, Part, Prism, Sweep,
-                           Union_)
+from ..description import Box, Cylinder, Difference, Intersection, Node, Part, Prism, Sweep, Union_
 from .placement import print_transform, riser_transform
 from .plan import OVERLAP_MM, RIDGE_LIFT_MM, MoldPlan, Section, mold_plan
+
 
 def _half_profile(plan: MoldPlan, half: str) -> Profile2D:
     """(x, y) outline of a half, counter-clockwise, its mold-side edge along P(x)."""
