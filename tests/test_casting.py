@@ -7,10 +7,10 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from conftest import design_from as design
+from support import design_from as design
 
 from softwave_cad.kernels.mesh import build_mesh
-from softwave_cad.layout.windows import make_layout
+from softwave_cad.layout.rules import make_layout
 from softwave_cad.parts.body import body_part
 from softwave_cad.parts.mold.plan import Hole, fall_clearance
 from softwave_cad.parts.mold.pose import casting_pose
@@ -126,7 +126,7 @@ def test_first_layer_volume_is_the_lower_half_minus_the_grooves_by_pappus():
     the circular segment of the lifted ridge below P (Pappus: the segment's centroid is offset
     only in y, so each line and arc in the plane sweeps area x length); the ends (seats, end
     cuts) differ by at most one ridge disk 1 mm long per stub end."""
-    from softwave_cad.kernels.tube import circle_segments
+    from softwave_cad.geometry.sweep import circle_segments
     from softwave_cad.parts.mold.plan import RIDGE_LIFT_MM
     from softwave_cad.parts.molds import first_layer_part
 

@@ -95,6 +95,20 @@ MEANINGS: dict[str, str] = {
                           "within the meshing error bound.",
     "cavity_closed_by_halves": "The closed mold leaves no gap or overlap between its parts "
                                "(cavity volume equals the body mesh volume).",
+    # casting (issue 9, molds)
+    "pour_clear_of_cores": "The stream falling from the pour in the casting pose keeps at "
+                           "least 1 mm from every core (it lands on the mold or the end wall "
+                           "silicone, never on a core).",
+    "air_trap": "No air pocket stays under the cavity ceiling in the casting pose: every "
+                "local high point of the ceiling, measured on the mold meshes, has a vent.",
+    "air_trap_area": "The largest air pocket under the cavity ceiling in the casting pose has "
+                     "no area (mm2): nothing traps air where the strain layers are glued.",
+    "first_pour_parts_disjoint": "The bottom half and the first-pour insert do not overlap "
+                                 "when closed for pour 1.",
+    "first_pour_cavity_is_the_layer": "The space pour 1 fills between the bottom half and the "
+                                      "insert is exactly the cured first layer (its volume).",
+    "first_layer_clear": "The cured first layer does not enter the top half or any core: the "
+                         "cores lie in its groove.",
     # prediction
     "predicted_twr": "The predicted traveling-wave ratio (0 = pure traveling wave, 1 = "
                      "standing wave) is at most actuation.max_predicted_twr.",
@@ -146,6 +160,12 @@ PATTERNS: list[tuple[re.Pattern[str], object]] = [
                "height."),
     (re.compile(r"mold_section_(\d+)_pins"),
      lambda m: f"Mold section {m[1]} has room for its alignment pins."),
+    (re.compile(r"air_trap_pour_(\d+)"),
+     lambda m: f"No air pocket stays under the ceiling of pour {m.group(1)} in its casting "
+               f"pose (measured on the mold meshes)."),
+    (re.compile(r"air_trap_area_pour_(\d+)"),
+     lambda m: f"The largest air pocket of pour {m.group(1)} in its casting pose has no area "
+               f"(mm2)."),
     (re.compile(r"(mold_\w+?)_on_bed"),
      lambda m: f"Mold part {m[1]} fits the printer bed in its print pose."),
     (re.compile(r"core_min_(face_wall_mm|side_wall_mm|end_wall_mm)"),

@@ -95,9 +95,9 @@ def air_trap_checks(design, plan: MoldPlan, meshes: dict[str, MeshData], roles: 
                   f"pose (tilt {pose.tilt_x_deg:g} deg about x, {pose.tilt_z_deg:g} deg about z"
                   f"{', upside down' if first else ''}), largest {res.largest_mm2:.1f} mm2 of "
                   f"{res.ceiling_mm2:.0f} mm2{where}")
-        sfx = f"_pour_{i + 1}" if len(pours) > 1 else ""
-        checks += [check(f"air_trap{sfx}", res.pockets, "<=", 0, "pockets", detail, "mold"),
-                   check(f"air_trap_area{sfx}", res.largest_mm2, "<=", 0.0, "mm2", detail,
+        sfx = f"_pour_{i + 1}" if len(pours) > 1 else ""   # air_trap_pour_1, ...
+        checks += [check("air_trap" + sfx, res.pockets, "<=", 0, "pockets", detail, "mold"),
+                   check("air_trap_area" + sfx, res.largest_mm2, "<=", 0.0, "mm2", detail,
                          "mold")]
         figs[f"pour_{i + 1}"] = {"label": label, **res.as_dict(), "pose": pose.as_dict(),
                                  "fill_space_mm3": space.volume}
