@@ -90,6 +90,8 @@ def ceiling_maxima(curve: PreCurve, length: float, face_offset: float, width: fl
         idx.insert(0, 0)
     if f[-1] > f[-2]:
         idx.append(len(f) - 1)
+    if not idx:   # level along x (no tilt about z): no single high point; vent the far end
+        idx = [len(f) - 1]
     return [np.array([top[i, 0], top[i, 1], zs]) for i in idx]
 
 
@@ -98,5 +100,6 @@ def riser_top_y(pose: CastingPose, pour_xz: tuple[float, float],
     """Design y of the riser top at the pour (x, z) that stands ``margin`` above every vent
     top in the casting pose (mm; below the mold when the pose is upside down)."""
     up = pose.up
-    need = max(float(pose.height(np.asarray(v)[None, :])[0]) for v in vent_tops) + margin
+    need = max((float(pose.height(np.asarray(v)[None, :])[0]) for v in vent_tops),
+               default=-np.inf) + margin
     return float((need - up[0] * pour_xz[0] - up[2] * pour_xz[1]) / up[1])
