@@ -44,6 +44,7 @@ import trimesh
 
 from ..design.schema import Design
 from ..design.templates import template_text
+from ..kernels.availability import occ_installed
 from ..kernels.mesh import build_mesh
 from ..parts.description import (
     Box,
@@ -66,7 +67,7 @@ SLOW_S = 60.0          # a case slower than this is timed once
 TIMEOUT_S = 900.0      # per process
 # the folder softwave_cad is imported from (site-packages, or a checkout): the generated
 # scripts import the same package
-PACKAGE_ROOT = Path(__import__("softwave_cad").__file__).resolve().parent.parent
+PACKAGE_ROOT = Path(__file__).resolve().parent.parent.parent
 COLUMNS = ("template", "case", "median_s", "cpu_median_s", "runs", "runs_s", "solids",
            "volume_rel_max",
            "exit_code", "error")
@@ -210,9 +211,10 @@ def commands(template: str, folder: Path, out: Path, scad: list[Path]
                   "-o", str(out / "full"), "-q", "--formats", "stl", *sets]],
         "bare": [[py, str(folder.parent / "bare_manifold.py"), str(folder / "parts.json"),
                   str(out / "bare")]],
-        "cadquery": [[py, str(folder.parent / "plain_cadquery.py"),
-                      str(folder / "parts.pickle"), str(out / "cadquery")]],
     }
+    if occ_installed():  # a base install (no [step] extra) has no cadquery to compare with
+        cmds["cadquery"] = [[py, str(folder.parent / "plain_cadquery.py"),
+                             str(folder / "parts.pickle"), str(out / "cadquery")]]
     exe = shutil.which("openscad")
     if exe:
         (out / "openscad").mkdir(parents=True, exist_ok=True)

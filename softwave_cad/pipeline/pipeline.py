@@ -13,11 +13,18 @@ from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from .. import __version__
 from ..checks.budget import budget_checks
 from ..checks.run import run_checks
 from ..design.schema import Design
-from ..foundation.errors import DesignCheckError, InputError, InternalError, SoftwaveError
+from ..foundation.errors import (
+    DesignCheckError,
+    InputError,
+    InternalError,
+    SoftwaveError,
+)
 from ..foundation.files import os_reason
 from ..kernels.availability import require_occ
 from ..layout.summary import layout_summary
@@ -27,11 +34,12 @@ from .context import BuildContext
 # stage name -> module under softwave_cad.pipeline exposing run(ctx); run in this order
 STAGES: list[tuple[str, str]] = [
     ("tables", "stage_tables"),
-    ("strain_layers", "stage_strain_layers"),
+    ("prediction", "stage_prediction"),
+    ("figures", "stage_figures"),  # starts a worker drawing the report's figures meanwhile
+    ("strain_layers", "stage_strain_layers"),  # hands the cut sheets to that worker too
     ("cores", "stage_cores"),
     ("molds", "stage_molds"),   # after cores: uses ctx.outputs core_paths / core_meshes
-    ("prediction", "stage_prediction"),
-    ("report", "stage_report"),
+    ("report", "stage_report"),  # collects the figures, renders the parts read back
 ]
 
 
@@ -81,6 +89,7 @@ def build(design: Design, out_root: Path, formats: tuple[str, ...] | None = None
         raise InternalError("run_checks passed without a layout")
     created = output_folder.make_root(out_root)
     tmp: Path | None = None
+    ctx: BuildContext | None = None
     try:
         output_folder.remove_stale(out_root)
         tmp = output_folder.make_temp(out_root, design.name)
@@ -98,6 +107,8 @@ def build(design: Design, out_root: Path, formats: tuple[str, ...] | None = None
         output_folder.swap_in(tmp, final, src, force)
         return final
     except BaseException as exc:
+        for stop in ctx.cleanups if ctx is not None else ():
+            stop()
         if tmp is not None:
             shutil.rmtree(tmp, ignore_errors=True)
         output_folder.remove_created(created)
@@ -153,8 +164,6 @@ def _write_manifest(ctx: BuildContext, rep: Any, source: str | None = None,
 
 
 def _json_default(o: Any) -> Any:
-    import numpy as np  # noqa: PLC0415
-
     if isinstance(o, (np.floating, np.integer)):
         return o.item()
     if isinstance(o, np.ndarray):
