@@ -83,6 +83,7 @@ class BuildContext:
     timings_s: dict[str, float] = field(default_factory=dict)
     outputs: StageOutputs = field(default_factory=StageOutputs)
     messages: list[str] = field(default_factory=list)
+    sections: dict[str, Any] = field(default_factory=dict)   # extra top-level manifest keys
     cleanups: list[Callable[[], None]] = field(default_factory=list)
 
     def add_file(self, path: Path, role: str, material: str | None = None,

@@ -12,17 +12,21 @@ ProofError.
 from __future__ import annotations
 
 import time
+from typing import Any
 
 import numpy as np
 
 from ..export.mesh_files import Y_UP_TO_Z_UP, write_3mf, write_stl
 from ..foundation.errors import DesignCheckError, ProofError
-from ..foundation.results import ProofResult
+from ..foundation.results import ProofResult, check
 from ..kernels.mesh import build_mesh
 from ..kernels.meshdata import MeshData
 from ..occ import build_occ, diagnose_step, transformed, write_step
+from ..parts.body import body_part
 from ..parts.description import Part
-from ..parts.molds import MoldPlan, mold_checks, mold_plan, parts_of_plan
+from ..parts.mold.casting import casting_steps, core_support, ports, silicone_per_pour
+from ..parts.molds import MoldPlan, first_layer_part, mold_checks, mold_plan, parts_of_plan
+from ..proof.air_trap import air_pockets, fill_space
 from ..proof.assembly_file import prove_assembly_file
 from ..proof.assembly_proof import assembly_proof
 from ..proof.mesh_proof import abs_volume_error_bound, prove_file_of_mesh
@@ -31,15 +35,21 @@ from ..proof.step_proof import step_bbox_tolerance, step_proof_checks
 from .context import BuildContext, required
 
 ASSEMBLY = "assembly.3mf"
+INSERT_LIFT_MM = 20.0     # gap above the riser top at which assembly.3mf shows the insert
 
 
 def expected_genus(plan: MoldPlan, part: Part) -> int:
     """Through holes of a part: pour, vents and pin holes of the top half in its x range."""
-    if "top" not in part.name:
-        return 0
-    idx = int(part.name.rsplit("_", 1)[1]) if part.name[-1].isdigit() else None
-    secs = [s for s in plan.sections if idx is None or s.index == idx]
+    if part.role == "mold_riser":
+        return 1
+    secs = [s for s in plan.sections if part.section is None or s.index == part.section]
     x0, x1 = min(s.x0 for s in secs), max(s.x1 for s in secs)
+    if part.role == "mold_bottom":    # pour 1 of two goes through the bottom half
+        return sum(1 for h in plan.holes_first if x0 < h.x < x1)
+    if part.role == "mold_insert":    # pin holes only
+        return 2 * len(secs)
+    if part.role != "mold_top":
+        return 0
     holes = sum(1 for h in plan.holes if x0 < h.x < x1)
     return holes + 2 * len(secs)
 
@@ -57,6 +67,41 @@ def _step(ctx: BuildContext, part: Part, matrix, bbox, mesh_volume: float, tol: 
                          f"{', '.join(c.name for c in proof.failed)}.")
     ctx.add_file(path, "mold", "PLA", solid=part.name, proof=proof.as_dict(), kernel="occ")
     return proof
+
+
+def air_trap_checks(design, plan: MoldPlan, meshes: dict[str, MeshData], roles: dict[str, str],
+                    tol: float) -> dict[str, Any]:
+    """``air_trap`` of each pour on the real mold meshes in its casting pose: pockets (count)
+    and the largest pocket (mm^2), each a check with bound 0 (suffix ``_pour_N`` for two
+    pours)."""
+    body = build_mesh(body_part(design).solid, tol)
+    pours = []
+    if plan.two_pour:   # pour 1: bottom half upside down on the insert; pour 2: the rest
+        assert plan.pose_first is not None
+        pours.append(("pour 1 (first layer)", plan.pose_first, True,
+                      [m for k, m in meshes.items() if roles[k] in ("mold_bottom",
+                                                                      "mold_insert")]))
+    pours.append((f"pour {len(pours) + 1}" + (" (second layer)" if pours else ""), plan.pose,
+                  False, [m for k, m in meshes.items() if roles[k] != "mold_insert"]))
+    checks, figs = [], {}
+    for i, (label, pose, first, molds) in enumerate(pours):
+        cols = [build_mesh(c, tol) for c in plan.opening_columns(first=first)]
+        space = fill_space(body, cols, molds)
+        res = air_pockets(space, pose.up, plan.y_floor if first else plan.y_ceil,
+                          -1 if first else 1)
+        where = (f"; the worst at design ({', '.join(f'{v:.1f}' for v in res.worst_point)}) mm"
+                 if res.worst_point else "")
+        detail = (f"{label}: {res.pockets} air pocket(s) under the cavity ceiling in the casting "
+                  f"pose (tilt {pose.tilt_x_deg:g} deg about x, {pose.tilt_z_deg:g} deg about z"
+                  f"{', upside down' if first else ''}), largest {res.largest_mm2:.1f} mm2 of "
+                  f"{res.ceiling_mm2:.0f} mm2{where}")
+        sfx = f"_pour_{i + 1}" if len(pours) > 1 else ""   # air_trap_pour_1, ...
+        checks += [check("air_trap" + sfx, res.pockets, "<=", 0, "pockets", detail, "mold"),
+                   check("air_trap_area" + sfx, res.largest_mm2, "<=", 0.0, "mm2", detail,
+                         "mold")]
+        figs[f"pour_{i + 1}"] = {"label": label, **res.as_dict(), "pose": pose.as_dict(),
+                                 "fill_space_mm3": space.volume}
+    return {**figs, "checks": checks}
 
 
 def run(ctx: BuildContext) -> None:
@@ -104,8 +149,9 @@ def run(ctx: BuildContext) -> None:
         if "step" in ctx.formats:
             proofs["step"] = _step(ctx, part, m, printed.bbox, printed.volume, tol)
         lo, hi = mesh.bbox
-        ctx.add_solid(part.name, role=part.role, material=part.material,
-                      volume_mm3=mesh.volume, exact_volume_mm3=None, triangles=mesh.triangles,
+        ctx.add_solid(part.name, role=part.role, section=part.section, material=part.material,
+                      volume_mm3=mesh.volume, exact_volume_mm3=part.exact_volume_mm3,
+                      triangles=mesh.triangles,
                       genus=genus, bbox_mm=[list(b) for b in printed.bbox],
                       bbox_design_mm=[list(lo), list(hi)],
                       transform_design_to_print=m.tolist(), placement=place.as_dict(),
@@ -118,8 +164,25 @@ def run(ctx: BuildContext) -> None:
     ctx.timings_s["molds_files_and_proofs"] = time.perf_counter() - t_files - t_kernel
 
     ts = time.perf_counter()
-    proof = assembly_proof(d, plan, meshes, {i + 1: core_meshes[k] for i, k in
-                                             enumerate(sorted(core_meshes))}, tol)
+    roles = {p.name: p.role for p in parts}
+    trap = air_trap_checks(d, plan, meshes, roles, tol)
+    ctx.timings_s["molds_air_trap"] = time.perf_counter() - ts
+    ctx.figures["air_trap"] = {k: v for k, v in trap.items() if k != "checks"}
+    ctx.figures["mold_checks"] += [c.as_dict() for c in trap["checks"]]
+    bad = [c for c in trap["checks"] if not c.passed]
+    if bad:
+        raise DesignCheckError("mold check failed: " + "; ".join(
+            f"{c.name} = {c.figure:.4g} (bound {c.relation} {c.bound:g}): {c.detail}"
+            for c in bad), [c.name for c in bad])
+
+    ts = time.perf_counter()
+    second = {k: m for k, m in meshes.items() if roles[k] != "mold_insert"}
+    layer = build_mesh(first_layer_part(d, plan).solid, tol) if plan.two_pour else None
+    proof = assembly_proof(d, plan, second, {i + 1: core_meshes[k] for i, k in
+                                             enumerate(sorted(core_meshes))}, tol,
+                           first_pour={k: m for k, m in meshes.items()
+                                       if roles[k] in ("mold_bottom", "mold_insert")}
+                           if plan.two_pour else None, first_layer=layer)
     ctx.timings_s["molds_assembly_proof"] = time.perf_counter() - ts
     ctx.figures["assembly"] = {**proof.figures,
                                "checks": [c.as_dict() for c in proof.checks]}
@@ -128,19 +191,62 @@ def run(ctx: BuildContext) -> None:
             f"{c.name} = {c.figure:.4g} (bound {c.relation} {c.bound:.4g}): {c.detail}"
             for c in proof.failed()))
 
-    objects = {**{k: core_meshes[k] for k in sorted(core_meshes)}, **meshes}
+    # the insert is shown lifted clear above the closed mold (it and the top half take turns)
+    lift = np.eye(4)
+    lift[1, 3] = INSERT_LIFT_MM + (plan.riser.y1 if plan.riser else plan.y_ceil) - plan.y_floor
+    shown = {k: (m.transformed(lift) if roles[k] == "mold_insert" else m)
+             for k, m in meshes.items()}
+    objects = {**{k: core_meshes[k] for k in sorted(core_meshes)}, **shown}
+    if layer is not None:
+        objects["silicone_first_pour"] = layer
     cores = required(ctx.outputs.core_parts, "core_parts")
-    roles = {p.name: (p.material, p.role) for p in [*cores, *parts]}
+    mat_roles = {p.name: (p.material, p.role) for p in [*cores, *parts]}
+    mat_roles["silicone_first_pour"] = ("silicone", "silicone_first_pour")
     asm = write_3mf(ctx.out_dir / ASSEMBLY,
-                    [(k, v, None, *roles.get(k, (None, None))) for k, v in objects.items()],
+                    [(k, v, None, *mat_roles.get(k, (None, None))) for k, v in objects.items()],
                     orientation=Y_UP_TO_Z_UP)
     asm_proof = prove_assembly_file(asm, objects, Y_UP_TO_Z_UP)
     ctx.add_file(asm, "assembly (design coordinates turned z-up)", None, proof=asm_proof.as_dict(),
                  transform_design_to_file=Y_UP_TO_Z_UP.tolist(),
-                 materials={k: roles.get(k, (None, None))[0] for k in objects},
+                 materials={k: mat_roles.get(k, (None, None))[0] for k in objects},
                  transforms_design_to_print={p.name: [list(r) for r in p.print_transform]
-                                             for p in parts})
+                                             for p in parts},
+                 shown_moved_mm={k: lift[:3, 3].tolist() for k in meshes
+                                 if roles[k] == "mold_insert"})
+    if layer is not None:
+        ctx.add_solid("silicone_first_pour", role="silicone_first_pour", material="silicone",
+                      volume_mm3=layer.volume, triangles=layer.triangles,
+                      bbox_design_mm=[list(b) for b in layer.bbox], printed=False)
     f = proof.figures
+    body_mesh_v = f["body_mesh_volume_mm3"]
+    pours = []
+    if plan.two_pour:
+        layer_v = f["first_layer_volume_mm3"]
+        pours.append(silicone_per_pour(d, "pour 1 (first layer)", layer_v,
+                                       trap["pour_1"]["fill_space_mm3"] - layer_v))
+    last = trap[f"pour_{len(pours) + 1}"]
+    net = f["silicone_volume_mm3"] - (f["first_layer_volume_mm3"] if plan.two_pour else 0.0)
+    pours.append(silicone_per_pour(d, "pour 2 (second layer)" if plan.two_pour else "pour",
+                                   net, last["fill_space_mm3"] - body_mesh_v))
+    ctx.sections["casting"] = {
+        "support": d.fabrication.core.support,
+        "pose": plan.pose.as_dict(),
+        "pours": [{"pour": p["pour"], "air_trap": {k: v for k, v in trap[f"pour_{i + 1}"].items()
+                                                   if k != "pose"},
+                   "pose": trap[f"pour_{i + 1}"]["pose"],
+                   "openings": [{"kind": o.kind, "through": f"mold_{o.half}",
+                                 "centre_design_mm": [o.x, o.y0, o.z], "diameter_mm": 2 * o.radius,
+                                 "outer_end_y_mm": o.top}
+                                for o in (plan.holes_first if p["pour"].startswith("pour 1")
+                                          and plan.two_pour else plan.holes)]}
+                  for i, p in enumerate(pours)],
+        "vents": [[o.x, plan.y_ceil, o.z] for o in plan.holes if o.kind == "vent"]
+        + [[o.x, plan.y_floor, o.z] for o in plan.holes_first if o.kind == "vent"],
+        "silicone": pours,
+        "steps": casting_steps(d, plan, parts, pours),
+    }
+    ctx.sections["ports"] = ports(d, paths)
+    ctx.figures["core_support"] = core_support(plan, paths, d.body.length_mm)
     ctx.figures["cavity_volume_mm3"] = f["cavity_volume_mm3"]
     ctx.figures["body_exact_volume_mm3"] = f["body_exact_volume_mm3"]
     ctx.figures["cavity_vs_exact_relative"] = f["cavity_vs_exact_relative"]
@@ -153,4 +259,8 @@ def run(ctx: BuildContext) -> None:
         f"{f['body_exact_volume_mm3']:.0f} mm3 ({100 * f['cavity_vs_exact_relative']:+.4f} %); "
         f"silicone to mix {f['silicone_mass_g']:.1f} g "
         f"({f['silicone_volume_mm3']:.0f} mm3 at {d.body.density_kg_m3:g} kg/m3)")
+    ctx.messages.append("casting: " + "; ".join(
+        f"{p['pour']}: {p['part_a_g']:.1f} g A + {p['part_b_g']:.1f} g B" for p in pours)
+        + f" ({d.fabrication.casting.silicone}, {100 * d.fabrication.casting.loss_allowance:g} %"
+        " allowance, sprue and vents included)")
     ctx.timings_s["molds"] = time.perf_counter() - t0
