@@ -310,7 +310,7 @@ def encode_png(fig: Figure) -> tuple[bytes, tuple[int, int]]:
     buf = io.BytesIO()
     fig.savefig(buf, dpi=DPI, format="png", pil_kwargs=PNG_OPTIONS)
     w, h = fig.get_size_inches() * DPI
-    return buf.getvalue(), (round(float(w)), round(float(h)))
+    return buf.getvalue(), (int(w), int(h))  # Agg truncates the canvas size as int() does
 
 
 def draw_pictures(parts: list[LoadedPart], design, names: list[str]
