@@ -101,6 +101,24 @@ class Core(_Strict):
                                   description="length of each port stub outside the body, mm")
     chordal_tolerance_mm: float = Field(0.02, gt=0, le=1,
                                         description="max chord error of mesh tessellation, mm")
+    support: Literal["two_pour", "standoffs"] = Field(
+        "two_pour", description="what holds the cores in the mold: a groove in the cured first "
+        "pour (two_pour) or PVA legs fused to the cores (standoffs)")
+    pva_youngs_modulus_mpa: float = Field(2500.0, gt=0, le=1e6,
+                                          description="Young's modulus of the printed PVA, MPa")
+    pva_shear_modulus_mpa: float | None = Field(
+        None, gt=0, le=1e6, description="shear modulus of the PVA; default E / 2.7, MPa")
+    pva_density_kg_m3: float = Field(1230.0, gt=100, le=5000,
+                                     description="density of the printed PVA, kg/m^3")
+    max_sag_mm: float = Field(0.3, gt=0, le=100,
+                              description="largest sag of a core on its supports, mm")
+    sag_load: Literal["dry", "submerged"] = Field(
+        "dry", description="sag under the full PVA weight (dry, in the empty mold) or the net "
+        "weight once submerged in silicone (rho_pva - rho_silicone)")
+    sag_element_mm: float = Field(2.0, gt=0, le=100,
+                                  description="element length of the core's sag frame, mm")
+    standoff_diameter_mm: float = Field(1.0, gt=0, le=20,
+                                        description="diameter of a standoff leg (its pinhole), mm")
 
 
 class Mold(_Strict):

@@ -1,0 +1,167 @@
+"""Linear 3D frame of Euler-Bernoulli beam elements (pure numpy / scipy.sparse).
+
+Each element joins two nodes and carries axial force, bending about both section axes and
+torsion: 12 degrees of freedom (3 translations, 3 rotations per node). A uniform distributed
+load q (a force per length, e.g. a tube's own weight) is applied as the consistent nodal load
+(q L / 2 at each end and the fixed-end moments +- L^2/12 e1 x q_t), so nodal displacements of a
+straight beam under a uniform load are exact for any element count, and the deflection at each
+element's midpoint (cubic Hermite interpolation plus the clamped-clamped particular solution
+q_t L^4 / 384 EI) is exact too. Units: mm, N, MPa (N/mm^2), rad.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+from numpy.typing import NDArray
+
+from ..foundation.errors import InputError
+from ..foundation.tolerances import TOL
+
+
+@dataclass(frozen=True)
+class Section:
+    """Isotropic section (same I about both axes, e.g. a circle): area A (mm^2), second moment
+    I (mm^4), torsion constant J (mm^4)."""
+
+    area: float
+    inertia: float
+    torsion: float
+
+    @staticmethod
+    def circle(radius: float) -> "Section":
+        """A solid circle of ``radius`` mm: A = pi r^2, I = pi r^4 / 4, J = pi r^4 / 2."""
+        return Section(np.pi * radius**2, np.pi * radius**4 / 4.0, np.pi * radius**4 / 2.0)
+
+
+@dataclass(frozen=True)
+class FrameSolution:
+    """Nodal displacements u (n, 3) mm, rotations (n, 3) rad, reactions (n, 6) N / N mm at
+    constrained DOFs (0 elsewhere), and the transverse deflection at each element's midpoint
+    (m, 3) mm."""
+
+    displacement: NDArray[np.float64]
+    rotation: NDArray[np.float64]
+    reaction: NDArray[np.float64]
+    midpoint_displacement: NDArray[np.float64]
+
+    @property
+    def max_deflection_mm(self) -> float:
+        """Largest displacement magnitude over nodes and element midpoints, mm."""
+        a = np.linalg.norm(self.displacement, axis=1).max(initial=0.0)
+        b = np.linalg.norm(self.midpoint_displacement, axis=1).max(initial=0.0)
+        return float(max(a, b))
+
+
+def _local_axes(d: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Per element (m, 3, 3): rows e1 (along the element), e2, e3 (orthonormal, normal to it)."""
+    e1 = d / np.linalg.norm(d, axis=1, keepdims=True)
+    ref = np.where((np.abs(e1[:, 2]) < 0.9)[:, None], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0])
+    e2 = np.cross(ref, e1)
+    e2 /= np.linalg.norm(e2, axis=1, keepdims=True)
+    return np.stack([e1, e2, np.cross(e1, e2)], axis=1)
+
+
+def _local_stiffness(length: NDArray[np.float64], e: float, g: float, s: Section
+                     ) -> NDArray[np.float64]:
+    """(m, 12, 12) stiffness in local axes; DOF order (u1 v1 w1 tx1 ty1 tz1, u2 ... tz2)."""
+    L = np.asarray(length, float)
+    k = np.zeros((len(L), 12, 12))
+    ea, gj, ei = e * s.area / L, g * s.torsion / L, e * s.inertia
+    for i, j, c in ((0, 0, ea), (0, 6, -ea), (6, 6, ea), (3, 3, gj), (3, 9, -gj), (9, 9, gj)):
+        k[:, i, j] = c
+        k[:, j, i] = c
+    # bending in the local x-y plane (v, tz) and the x-z plane (w, ty; opposite sign of slope)
+    a, b, c2 = 12 * ei / L**3, 6 * ei / L**2, ei / L
+    for v, t, sg in ((1, 5, 1.0), (2, 4, -1.0)):
+        idx = [v, t, v + 6, t + 6]
+        kb = np.array([[a, sg * b, -a, sg * b],
+                       [sg * b, 4 * c2, -sg * b, 2 * c2],
+                       [-a, -sg * b, a, -sg * b],
+                       [sg * b, 2 * c2, -sg * b, 4 * c2]])      # (4, 4, m)
+        for p in range(4):
+            for q in range(4):
+                k[:, idx[p], idx[q]] = kb[p, q]
+    return k
+
+
+def solve_frame(nodes: NDArray[np.float64], elements: NDArray[np.int64], youngs_mpa: float,
+                shear_mpa: float, section: Section, load_per_mm: NDArray[np.float64],
+                fixed: dict[int, tuple[int, ...]],
+                point_loads: dict[int, NDArray[np.float64]] | None = None,
+                springs: list[tuple[int, NDArray[np.float64], float]] | None = None
+                ) -> FrameSolution:
+    """Static solution of the frame under a uniform load per length ``load_per_mm`` (3,) N/mm
+    on every element plus forces ``point_loads`` (node -> (3,) N). ``fixed`` maps a node to its
+    constrained DOFs (0-2 translations x, y, z, 3-5 rotations); ``springs`` are point supports
+    (node, unit direction, stiffness N/mm) resisting translation along their direction (their
+    reaction is in ``reaction`` as -k (u . d) d). Raises InputError when the
+    supports leave a mechanism (singular K)."""
+    x = np.asarray(nodes, float)
+    el = np.asarray(elements, int)
+    q = np.asarray(load_per_mm, float)
+    n = len(x)
+    if len(el) == 0:
+        raise InputError("Argument `elements` has to hold at least one element.")
+    d = x[el[:, 1]] - x[el[:, 0]]
+    lens = np.linalg.norm(d, axis=1)
+    if lens.min() <= TOL.length_mm:
+        raise InputError("Argument `elements` has to join distinct nodes.")
+    r = _local_axes(d)                                          # (m, 3, 3)
+    t = np.zeros((len(el), 12, 12))
+    for blk in range(4):
+        t[:, 3 * blk:3 * blk + 3, 3 * blk:3 * blk + 3] = r
+    kg = np.einsum("mji,mjk,mkl->mil", t, _local_stiffness(lens, youngs_mpa, shear_mpa,
+                                                             section), t)
+    dof = np.concatenate([6 * el[:, :1] + np.arange(6), 6 * el[:, 1:] + np.arange(6)], axis=1)
+    rows = [np.repeat(dof, 12, axis=1).ravel()]
+    cols = [np.tile(dof, (1, 12)).ravel()]
+    vals = [kg.reshape(len(el), -1).ravel()]
+    e1 = r[:, 0]
+    qt = q[None, :] - (e1 @ q)[:, None] * e1                    # transverse load (m, 3)
+    mom = lens[:, None] ** 2 / 12.0 * np.cross(e1, qt)
+    fe = np.concatenate([np.outer(lens / 2, q), mom, np.outer(lens / 2, q), -mom], axis=1)
+    f = np.bincount(dof.ravel(), fe.ravel(), minlength=6 * n)
+    for i, p in (point_loads or {}).items():
+        f[6 * i:6 * i + 3] += np.asarray(p, float)
+    for i, dvec, ks in springs or ():
+        dv = np.asarray(dvec, float) / np.linalg.norm(dvec)
+        dof = np.arange(6 * i, 6 * i + 3)
+        rows.append(np.repeat(dof, 3))
+        cols.append(np.tile(dof, 3))
+        vals.append((ks * np.outer(dv, dv)).ravel())
+    k = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                      shape=(6 * n, 6 * n))
+    fixed_dofs = np.array(sorted({6 * i + j for i, js in fixed.items() for j in js}), int)
+    free = np.setdiff1d(np.arange(6 * n), fixed_dofs)
+    u = np.zeros(6 * n)
+    kff = k[free][:, free].tocsc()
+    try:
+        lu = spla.splu(kff)
+        u[free] = lu.solve(f[free])
+    except RuntimeError as exc:
+        raise InputError("Argument `fixed` has to hold the frame (the stiffness is singular: "
+                         "a mechanism).") from exc
+    if not np.all(np.isfinite(u)) or np.linalg.norm(kff @ u[free] - f[free]) > \
+            1e-6 * max(np.linalg.norm(f[free]), TOL.zero):
+        raise InputError("Argument `fixed` has to hold the frame (the stiffness is singular: "
+                         "a mechanism).")
+    react = np.zeros(6 * n)
+    react[fixed_dofs] = (k @ u - f)[fixed_dofs]
+    for i, dvec, ks in springs or ():
+        dv = np.asarray(dvec, float) / np.linalg.norm(dvec)
+        react[6 * i:6 * i + 3] -= ks * (dv @ u[6 * i:6 * i + 3]) * dv
+    ei = youngs_mpa * section.inertia
+    ut = u.reshape(n, 6)
+    # transverse displacement at each element's midpoint: Hermite cubic of the nodal values
+    # plus the particular solution of the element's own load (clamped-clamped, q L^4 / 384 EI);
+    # d(u)/ds of the centreline at a node is (rotation x e1)
+    ua, ub = ut[el[:, 0], :3], ut[el[:, 1], :3]
+    slope_a = np.cross(ut[el[:, 0], 3:], e1)
+    slope_b = np.cross(ut[el[:, 1], 3:], e1)
+    mid = 0.5 * (ua + ub) + lens[:, None] / 8.0 * (slope_a - slope_b) \
+        + qt * lens[:, None] ** 4 / (384.0 * ei)
+    return FrameSolution(ut[:, :3].copy(), ut[:, 3:].copy(), react.reshape(n, 6), mid)
