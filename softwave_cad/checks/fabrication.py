@@ -28,8 +28,14 @@ def _cores(design: Design, layout: Layout, paths: Paths) -> list[CheckResult]:
     from ..parts.cores import core_fit_checks, core_parts  # noqa: PLC0415
     from ..routing.comb import comb_fingers  # noqa: PLC0415
 
+    from ..parts.core_print import print_checks  # noqa: PLC0415
+    from ..parts.core_support import sag_checks  # noqa: PLC0415
+    from ..parts.cores import core_supports  # noqa: PLC0415
+
     fingers = comb_fingers(design, layout) if design.channels.topology == "comb" else None
-    return core_fit_checks(design, core_parts(design, paths, fingers))
+    supports = core_supports(design, paths, fingers, layout)
+    return (core_fit_checks(design, core_parts(design, paths, fingers, supports))
+            + sag_checks(design, supports) + print_checks(design))
 
 
 def _mold(design: Design, layout: Layout, paths: Paths) -> list[CheckResult]:

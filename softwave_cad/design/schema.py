@@ -119,6 +119,9 @@ class Core(_Strict):
                                   description="element length of the core's sag frame, mm")
     standoff_diameter_mm: float = Field(1.0, gt=0, le=20,
                                         description="diameter of a standoff leg (its pinhole), mm")
+    pva_max_strain: float = Field(0.01, gt=0, le=0.5,
+                                  description="largest elastic strain of the printed PVA (a "
+                                  "flat-printed core bent onto a pre-curve), dimensionless")
 
 
 class Mold(_Strict):
@@ -139,6 +142,8 @@ class Printer(_Strict):
     bed_x_mm: float = Field(gt=0, le=2000, description="bed size along its x, mm")
     bed_y_mm: float = Field(gt=0, le=2000, description="bed size along its y, mm")
     max_height_mm: float = Field(gt=0, le=2000, description="max print height, mm")
+    layer_mm: float = Field(0.2, gt=0, le=2, description="first-layer height, mm (bed "
+                            "contact is the part's section at half of it)")
 
 
 class StrainLayer(_Strict):

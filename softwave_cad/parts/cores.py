@@ -12,7 +12,12 @@ from ..design.schema import Design
 from ..geometry.path import Arc, Path, PrecurveRun
 from ..kernels.tube import profile_area, tip_frames
 from ..foundation.errors import InputError
-from .description import Node, Part, Sweep, Union_
+from ..layout.types import Layout
+from ..routing.comb import comb_volume
+from ..wave.body_curve import body_curve
+from .core_print import developed_paths, is_precurved
+from .core_support import CoreSupport, core_support, leg_nodes, leg_overlap_mm3, legs_volume_mm3
+from .description import Cylinder, Node, Part, Sweep, Union_
 
 TIP = (0.0, 1.0, 0.0)  # teardrop tip up (design +y), i.e. up on the bed
 # design (x, y, z) -> print (x, -z, y): the mid-surface lies flat, design y is print height
@@ -116,13 +121,29 @@ def sweep_support(sweep: Sweep, directions: NDArray[np.float64]) -> NDArray[np.f
 
 
 def sweeps_of(node: Node) -> list[Sweep]:
-    """The sweeps a core is made of: one (serpentine) or a union of sweeps (comb)."""
+    """The sweeps a core is made of: one (serpentine) or a union of sweeps (comb), without
+    its standoff legs (cylinders)."""
     if isinstance(node, Sweep):
         return [node]
-    if isinstance(node, Union_) and all(isinstance(c, Sweep) for c in node.children):
-        return list(node.children)  # type: ignore[arg-type]
-    raise InputError(f"Argument `node` has to be a Sweep or a union of sweeps, not "
-                     f"{type(node).__name__}.")
+    if isinstance(node, Union_) and all(isinstance(c, (Sweep, Cylinder))
+                                        for c in node.children):
+        return [c for c in node.children if isinstance(c, Sweep)]
+    raise InputError(f"Argument `node` has to be a Sweep or a union of sweeps and cylinders, "
+                     f"not {type(node).__name__}.")
+
+
+def legs_of(node: Node) -> list[Cylinder]:
+    """The standoff legs (cylinders) of a core."""
+    return [c for c in node.children if isinstance(c, Cylinder)] \
+        if isinstance(node, Union_) else []
+
+
+def cylinder_support(cyl: Cylinder, directions: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Support function of a flat-ended cylinder: max(p0 . d, p1 . d) + a sqrt(1 - (e . d)^2)."""
+    p0, p1 = np.asarray(cyl.p0, float), np.asarray(cyl.p1, float)
+    e = (p1 - p0) / np.linalg.norm(p1 - p0)
+    d = np.asarray(directions, float).reshape(-1, 3)
+    return np.maximum(d @ p0, d @ p1) + cyl.radius * np.sqrt(np.clip(1 - (d @ e) ** 2, 0, None))
 
 
 def exact_bbox(solid: Node, matrix: NDArray[np.float64] | None = None
@@ -133,7 +154,8 @@ def exact_bbox(solid: Node, matrix: NDArray[np.float64] | None = None
     rot = m[:3, :3]
     # axis k of the transformed frame is the design direction rot[k]
     dirs = np.vstack([rot, -rot])
-    sup = np.max([sweep_support(sw, dirs) for sw in sweeps_of(solid)], axis=0)
+    sup = np.max([sweep_support(sw, dirs) for sw in sweeps_of(solid)]
+                 + [cylinder_support(c, dirs) for c in legs_of(solid)], axis=0)
     hi = sup[:3] + m[:3, 3]
     lo = -sup[3:] + m[:3, 3]
     return tuple(map(float, lo)), tuple(map(float, hi))
@@ -189,26 +211,76 @@ def print_transform(design: Design, sweep: Node) -> NDArray[np.float64]:
     return m
 
 
-def core_parts(design: Design, paths: dict[int, Path],
-               fingers: dict[int, list[Path]] | None = None) -> list[Part]:
-    """``core_net1``, ``core_net2``: role "core", material "PVA", exact volume, bed placement.
-    With ``fingers`` (comb topology) a core is the union of its lane and finger sweeps."""
+def _core_solid(design: Design, path: Path, fingers: list[Path] | None,
+                legs: tuple[Node, ...]) -> tuple[Node, float]:
+    """A core's solid (sweeps, fingers, legs) and its exact volume (mm^3)."""
     core = design.fabrication.core
     r = design.channels.radius_mm
+    sw = Sweep(path, r, core.profile, TIP)
+    if fingers is None:
+        exact = sweep_exact_volume(sw)
+        kids: tuple[Node, ...] = (sw,)
+    else:
+        exact = comb_volume(r, path, fingers)
+        kids = (sw,) + tuple(Sweep(f, r, core.profile, TIP) for f in fingers)
+    return (Union_(kids + legs) if len(kids + legs) > 1 else sw), exact
+
+
+def _developed_legs(design: Design, support: CoreSupport) -> tuple[Node, ...]:
+    """The legs of a developed (flat-printed) core: at s(x) of their node, straight along -y
+    (bottom face) or +y to the flat face at h/2, so every bottom leg ends on the bed."""
+    cv = body_curve(design)
+    h = design.body.height_mm
+    out = []
+    for lg in support.legs:
+        s = float(cv.arc_length(0.0, lg.p0[0]))
+        sgn = -1.0 if lg.face == "bottom" else 1.0
+        p0 = (s, 0.0, lg.p0[2])
+        out.append(Cylinder(p0, (s, sgn * h / 2.0, lg.p0[2]), lg.radius))
+    return tuple(out)
+
+
+def core_supports(design: Design, paths: dict[int, Path],
+                  fingers: dict[int, list[Path]] | None = None, layout: Layout | None = None,
+                  pose: NDArray[np.float64] | None = None, method: str | None = None
+                  ) -> dict[str, CoreSupport]:
+    """Support and sag of ``core_net<n>`` for each network (``core_support.core_support``)."""
+    return {f"core_net{n}": core_support(design, [paths[n]] + list((fingers or {}).get(n, [])),
+                                         layout, pose, method) for n in sorted(paths)}
+
+
+def core_parts(design: Design, paths: dict[int, Path],
+               fingers: dict[int, list[Path]] | None = None,
+               supports: dict[str, CoreSupport] | None = None) -> list[Part]:
+    """``core_net1``, ``core_net2``: role "core", material "PVA", exact volume, bed placement.
+    With ``fingers`` (comb topology) a core is the union of its lane and finger sweeps; with
+    ``supports`` holding standoff legs, of those too. On a pre-curved body the printed solid
+    is the core developed flat (``core_print``), bent into place when cast."""
+    r = design.channels.radius_mm
+    prof = design.fabrication.core.profile
+    dev, dev_f = developed_paths(design, paths, fingers) if is_precurved(design) \
+        else (None, None)
     parts = []
     for n in sorted(paths):
-        sw = Sweep(paths[n], r, core.profile, TIP)
-        solid: Node = sw
-        exact = sweep_exact_volume(sw)
-        if fingers is not None:
-            from ..routing.comb import comb_volume  # noqa: PLC0415
-
-            solid = Union_((sw,) + tuple(Sweep(f, r, core.profile, TIP) for f in fingers[n]))
-            exact = comb_volume(r, paths[n], fingers[n])
-        m = print_transform(design, solid)
-        parts.append(Part(name=f"core_net{n}", role="core", material="PVA", solid=solid,
+        name = f"core_net{n}"
+        sup = (supports or {}).get(name)
+        legs = leg_nodes(sup) if sup is not None else ()
+        fs = None if fingers is None else fingers[n]
+        solid, exact = _core_solid(design, paths[n], fs, legs)
+        legs_v = 0.0 if sup is None else legs_volume_mm3(sup, r, prof)
+        printed, printed_v = None, None
+        if dev is not None:
+            dlegs = _developed_legs(design, sup) if sup is not None else ()
+            printed, printed_v = _core_solid(design, dev[n], None if dev_f is None
+                                             else dev_f[n], dlegs)
+            printed_v += legs_v if sup is None else sum(
+                np.pi * lg.radius**2 * design.body.height_mm / 2.0
+                - leg_overlap_mm3(lg.radius, r, prof, lg.face == "top") for lg in sup.legs)
+        m = print_transform(design, solid if printed is None else printed)
+        parts.append(Part(name=name, role="core", material="PVA", solid=solid,
                           print_transform=tuple(tuple(map(float, row)) for row in m),
-                          exact_volume_mm3=exact))
+                          exact_volume_mm3=exact + legs_v, print_solid=printed,
+                          print_exact_volume_mm3=printed_v))
     return parts
 
 
@@ -222,7 +294,7 @@ def core_fit_checks(design: Design, parts: list[Part]) -> list[CheckResult]:
     pr = design.fabrication.printer
     out = []
     for p in parts:
-        sw = p.solid
+        sw = p.printed.solid
         ang, wx, wy, over = bed_fit(sw, pr.bed_x_mm, pr.bed_y_mm)
         out.append(check(f"{p.name}_fits_bed", over, "<=", 0.0, "mm", group="printer",
                          detail=f"{p.name} footprint {wx:.1f} x {wy:.1f} mm (best rotation "

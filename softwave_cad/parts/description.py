@@ -87,3 +87,15 @@ class Part:
     print_transform: tuple[tuple[float, ...], ...] = field(
         default=tuple(tuple(r) for r in np.eye(4).tolist()))
     exact_volume_mm3: float | None = None
+    # the solid written for printing when it differs from ``solid`` (e.g. a pre-curved core
+    # printed developed flat and bent into place), with its own exact volume; None: ``solid``
+    print_solid: "Node | None" = None
+    print_exact_volume_mm3: float | None = None
+
+    @property
+    def printed(self) -> "Part":
+        """This part as printed: ``print_solid`` (when set) as its solid."""
+        if self.print_solid is None:
+            return self
+        return Part(self.name, self.role, self.material, self.print_solid, self.print_transform,
+                    self.print_exact_volume_mm3)

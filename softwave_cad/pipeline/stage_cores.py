@@ -12,10 +12,14 @@ import numpy as np
 from ..foundation.errors import DesignCheckError, ProofError
 from ..export.mesh_files import write_3mf, write_stl
 from ..kernels.mesh import build_mesh
-from ..parts.cores import core_fit_checks, core_length, core_parts, exact_bbox
+from ..parts.core_print import bend_strain
+from ..parts.core_support import sag_checks
+from ..parts.cores import (core_fit_checks, core_length, core_parts, core_supports, exact_bbox,
+                          legs_of, sweeps_of)
+from ..proof.print_pose import print_pose_figures, read_triangles
 from ..kernels.tube import tip_twist
 from ..parts.cores import TIP
-from ..parts.description import Part, Sweep
+from ..parts.description import Part, Sweep, Union_
 from ..proof.mesh_proof import diagnose_file, proof_checks, require, volume_bound
 from ..routing import route_networks, routing_checks
 from ..routing.serpentine import routing_frame
@@ -101,7 +105,14 @@ def run(ctx: BuildContext) -> None:
         from ..routing.comb import comb_fingers  # noqa: PLC0415
 
         fingers = comb_fingers(d, ctx.layout)
-    parts = core_parts(d, paths, fingers)
+    supports = core_supports(d, paths, fingers, ctx.layout)
+    sag = sag_checks(d, supports)
+    ctx.figures["core_sag_checks"] = [c.as_dict() for c in sag]
+    bad = [c for c in sag if not c.passed]
+    if bad:
+        raise DesignCheckError("; ".join(f"Check `{c.name}` failed: {c.detail}" for c in bad),
+                               [c.name for c in bad])
+    parts = core_parts(d, paths, fingers, supports)
     fit = core_fit_checks(d, parts)
     ctx.figures["core_fit_checks"] = [c.as_dict() for c in fit]
     for c in fit:
@@ -111,13 +122,21 @@ def run(ctx: BuildContext) -> None:
 
     meshes = {}
     t_mesh_total, t_occ_total = 0.0, 0.0
-    for part in parts:
+    for placed in parts:
+        part = placed.printed          # the solid as printed (developed on a pre-curved body)
         m = np.asarray(part.print_transform, float)
         ts = time.perf_counter()
         mesh = build_mesh(part.solid, tol)
         t_mesh = time.perf_counter() - ts
         t_mesh_total += t_mesh
-        meshes[part.name] = mesh
+        # the placed core's channel (tubes without standoff legs: the assembly proves the
+        # silicone walls around the channels; the legs are listed in the manifest)
+        tubes = placed.solid if not legs_of(placed.solid) else Union_(
+            tuple(sweeps_of(placed.solid)))
+        channel = tubes.children[0] if isinstance(tubes, Union_) and \
+            len(tubes.children) == 1 else tubes
+        meshes[part.name] = mesh if (placed.print_solid is None and channel is placed.solid) \
+            else build_mesh(channel, tol)
         bound = volume_bound(part, tol)
         bbox_print = exact_bbox(part.solid, m)
         printed = mesh.transformed(m)
@@ -135,7 +154,8 @@ def run(ctx: BuildContext) -> None:
         if "step" in ctx.formats:
             proofs["step"], occ_vol, t_occ = _step(ctx, part, m, bbox_print, tol)
             t_occ_total += t_occ
-        lo, hi = mesh.bbox
+        lo, hi = meshes[part.name].bbox
+        pose = print_pose_figures(read_triangles(stl), d.fabrication.printer.layer_mm)
         ctx.add_solid(
             part.name, role=part.role, material=part.material,
             volume_mm3=mesh.volume, exact_volume_mm3=part.exact_volume_mm3,
@@ -145,6 +165,11 @@ def run(ctx: BuildContext) -> None:
             triangles=mesh.triangles,
             bbox_mm=[list(b) for b in printed.bbox], bbox_design_mm=[list(lo), list(hi)],
             transform_design_to_print=m.tolist(), build_time_mesh_s=t_mesh,
+            printed_developed=placed.print_solid is not None,
+            exact_volume_placed_mm3=placed.exact_volume_mm3,
+            bed_contact_mm2=pose["bed_contact_mm2"], overhang_mm2=pose["overhang_mm2"],
+            overhang_first_layer_mm2=pose["overhang_first_layer_mm2"],
+            support=supports[part.name].as_dict(),
             checks={fmt: {k: v["passed"] for k, v in pr["checks"].items()}
                     for fmt, pr in proofs.items()},
             proofs=proofs)
@@ -154,4 +179,6 @@ def run(ctx: BuildContext) -> None:
     ctx.artifacts["core_paths"] = paths
     ctx.artifacts["core_fingers"] = fingers
     ctx.artifacts["core_parts"] = parts
+    ctx.artifacts["core_supports"] = supports
+    ctx.figures["core_bend_strain"] = bend_strain(d)
     ctx.artifacts["core_meshes"] = meshes
