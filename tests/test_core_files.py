@@ -96,8 +96,12 @@ def test_precurved_template_stl_proofs(tmp_path):
         assert rec["volume_mm3"] < rec["exact_volume_mm3"]          # inscribed
         lo, hi = rec["bbox_mm"]
         assert lo[2] == pytest.approx(0.0, abs=d.fabrication.core.chordal_tolerance_mm)
-        # the pre-curved core rises and falls with y0: height 2 (a0 + r) minus the end sag
-        assert hi[2] - lo[2] > 2 * routing_frame(d).curve.a0
+        # the pre-curved core is printed developed flat (core_print): one tube high, while
+        # the placed core rises and falls with y0 (design bbox: 2 (a0 + r) minus the end sag)
+        assert hi[2] - lo[2] == pytest.approx(2 * d.channels.radius_mm, abs=0.03)
+        dlo, dhi = rec["bbox_design_mm"]
+        assert dhi[1] - dlo[1] > 2 * routing_frame(d).curve.a0
+        assert rec["printed_developed"]
 
 
 def test_bed_placement_flat_rotated_and_overhang():

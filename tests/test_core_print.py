@@ -1,0 +1,97 @@
+"""Cores as printed and as held: the pre-curved core printed developed flat, standoff legs
+fused to the cores, and the print-pose figures measured on the written files."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import design_from
+
+from softwave_cad.checks.run import run_checks
+from softwave_cad.layout.windows import make_layout
+from softwave_cad.parts.core_print import bend_strain, developed_paths
+from softwave_cad.pipeline import stage_cores
+from softwave_cad.pipeline.context import BuildContext
+from softwave_cad.proof.print_pose import print_pose_figures, read_triangles
+from softwave_cad.routing import route_networks
+
+
+def run_stage(tmp_path, design) -> BuildContext:
+    ctx = BuildContext(design=design, layout=make_layout(design), out_dir=tmp_path,
+                       formats=("stl",))
+    stage_cores.run(ctx)
+    return ctx
+
+
+def test_print_pose_figures_of_a_box_and_a_rod():
+    import trimesh
+
+    box = trimesh.creation.box((10.0, 20.0, 5.0))
+    f = print_pose_figures(np.asarray(box.triangles), 0.2)
+    assert f["bed_contact_mm2"] == pytest.approx(200.0, rel=1e-9)
+    assert f["overhang_mm2"] == 0.0 and f["overhang_first_layer_mm2"] == pytest.approx(200.0)
+    rod = trimesh.creation.cylinder(radius=1.0, height=100.0, sections=256)
+    rod.apply_transform(trimesh.transformations.rotation_matrix(np.pi / 2, (0, 1, 0)))
+    f = print_pose_figures(np.asarray(rod.triangles), 0.2)
+    # chord at z = 0.1 of a unit circle lying on the bed, times its length
+    assert f["bed_contact_mm2"] == pytest.approx(2 * np.sqrt(1 - 0.9**2) * 100, rel=2e-3)
+    # faces 45 deg or more below horizontal above the first layer: the arc from 36.87 deg
+    # (z = 0.2) to 45 deg off the bottom on both sides, times the length
+    band = 2 * (np.pi / 4 - np.arccos(0.8)) * 100
+    assert f["overhang_mm2"] == pytest.approx(band, rel=0.1)
+
+
+def test_developed_core_keeps_the_length():
+    d = design_from("precurved")
+    paths = route_networks(d, make_layout(d))
+    dev, _ = developed_paths(d, paths)
+    for n in paths:
+        assert dev[n].length == pytest.approx(paths[n].length, abs=0.01)
+        pts = dev[n].sample(0.01)[0]
+        assert np.ptp(pts[:, 1]) < 1e-9      # flat
+    # r / R_min, R_min = 1 / (sqrt(2) A k^2)
+    k = 2 * np.pi / 140.0
+    assert bend_strain(d) == pytest.approx(1.0 * np.sqrt(2) * 2.0 * k**2, rel=1e-12)
+    assert bend_strain(design_from("straight")) == 0.0
+
+
+def test_bend_strain_check_fails_above_the_pva_limit():
+    res = {c.name: c for c in run_checks(design_from(
+        "precurved", fabrication__core__pva_max_strain=0.004)).results}
+    assert not res["core_bend_strain"].passed
+    res = {c.name: c for c in run_checks(design_from("precurved")).results}
+    assert res["core_bend_strain"].passed and res["core_sag"].passed
+    assert res["core_sag"].figure < 1e-6
+
+
+def test_precurved_cores_print_flat_without_support(tmp_path):
+    d = design_from("precurved")
+    ctx = run_stage(tmp_path, d)
+    for n in (1, 2):
+        rec = ctx.solids[f"core_net{n}"] if isinstance(ctx.solids, dict) else None
+        tri = read_triangles(tmp_path / f"core_net{n}.stl")
+        height = np.ptp(tri[:, :, 2])
+        assert height == pytest.approx(2 * d.channels.radius_mm, abs=0.03)
+        f = print_pose_figures(tri, 0.2)
+        length = route_networks(d, make_layout(d))[n].length
+        # the first layer lays a 0.87 mm chord (r = 1) under the whole core
+        assert f["bed_contact_mm2"] > 0.8 * 2 * np.sqrt(1 - 0.9**2) * length
+        if rec is not None:
+            assert rec["bed_contact_mm2"] == pytest.approx(f["bed_contact_mm2"])
+            assert rec["support"]["method"] == "two_pour"
+
+
+def test_standoff_legs_fused_and_on_the_bed(tmp_path):
+    d = design_from("straight", fabrication__core__support="standoffs")
+    ctx = run_stage(tmp_path, d)
+    sups = ctx.artifacts["core_supports"]
+    for n in (1, 2):
+        sup = sups[f"core_net{n}"]
+        assert sup.sag_mm <= d.fabrication.core.max_sag_mm and sup.legs
+        tri = read_triangles(tmp_path / f"core_net{n}.stl")
+        f = print_pose_figures(tri, 0.2)
+        # the core stands on its leg feet: n legs x pi a^2 on the bed
+        a = d.fabrication.core.standoff_diameter_mm / 2
+        assert f["bed_contact_mm2"] == pytest.approx(len(sup.legs) * np.pi * a**2, rel=0.05)
+        # feet h/2 below the tube axis: tube top at h/2 + r
+        assert np.ptp(tri[:, :, 2]) == pytest.approx(d.body.height_mm / 2 + 1.0, abs=0.03)
