@@ -3,6 +3,10 @@ fused to the cores, and the print-pose figures measured on the written files."""
 
 from __future__ import annotations
 
+import re
+import shutil
+import subprocess
+
 import numpy as np
 import pytest
 from conftest import design_from
@@ -81,17 +85,65 @@ def test_precurved_cores_print_flat_without_support(tmp_path):
             assert rec["support"]["method"] == "two_pour"
 
 
-def test_standoff_legs_fused_and_on_the_bed(tmp_path):
+def test_standoff_legs_fused_posts_up_and_touching_the_mold(tmp_path):
     d = design_from("straight", fabrication__core__support="standoffs")
     ctx = run_stage(tmp_path, d)
     sups = ctx.artifacts["core_supports"]
+    recs = {r["name"]: r for r in ctx.solids}
     for n in (1, 2):
-        sup = sups[f"core_net{n}"]
+        name = f"core_net{n}"
+        sup = sups[name]
         assert sup.sag_mm <= d.fabrication.core.max_sag_mm and sup.legs
-        tri = read_triangles(tmp_path / f"core_net{n}.stl")
+        tri = read_triangles(tmp_path / f"{name}.stl")
         f = print_pose_figures(tri, 0.2)
-        # the core stands on its leg feet: n legs x pi a^2 on the bed
-        a = d.fabrication.core.standoff_diameter_mm / 2
-        assert f["bed_contact_mm2"] == pytest.approx(len(sup.legs) * np.pi * a**2, rel=0.05)
-        # feet h/2 below the tube axis: tube top at h/2 + r
+        # printed upside down: the tube lies on the bed, the legs stand up as posts h / 2
+        # from the axis, so the part is h / 2 + r tall and the tube's chord is on the bed
         assert np.ptp(tri[:, :, 2]) == pytest.approx(d.body.height_mm / 2 + 1.0, abs=0.03)
+        length = route_networks(d, make_layout(d))[n].length
+        assert f["bed_contact_mm2"] > 0.8 * 2 * np.sqrt(1 - 0.9**2) * length
+        # one shell (legs fused), exact volume = tube + legs - the legs' part inside the tube
+        rec = recs[name]
+        assert rec["proofs"]["stl"]["checks"]["one_shell"]["passed"]
+        assert rec["exact_volume_mm3"] == pytest.approx(
+            rec["exact_volume_placed_mm3"], rel=1e-12)
+        pins = rec["support"]["pinholes"]
+        assert len(pins) == len(sup.legs) and all(p["face"] == "bottom" for p in pins)
+    # the legs touch the mold's cavity floor and never run into it
+    from softwave_cad.parts.molds import mold_parts
+    from softwave_cad.kernels.mesh import build_mesh
+
+    paths = ctx.artifacts["core_paths"]
+    molds = {p.name: build_mesh(p.solid, 0.02) for p in mold_parts(d, paths)}
+    legs = ctx.artifacts["core_leg_meshes"]
+    fig = stage_cores.standoff_mold_overlap(legs, molds, sups, 0.02)
+    assert fig["standoffs_in_mold_mm3"] <= fig["bound_mm3"]
+    # a leg 0.5 mm too long runs into the floor: refused
+    from softwave_cad.foundation.errors import ProofError
+    from softwave_cad.parts.core_support import CoreSupport, Leg
+    from softwave_cad.parts.description import Cylinder
+
+    lg = sups["core_net1"].legs[0]
+    long_leg = Cylinder(lg.p0, (lg.p1[0], lg.p1[1] - 0.5, lg.p1[2]), lg.radius)
+    bad = {"x": build_mesh(long_leg, 0.02)}
+    one = {"core_net1": CoreSupport("standoffs", (lg,), 0.0, 0.0, 0.0, (0.0, -1.0, 0.0))}
+    with pytest.raises(ProofError, match="run"):
+        stage_cores.standoff_mold_overlap(bad, molds, one, 0.02)
+
+
+@pytest.mark.skipif(shutil.which("prusa-slicer") is None, reason="prusa-slicer not installed")
+def test_prusaslicer_adds_no_support_to_the_precurved_core(tmp_path):
+    """PrusaSlicer at 0.2 mm layers on a 256 mm bed: the same filament with and without
+    --support-material (before: 6272 mm with supports against 1516 mm without)."""
+    d = design_from("precurved")
+    run_stage(tmp_path, d)
+    used = []
+    for extra in ([], ["--support-material"]):
+        out = tmp_path / f"c{len(extra)}.gcode"
+        subprocess.run(["prusa-slicer", "--export-gcode", "--layer-height", "0.2",
+                        "--first-layer-height", "0.2", "--bed-shape",
+                        "0x0,256x0,256x256,0x256", "--dont-arrange", *extra, "-o", str(out),
+                        str(tmp_path / "core_net1.stl")], check=True, capture_output=True,
+                       timeout=600)
+        m = re.search(r"^; filament used \[mm\] = ([0-9.]+)", out.read_text(), re.M)
+        used.append(float(m.group(1)))
+    assert used[0] > 1000 and used[1] == pytest.approx(used[0], rel=1e-3)

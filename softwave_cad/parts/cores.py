@@ -198,12 +198,18 @@ def _rz(ang: float) -> NDArray[np.float64]:
     return np.array([[c, -s, 0, 0], [s, c, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1.0]])
 
 
-def print_transform(design: Design, sweep: Node) -> NDArray[np.float64]:
-    """Design -> bed: mid-surface flat, rotated in the plane to fit, centred on the bed,
-    lowest point at z = 0."""
+# the same, upside down: design (x, y, z) -> print (x, z, -y) (legs on the bottom face up)
+TO_BED_FLIPPED = np.diag([1.0, -1.0, -1.0, 1.0]) @ TO_BED
+
+
+def print_transform(design: Design, sweep: Node, flipped: bool = False
+                    ) -> NDArray[np.float64]:
+    """Design -> bed: mid-surface flat (``flipped``: design -y up), rotated in the plane to
+    fit, centred on the bed, lowest point at z = 0."""
     pr = design.fabrication.printer
     ang, *_ = bed_fit(sweep, pr.bed_x_mm, pr.bed_y_mm)
-    m = _rz(ang) @ TO_BED
+    # mirroring y turns the fitted rotation the other way: R(-a) M = M R(a)
+    m = _rz(-ang if flipped else ang) @ (TO_BED_FLIPPED if flipped else TO_BED)
     lo, hi = exact_bbox(sweep, m)
     centre = 0.5 * (np.asarray(lo) + np.asarray(hi))
     shift = np.array([pr.bed_x_mm / 2 - centre[0], pr.bed_y_mm / 2 - centre[1], -lo[2]])
@@ -273,10 +279,14 @@ def core_parts(design: Design, paths: dict[int, Path],
             dlegs = _developed_legs(design, sup) if sup is not None else ()
             printed, printed_v = _core_solid(design, dev[n], None if dev_f is None
                                              else dev_f[n], dlegs)
-            printed_v += legs_v if sup is None else sum(
-                np.pi * lg.radius**2 * design.body.height_mm / 2.0
-                - leg_overlap_mm3(lg.radius, r, prof, lg.face == "top") for lg in sup.legs)
-        m = print_transform(design, solid if printed is None else printed)
+            if sup is not None:   # developed legs: h / 2 long, straight along y
+                printed_v += sum(np.pi * lg.radius**2 * design.body.height_mm / 2.0
+                                 - leg_overlap_mm3(lg.radius, r, prof, lg.face == "top")
+                                 for lg in sup.legs)
+        # standoff legs on the bottom face print as posts standing up from the tube lying on
+        # the bed (the core upside down); otherwise the core lies as placed, design +y up
+        flip = sup is not None and any(lg.face == "bottom" for lg in sup.legs)
+        m = print_transform(design, solid if printed is None else printed, flip)
         parts.append(Part(name=name, role="core", material="PVA", solid=solid,
                           print_transform=tuple(tuple(map(float, row)) for row in m),
                           exact_volume_mm3=exact + legs_v, print_solid=printed,

@@ -11,9 +11,11 @@ import numpy as np
 
 from ..foundation.errors import DesignCheckError, ProofError
 from ..export.mesh_files import write_3mf, write_stl
-from ..kernels.mesh import build_mesh
+from ..foundation.tolerances import TOL
+from ..kernels.mesh import build_mesh, to_manifold
+from ..kernels.meshdata import MeshData
 from ..parts.core_print import bend_strain
-from ..parts.core_support import sag_checks
+from ..parts.core_support import CoreSupport, leg_nodes, sag_checks
 from ..parts.cores import (core_fit_checks, core_length, core_parts, core_supports, exact_bbox,
                           legs_of, sweeps_of)
 from ..proof.print_pose import print_pose_figures, read_triangles
@@ -66,6 +68,25 @@ def _step(ctx: BuildContext, part: Part, matrix: np.ndarray, bbox, tol: float
     proof["diagnosis"] = diag.as_dict()
     ctx.add_file(path, "core", "PVA", solid=part.name, proof=proof, kernel="occ")
     return proof, vol, t_occ
+
+
+def standoff_mold_overlap(leg_meshes: dict[str, MeshData], mold_meshes: dict[str, MeshData],
+                          supports: dict[str, CoreSupport], tol: float
+                          ) -> dict[str, Any]:
+    """Volume the standoff legs share with the closed mold (design coordinates, mm^3): their
+    feet only touch the cavity face, so it is at most the feet's area times the faces'
+    chordal tolerance (a tessellated face lies within tol of the exact one)."""
+    shared = 0.0
+    for lm in leg_meshes.values():
+        legs = to_manifold(lm, "standoffs")
+        for mm in mold_meshes.values():
+            shared += float((legs ^ to_manifold(mm, "mold")).volume())
+    feet = sum(np.pi * lg.radius**2 for s in supports.values() for lg in s.legs)
+    bound = feet * (tol + TOL.stl_bbox_mm)
+    if shared > bound:
+        raise ProofError(f"standoffs: the legs run {shared:.3g} mm^3 into the mold (bound "
+                         f"{bound:.3g} mm^3: their feet only touch the cavity faces).")
+    return {"standoffs_in_mold_mm3": shared, "bound_mm3": bound}
 
 
 def run(ctx: BuildContext) -> None:
@@ -180,5 +201,8 @@ def run(ctx: BuildContext) -> None:
     ctx.artifacts["core_fingers"] = fingers
     ctx.artifacts["core_parts"] = parts
     ctx.artifacts["core_supports"] = supports
+    ctx.artifacts["core_leg_meshes"] = {
+        f"{name}_standoffs": build_mesh(Union_(leg_nodes(sup)), tol)
+        for name, sup in sorted(supports.items()) if sup.legs}
     ctx.figures["core_bend_strain"] = bend_strain(d)
     ctx.artifacts["core_meshes"] = meshes

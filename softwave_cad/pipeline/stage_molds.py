@@ -26,6 +26,7 @@ from ..parts.molds import MoldPlan, mold_checks, mold_plan, parts_of_plan
 from ..proof.mesh_proof import abs_volume_error_bound, diagnose_file, proof_checks, require
 from ..routing import route_networks
 from .context import BuildContext
+from .stage_cores import standoff_mold_overlap
 
 STL_VOLUME_REL = 1e-5     # float32 STL rounding of a kernel mesh, relative volume
 STL_BBOX_MM = 1e-3        # float32 rounding of coordinates up to ~1 m
@@ -192,7 +193,11 @@ def run(ctx: BuildContext) -> None:
             f"{c.name} = {c.figure:.4g} (bound {c.relation} {c.bound:.4g}): {c.detail}"
             for c in proof.failed()))
 
-    objects = {**{k: core_meshes[k] for k in sorted(core_meshes)}, **meshes}
+    legs = ctx.artifacts.get("core_leg_meshes") or {}
+    if legs:   # standoffs: their feet touch the cavity faces, never run into the mold
+        ctx.figures["assembly"]["standoffs"] = standoff_mold_overlap(
+            legs, meshes, ctx.artifacts["core_supports"], tol)
+    objects = {**{k: core_meshes[k] for k in sorted(core_meshes)}, **legs, **meshes}
     asm = write_3mf(ctx.out_dir / ASSEMBLY, [(k, v, None) for k, v in objects.items()])
     asm_proof = prove_assembly_file(asm, objects)
     ctx.add_file(asm, "assembly (design coordinates)", None, proof=asm_proof,
