@@ -12,7 +12,7 @@ import pytest
 from conftest import design_from
 
 from softwave_cad.checks.run import run_checks
-from softwave_cad.layout.windows import make_layout
+from softwave_cad.layout.rules import make_layout
 from softwave_cad.parts.core_print import bend_strain, developed_paths
 from softwave_cad.pipeline import stage_cores
 from softwave_cad.pipeline.context import BuildContext
@@ -109,8 +109,8 @@ def test_standoff_legs_fused_posts_up_and_touching_the_mold(tmp_path):
         pins = rec["support"]["pinholes"]
         assert len(pins) == len(sup.legs) and all(p["face"] == "bottom" for p in pins)
     # the legs touch the mold's cavity floor and never run into it
-    from softwave_cad.parts.molds import mold_parts
     from softwave_cad.kernels.mesh import build_mesh
+    from softwave_cad.parts.molds import mold_parts
 
     paths = ctx.artifacts["core_paths"]
     molds = {p.name: build_mesh(p.solid, 0.02) for p in mold_parts(d, paths)}
@@ -119,7 +119,7 @@ def test_standoff_legs_fused_posts_up_and_touching_the_mold(tmp_path):
     assert fig["standoffs_in_mold_mm3"] <= fig["bound_mm3"]
     # a leg 0.5 mm too long runs into the floor: refused
     from softwave_cad.foundation.errors import ProofError
-    from softwave_cad.parts.core_support import CoreSupport, Leg
+    from softwave_cad.parts.core_support import CoreSupport
     from softwave_cad.parts.description import Cylinder
 
     lg = sups["core_net1"].legs[0]
@@ -144,6 +144,6 @@ def test_prusaslicer_adds_no_support_to_the_precurved_core(tmp_path):
                         "0x0,256x0,256x256,0x256", "--dont-arrange", *extra, "-o", str(out),
                         str(tmp_path / "core_net1.stl")], check=True, capture_output=True,
                        timeout=600)
-        m = re.search(r"^; filament used \[mm\] = ([0-9.]+)", out.read_text(), re.M)
+        m = re.search(r"^; filament used \[mm\] = ([0-9.]+)", out.read_text(), re.MULTILINE)
         used.append(float(m.group(1)))
     assert used[0] > 1000 and used[1] == pytest.approx(used[0], rel=1e-3)

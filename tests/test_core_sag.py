@@ -7,9 +7,14 @@ import numpy as np
 import pytest
 from conftest import design_from
 
-from softwave_cad.layout.windows import make_layout
-from softwave_cad.parts.core_support import (core_support, gravity_of, leg_overlap_mm3,
-                                             sag_checks, weight_per_mm)
+from softwave_cad.layout.rules import make_layout
+from softwave_cad.parts.core_support import (
+    core_support,
+    gravity_of,
+    leg_overlap_mm3,
+    sag_checks,
+    weight_per_mm,
+)
 from softwave_cad.parts.frame_fem import Section, solve_frame
 from softwave_cad.routing import route_networks
 from softwave_cad.wave.body_curve import body_curve
@@ -130,7 +135,7 @@ def test_stubs_alone_sag_as_the_issue_measured(template_cores):
 
 
 def test_two_pour_groove_holds_the_core(template_cores):
-    name, d, lay, paths = template_cores
+    _, d, lay, paths = template_cores
     sups = {f"core_net{n}": core_support(d, [p], lay, method="two_pour")
             for n, p in paths.items()}
     # supported at every node <= 2 mm apart: at most a simply supported span, 5 q l^4 / 384 EI
@@ -142,7 +147,7 @@ def test_two_pour_groove_holds_the_core(template_cores):
 
 def test_standoffs_bring_the_sag_within_bound(template_cores):
     name, d, lay, paths = template_cores
-    for n, p in paths.items():
+    for p in paths.values():
         s = core_support(d, [p], lay, method="standoffs")
         assert s.sag_mm <= d.fabrication.core.max_sag_mm
         assert 1 <= len(s.legs) <= 20

@@ -10,6 +10,8 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from ..foundation.errors import FieldError
+
 
 class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False, frozen=True,
@@ -77,13 +79,18 @@ class Actuation(_Strict):
                                        description="highest pressure the controller gives, mbar")
     samples_per_cycle: int = Field(100, ge=4, le=100000, description="schedule rows per cycle")
     cycles: int = Field(1, ge=1, le=10000, description="cycles written to the schedule")
+    ramp_in_cycles: int = Field(
+        1, ge=0, le=1000, description="cycles of pressure_ramp_in.csv, played once before "
+        "the looped schedule: every inlet ramps smoothly from 0 mbar; 0 writes no ramp")
+    working_point: Literal["discrete", "continuous"] = Field(
+        "discrete", description="default p_hat: discrete = where the built layout makes the "
+        "designed wave (amplitude A straight, least D pre-curved); continuous = p0")
     max_predicted_twr: float = Field(1.0, ge=0, le=1,
                                      description="check fails if predicted TWR exceeds this")
 
     @model_validator(mode="after")
     def _limits_ordered(self) -> "Actuation":
         if self.controller_min_mbar >= self.controller_max_mbar:
-            from ..foundation.errors import FieldError
             raise FieldError("actuation.controller_min_mbar", self.controller_min_mbar,
                              f"must be < actuation.controller_max_mbar = "
                              f"{self.controller_max_mbar}")

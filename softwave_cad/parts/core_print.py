@@ -20,7 +20,8 @@ from ..design.schema import Design
 from ..foundation.results import CheckResult, check
 from ..geometry.path import Line, Path, PrecurveRun
 from ..layout.types import Channel
-from ..routing.serpentine import route_network, routing_frame
+from ..routing.lanes import route_lane, routing_frame
+from ..routing.serpentine import serpentine_detour
 from ..wave.precurve import PreCurve
 
 
@@ -61,7 +62,7 @@ def developed_paths(design: Design, paths: dict[int, Path],
         else:
             groups = [[Channel(n, 0, s_of(x), 0.0, 1, s_of(x), g) for x in xs]
                       for g, xs in enumerate(_crossing_groups(p))]
-        out[n] = route_network(flat, n, groups)
+        out[n] = route_lane(flat, n, (serpentine_detour(flat, n, g) for g in groups))
     dev_f = None
     if fingers is not None:
         dev_f = {n: [Path((Line((s_of(f.start[0]), 0.0, f.start[2]),

@@ -20,6 +20,7 @@ mm, N, MPa, kg/m^3.
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -31,7 +32,7 @@ from ..geometry.path import Arc, Line, Path, PrecurveRun
 from ..layout.types import Layout
 from ..wave.body_curve import body_curve
 from ..wave.precurve import PreCurve
-from .description import Cylinder, Node, Sweep
+from .description import Cylinder, Node
 from .frame_fem import FrameSolution, Section, solve_frame
 
 G_MM_S2 = 9806.65          # standard gravity, mm/s^2
@@ -219,7 +220,8 @@ def _leg_at(design: Design, layout: Layout | None, fr: CoreFrame, i: int,
     p1 = p + sgn * n * length
     covered = layout is not None and any(
         s.side == face and s.x0_mm + a <= p1[0] <= s.x1_mm - a for s in layout.strain_segments)
-    return Leg(i, tuple(map(float, p)), tuple(map(float, p1)), a, face, bool(covered))
+    return Leg(i, (float(p[0]), float(p[1]), float(p[2])),
+               (float(p1[0]), float(p1[1]), float(p1[2])), a, face, bool(covered))
 
 
 def _with_reactions(legs: list[Leg], sol: FrameSolution) -> tuple[Leg, ...]:
@@ -263,7 +265,7 @@ def core_support(design: Design, paths: list[Path], layout: Layout | None = None
             sol = _solve(design, fr, g, legs, method)
     dry = sol.max_deflection_mm
     return CoreSupport(method, _with_reactions(legs, sol), dry * scale, dry, dry * wet,
-                       tuple(map(float, g)), sol)
+                       (float(g[0]), float(g[1]), float(g[2])), sol)
 
 
 def leg_nodes(support: CoreSupport) -> tuple[Node, ...]:
@@ -282,7 +284,7 @@ def leg_overlap_mm3(leg_radius: float, tube_radius: float, profile: str, up: boo
         else np.pi / 2
     edges = sorted({-np.pi / 2, -kink, kink, np.pi / 2})
     tot = 0.0
-    for lo, hi in zip(edges[:-1], edges[1:]):
+    for lo, hi in itertools.pairwise(edges):
         ph = 0.5 * (lo + hi) + 0.5 * (hi - lo) * gx
         v = a * np.sin(ph)
         hgt = np.sqrt(np.clip(r**2 - v**2, 0.0, None))

@@ -7,16 +7,22 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from ..foundation.results import CheckResult, check
 from ..design.schema import Design
-from ..geometry.path import Arc, Path, PrecurveRun
-from ..kernels.tube import profile_area, tip_frames
 from ..foundation.errors import InputError
+from ..foundation.results import CheckResult, check
+from ..geometry.path import Arc, Path, PrecurveRun
+from ..geometry.sweep import profile_area, tip_frames
 from ..layout.types import Layout
 from ..routing.comb import comb_volume
 from ..wave.body_curve import body_curve
 from .core_print import developed_paths, is_precurved
-from .core_support import CoreSupport, core_support, leg_nodes, leg_overlap_mm3, legs_volume_mm3
+from .core_support import (
+    CoreSupport,
+    core_support,
+    leg_nodes,
+    leg_overlap_mm3,
+    legs_volume_mm3,
+)
 from .description import Cylinder, Node, Part, Sweep, Union_
 
 TIP = (0.0, 1.0, 0.0)  # teardrop tip up (design +y), i.e. up on the bed

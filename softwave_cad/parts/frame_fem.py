@@ -14,8 +14,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.sparse as sp
-import scipy.sparse.linalg as spla
+import scipy.sparse as sp  # type: ignore[import-untyped]
+import scipy.sparse.linalg as spla  # type: ignore[import-untyped]
 from numpy.typing import NDArray
 
 from ..foundation.errors import InputError
@@ -32,7 +32,7 @@ class Section:
     torsion: float
 
     @staticmethod
-    def circle(radius: float) -> "Section":
+    def circle(radius: float) -> Section:
         """A solid circle of ``radius`` mm: A = pi r^2, I = pi r^4 / 4, J = pi r^4 / 2."""
         return Section(np.pi * radius**2, np.pi * radius**4 / 4.0, np.pi * radius**4 / 2.0)
 
@@ -146,7 +146,7 @@ def solve_frame(nodes: NDArray[np.float64], elements: NDArray[np.int64], youngs_
         raise InputError("Argument `fixed` has to hold the frame (the stiffness is singular: "
                          "a mechanism).") from exc
     if not np.all(np.isfinite(u)) or np.linalg.norm(kff @ u[free] - f[free]) > \
-            1e-6 * max(np.linalg.norm(f[free]), TOL.zero):
+            1e-6 * max(float(np.linalg.norm(f[free])), TOL.zero):
         raise InputError("Argument `fixed` has to hold the frame (the stiffness is singular: "
                          "a mechanism).")
     react = np.zeros(6 * n)

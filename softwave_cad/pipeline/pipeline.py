@@ -10,12 +10,13 @@ import shutil
 import tempfile
 import time
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, Callable, Mapping
 
 from .. import __version__
 from ..checks.run import run_checks
 from ..design.schema import Design
 from ..foundation.errors import DesignCheckError, InputError
+from ..kernels.availability import require_occ
 from ..layout.summary import layout_summary
 from .context import BuildContext
 
@@ -36,14 +37,22 @@ def _stage(mod: str) -> Callable[[BuildContext], None]:
 
 def build(design: Design, out_root: Path, formats: tuple[str, ...] | None = None,
           progress: Callable[[str], None] | None = None,
-          stages: list[tuple[str, str]] | None = None) -> Path:
+          stages: list[tuple[str, str]] | None = None,
+          overrides: Mapping[str, Any] | None = None) -> Path:
     """Build ``design`` into ``out_root/<name>/`` atomically and return that folder.
 
+    ``overrides`` (the dotted keys a caller changed, e.g. from ``--set``) are recorded in the
+    manifest as ``overrides``; ``design`` already holds them.
+
     Raises:
+        InputError: STEP asked for without cadquery installed (nothing written).
         DesignCheckError: a design check failed (nothing written).
         ProofError: a file failed its read-back proof (nothing written).
     """
     t0 = time.perf_counter()
+    fmts = tuple(dict.fromkeys(("stl",) + tuple(formats or design.fabrication.formats)))
+    if "step" in fmts:
+        require_occ("STEP output (fabrication.formats or --formats)")
     rep = run_checks(design)
     if not rep.passed:
         names = list(dict.fromkeys(r.name for r in rep.failed))
@@ -52,7 +61,6 @@ def build(design: Design, out_root: Path, formats: tuple[str, ...] | None = None
             f"design check failed: {', '.join(names)} ({first.name}: {first.detail or first.figure})",
             names)
     assert rep.layout is not None
-    fmts = tuple(dict.fromkeys(("stl",) + tuple(formats or design.fabrication.formats)))
     out_root = Path(out_root)
     created_root = not out_root.exists()
     try:
@@ -72,7 +80,7 @@ def build(design: Design, out_root: Path, formats: tuple[str, ...] | None = None
             _stage(mod)(ctx)
             ctx.timings_s[name] = time.perf_counter() - ts
         ctx.timings_s["total"] = time.perf_counter() - t0
-        _write_manifest(ctx, rep)
+        _write_manifest(ctx, rep, dict(overrides or {}))
         final = out_root / design.name
         old = None
         if final.exists():
@@ -89,12 +97,13 @@ def build(design: Design, out_root: Path, formats: tuple[str, ...] | None = None
         raise
 
 
-def _write_manifest(ctx: BuildContext, rep: Any) -> None:
+def _write_manifest(ctx: BuildContext, rep: Any, overrides: dict[str, Any]) -> None:
     d = ctx.design
     man = {
         "tool": "softwave-cad",
         "version": __version__,
         "design": d.model_dump(mode="json"),
+        "overrides": overrides,
         "units": {"length": "mm", "pressure": "mbar", "time": "s", "angle": "rad",
                   "volume": "mm^3", "mass": "g"},
         "layout": layout_summary(ctx.layout),

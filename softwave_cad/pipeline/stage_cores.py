@@ -9,22 +9,30 @@ from typing import Any
 
 import numpy as np
 
-from ..foundation.errors import DesignCheckError, ProofError
 from ..export.mesh_files import write_3mf, write_stl
+from ..foundation.errors import DesignCheckError, ProofError
 from ..foundation.tolerances import TOL
+from ..geometry.sweep import tip_twist
 from ..kernels.mesh import build_mesh, to_manifold
 from ..kernels.meshdata import MeshData
 from ..parts.core_print import bend_strain
 from ..parts.core_support import CoreSupport, leg_nodes, sag_checks
-from ..parts.cores import (core_fit_checks, core_length, core_parts, core_supports, exact_bbox,
-                          legs_of, sweeps_of)
-from ..proof.print_pose import print_pose_figures, read_triangles
-from ..kernels.tube import tip_twist
-from ..parts.cores import TIP
+from ..parts.cores import (
+    TIP,
+    core_fit_checks,
+    core_length,
+    core_parts,
+    core_supports,
+    exact_bbox,
+    legs_of,
+    sweeps_of,
+)
 from ..parts.description import Part, Sweep, Union_
 from ..proof.mesh_proof import diagnose_file, proof_checks, require, volume_bound
+from ..proof.print_pose import print_pose_figures, read_triangles
 from ..routing import route_networks, routing_checks
-from ..routing.serpentine import routing_frame
+from ..routing.comb import comb_fingers
+from ..routing.lanes import routing_frame
 from .context import BuildContext
 
 STEP_VOLUME_REL_TOL = 1e-6
@@ -47,9 +55,9 @@ def _prove_mesh_file(path, part: Part, bound: float, bbox, tol: float) -> dict[s
 
 def _step(ctx: BuildContext, part: Part, matrix: np.ndarray, bbox, tol: float
           ) -> tuple[dict[str, Any], float, float]:
-    from ..export.step_file import transformed, write_step  # noqa: PLC0415
-    from ..kernels.occ import build_occ, occ_volume, volume_rule  # noqa: PLC0415
-    from ..proof.step_proof import diagnose_step, step_proof_checks  # noqa: PLC0415
+    from ..export.step_file import transformed, write_step
+    from ..kernels.occ import build_occ, occ_volume, volume_rule
+    from ..proof.step_proof import diagnose_step, step_proof_checks
 
     t0 = time.perf_counter()
     shape = build_occ(part.solid)
@@ -123,8 +131,6 @@ def run(ctx: BuildContext) -> None:
                 "path); OCC sweeps only twist-free frames. Write STL/3MF, or use "
                 "fabrication.core.profile = \"circle\".", ["teardrop_step"])
     if d.channels.topology == "comb":
-        from ..routing.comb import comb_fingers  # noqa: PLC0415
-
         fingers = comb_fingers(d, ctx.layout)
     supports = core_supports(d, paths, fingers, ctx.layout)
     sag = sag_checks(d, supports)
@@ -167,7 +173,8 @@ def run(ctx: BuildContext) -> None:
         proofs["stl"] = _prove_mesh_file(stl, part, bound, bbox_print, tol)
         ctx.add_file(stl, "core", "PVA", solid=part.name, proof=proofs["stl"], kernel="mesh")
         if "3mf" in ctx.formats:
-            f3 = write_3mf(ctx.out_dir / f"{part.name}.3mf", [(part.name, mesh, m)])
+            f3 = write_3mf(ctx.out_dir / f"{part.name}.3mf",
+                           [(part.name, mesh, m, part.material, part.role)])
             proofs["3mf"] = _prove_mesh_file(f3, part, bound, bbox_print, tol)
             ctx.add_file(f3, "core", "PVA", solid=part.name, proof=proofs["3mf"],
                          kernel="mesh")

@@ -23,13 +23,13 @@ OVERHANG_SIN = np.sin(np.radians(45.0))
 
 def read_triangles(path: Path) -> NDArray[np.float64]:
     """Triangles (n, 3, 3) of an STL or 3MF file, read back with trimesh."""
-    import trimesh  # noqa: PLC0415
+    import trimesh
 
     try:
         mesh = trimesh.load(str(path), force="mesh")
     except Exception as exc:  # noqa: BLE001 - any reader failure is a failed proof
         raise ProofError(f"{Path(path).name}: cannot be read back ({exc}).") from None
-    return np.asarray(mesh.triangles, float)
+    return np.asarray(mesh.triangles, dtype=np.float64)  # type: ignore[attr-defined]
 
 
 def _section_area(tri: NDArray[np.float64], z: float) -> float:
