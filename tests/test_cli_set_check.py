@@ -61,7 +61,8 @@ def test_known_keys_are_exactly_the_template_leaves():
     assert tpl <= keys
     # the keys a template leaves out are the optional fields commented out in it
     assert keys - tpl == {"actuation.p1_hat_mbar", "actuation.p2_hat_mbar",
-                          "fabrication.strain_layer.width_mm"}
+                          "fabrication.strain_layer.width_mm",
+                          "fabrication.core.pva_shear_modulus_mpa"}
 
 
 def test_check_set_changes_the_figure_by_the_closed_form():

@@ -143,6 +143,8 @@ def test_two_pour_groove_holds_the_core(template_cores):
     worst = max(s.sag_mm for s in sups.values())
     assert 0 < worst <= 5 * q * 2.0**4 / (384 * E * SEC.inertia)
     assert all(c.passed for c in sag_checks(d, sups))
+    # the manifest's "before" figure: the same core on its stubs alone
+    assert sups["core_net1"].as_dict()["sag_stubs_only_mm"] == pytest.approx(8.8, abs=0.1)
 
 
 def test_standoffs_bring_the_sag_within_bound(template_cores):
@@ -179,3 +181,21 @@ def test_sag_converges_with_element_length():
     s1 = core_support(d1, [p], lay, method="stubs").sag_mm
     s2 = core_support(d2, [p], lay, method="stubs").sag_mm
     assert s1 == pytest.approx(s2, rel=0.01)
+
+
+def test_comb_cores_fingers_hang_on_their_lane():
+    """Comb: each finger is a frame branch rooted on a lane node; the stubs alone fail, the
+    standoffs pass, and a finger's tip sags at least as a lone cantilever of its length would
+    (the lane under it sags and twists too)."""
+    from softwave_cad.routing.comb import comb_fingers
+
+    d = design_from("straight", channels__topology="comb")
+    lay = make_layout(d)
+    paths, fingers = route_networks(d, lay), comb_fingers(d, lay)
+    core = [paths[1]] + fingers[1]
+    stubs = core_support(d, core, lay, method="stubs")
+    assert stubs.sag_mm > d.fabrication.core.max_sag_mm
+    q = weight_per_mm(d, 1230.0)
+    lf = fingers[1][0].length
+    assert stubs.sag_mm >= q * lf**4 / (8 * E * SEC.inertia)
+    assert core_support(d, core, lay, method="standoffs").sag_mm <= 0.3

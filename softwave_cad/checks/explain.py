@@ -99,6 +99,14 @@ MEANINGS: dict[str, str] = {
     "predicted_twr": "The predicted traveling-wave ratio (0 = pure traveling wave, 1 = "
                      "standing wave) is at most actuation.max_predicted_twr.",
     "predicted_direction": "The predicted wave travels in the direction the design asks for.",
+    # cores held and printed (issue 9)
+    "core_sag": "Each PVA core, modelled as a 3D beam frame on its supports (end seats plus "
+                "the two-pour groove or the standoff legs), sags under its own weight in the "
+                "casting pose by at most fabrication.core.max_sag_mm.",
+    "core_standoffs_push": "Every standoff leg presses on its cavity face (none is pulled: it "
+                           "would lift off and not hold the core).",
+    "core_bend_strain": "A core printed flat and bent onto the pre-curve strains its outer "
+                        "fibre by r / R_min, within fabrication.core.pva_max_strain (elastic).",
     # a refusal without a more specific name is reported by its stage
     "layout": "A channel layout could be made for this design.",
     "routing": "The cores of both networks could be routed.",

@@ -27,6 +27,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..design.schema import Design
+from ..foundation.errors import DesignCheckError, InputError
 from ..foundation.results import CheckResult, check
 from ..geometry.path import Arc, Line, Path, PrecurveRun
 from ..layout.types import Layout
@@ -39,7 +40,8 @@ G_MM_S2 = 9806.65          # standard gravity, mm/s^2
 GRAVITY_DESIGN = (0.0, -1.0, 0.0)   # default casting pose: gravity along -y (design)
 MIN_LEG_SPACING = 2.0      # legs at least this many leg diameters apart
 MAX_LEGS_PER_CORE = 400
-UNCOVERED_WEIGHT = 0.6     # a spot no strain layer covers wins only if it sags 1/0.6 x more
+UNCOVERED_WEIGHT = 0.6
+MERGE_REL = 1e-3           # frame samples closer than this many elements are one node     # a spot no strain layer covers wins only if it sags 1/0.6 x more
 
 
 @dataclass(frozen=True)
@@ -88,10 +90,14 @@ class CoreSupport:
     sag_dry_mm: float
     sag_submerged_mm: float
     gravity: tuple[float, float, float]
+    sag_stubs_only_mm: float = 0.0    # the same load on the end seats alone (the case)
+    sag_load: str = "dry"
     solution: FrameSolution | None = field(default=None, compare=False, repr=False)
 
     def as_dict(self) -> dict:
-        return {"method": self.method, "sag_mm": self.sag_mm, "sag_dry_mm": self.sag_dry_mm,
+        return {"method": self.method, "continuous_support": self.method == "two_pour",
+                "sag_mm": self.sag_mm, "sag_load": self.sag_load,
+                "sag_stubs_only_mm": self.sag_stubs_only_mm, "sag_dry_mm": self.sag_dry_mm,
                 "sag_submerged_mm": self.sag_submerged_mm, "gravity_design": list(self.gravity),
                 "support_points": [lg.as_dict() for lg in self.legs],
                 "pinholes": [{"x": lg.p1[0], "z": lg.p1[2], "face": lg.face,
@@ -108,8 +114,11 @@ def _segment_params(seg, ds: float, extra_x: NDArray[np.float64]) -> NDArray[np.
     t = np.linspace(0.0, 1.0, n + 1)
     if isinstance(seg, PrecurveRun) and len(extra_x):
         lo, hi = sorted((seg.x0, seg.x1))
-        ex = extra_x[(extra_x > lo) & (extra_x < hi)]
-        t = np.union1d(t, (ex - seg.x0) / (seg.x1 - seg.x0))
+        te = (extra_x[(extra_x > lo) & (extra_x < hi)] - seg.x0) / (seg.x1 - seg.x0)
+        # the breakpoints replace samples closer than a quarter element to them
+        near = np.abs(t[:, None] - te[None, :]).min(axis=1, initial=np.inf) < 0.25 / n
+        near[[0, -1]] = False
+        t = np.union1d(t[~near], te)
     return t
 
 
@@ -130,10 +139,22 @@ def core_frame(paths: list[Path], ds: float, leg_radius: float, body_length: flo
         along = t * seg.length
         good = isinstance(seg, (Line, PrecurveRun)) and 0 < k < len(main.segments) - 1
         leg = good & (along >= leg_radius) & (along <= seg.length - leg_radius)
-        start = 0 if k == 0 else 1        # G1 path: the first sample is the previous end
-        pts.append(p[start:])
-        stub += [k in (0, len(main.segments) - 1)] * (len(p) - start)
-        ok += list(leg[start:])
+        # G1 path: a segment's first sample is the previous end; a sample closer than MERGE_REL ds to the previous node is that node (the segment's
+        # end point is kept: the next segment starts there)
+        prev = pts[-1][-1] if pts else None
+        idx: list[int] = []
+        for j in range(len(p)):
+            last = p[idx[-1]] if idx else prev
+            if last is not None and np.linalg.norm(p[j] - last) <= MERGE_REL * ds:
+                if j == len(p) - 1 and idx:
+                    idx[-1] = j
+                continue
+            idx.append(j)
+        if not idx:
+            continue
+        pts.append(p[idx])
+        stub += [k in (0, len(main.segments) - 1)] * len(idx)
+        ok += list(leg[idx])
     nodes = np.vstack(pts)
     elems = [(i, i + 1) for i in range(len(nodes) - 1)]
     on_stub = np.array(stub)
@@ -198,8 +219,13 @@ def _solve(design: Design, fr: CoreFrame, gravity: NDArray[np.float64], legs: li
         d = np.subtract(lg.p1, lg.p0)
         ln = float(np.linalg.norm(d))
         springs.append((lg.node, d / ln, c.pva_youngs_modulus_mpa * np.pi * lg.radius**2 / ln))
-    return solve_frame(fr.nodes, fr.elements, c.pva_youngs_modulus_mpa, _shear_mpa(design),
-                       Section.circle(design.channels.radius_mm), q, fixed, springs=springs)
+    try:
+        return solve_frame(fr.nodes, fr.elements, c.pva_youngs_modulus_mpa, _shear_mpa(design),
+                           Section.circle(design.channels.radius_mm), q, fixed,
+                           springs=springs)
+    except InputError as exc:
+        raise DesignCheckError(f"Check `core_sag` failed: the core's frame model cannot be "
+                               f"solved ({exc})", ["core_sag"]) from None
 
 
 def _leg_at(design: Design, layout: Layout | None, fr: CoreFrame, i: int,
@@ -248,6 +274,8 @@ def core_support(design: Design, paths: list[Path], layout: Layout | None = None
     wet = max(c.pva_density_kg_m3 - design.body.density_kg_m3, 0.0) / c.pva_density_kg_m3
     scale = 1.0 if c.sag_load == "dry" else wet
     sol = _solve(design, fr, g, legs, method)
+    stubs = (sol if method in ("stubs", "standoffs") else _solve(design, fr, g, [], "stubs")
+             ).max_deflection_mm * scale
     if method == "standoffs":
         spacing = MIN_LEG_SPACING * c.standoff_diameter_mm
         cv = body_curve(design)
@@ -265,7 +293,7 @@ def core_support(design: Design, paths: list[Path], layout: Layout | None = None
             sol = _solve(design, fr, g, legs, method)
     dry = sol.max_deflection_mm
     return CoreSupport(method, _with_reactions(legs, sol), dry * scale, dry, dry * wet,
-                       (float(g[0]), float(g[1]), float(g[2])), sol)
+                       (float(g[0]), float(g[1]), float(g[2])), stubs, c.sag_load, sol)
 
 
 def leg_nodes(support: CoreSupport) -> tuple[Node, ...]:
