@@ -21,6 +21,8 @@ from numpy.typing import NDArray
 from ..foundation.errors import InputError
 from ..foundation.tolerances import TOL
 
+BACKWARD_ERROR_MAX = 1e-10   # |K u - f| / (|K| |u| + |f|) of an accepted solve (1-norms)
+
 
 @dataclass(frozen=True)
 class Section:
@@ -138,17 +140,22 @@ def solve_frame(nodes: NDArray[np.float64], elements: NDArray[np.int64], youngs_
     fixed_dofs = np.array(sorted({6 * i + j for i, js in fixed.items() for j in js}), int)
     free = np.setdiff1d(np.arange(6 * n), fixed_dofs)
     u = np.zeros(6 * n)
-    kff = k[free][:, free].tocsc()
-    try:
-        lu = spla.splu(kff)
-        u[free] = lu.solve(f[free])
-    except RuntimeError as exc:
-        raise InputError("Argument `fixed` has to hold the frame (the stiffness is singular: "
-                         "a mechanism).") from exc
-    if not np.all(np.isfinite(u)) or np.linalg.norm(kff @ u[free] - f[free]) > \
-            1e-6 * max(float(np.linalg.norm(f[free])), TOL.zero):
-        raise InputError("Argument `fixed` has to hold the frame (the stiffness is singular: "
-                         "a mechanism).")
+    if free.size:   # (every DOF fixed: nothing moves)
+        kff = k[free][:, free].tocsc()
+        try:
+            lu = spla.splu(kff)
+            u[free] = lu.solve(f[free])
+        except RuntimeError as exc:
+            raise InputError("Argument `fixed` has to hold the frame (the stiffness is singular: "
+                             "a mechanism).") from exc
+        # backward error of the solve (a near-mechanism shows as a large one; a long slender frame
+        # is merely ill-conditioned: its forward residual may be large, its backward error is not)
+        knorm = float(spla.norm(kff, 1))
+        back = float(np.linalg.norm(kff @ u[free] - f[free], 1)) / max(
+            knorm * float(np.linalg.norm(u[free], 1)) + float(np.linalg.norm(f[free], 1)), TOL.zero)
+        if not np.all(np.isfinite(u)) or back > BACKWARD_ERROR_MAX:
+            raise InputError("Argument `fixed` has to hold the frame (the stiffness is singular: "
+                             "a mechanism).")
     react = np.zeros(6 * n)
     react[fixed_dofs] = (k @ u - f)[fixed_dofs]
     for i, dvec, ks in springs or ():
