@@ -29,7 +29,8 @@ MAX_LINE = 300
 def run_process(*args: str, timeout: float = 60.0) -> subprocess.CompletedProcess:
     """The CLI in a separate process (for inputs that could hang a reader)."""
     return subprocess.run([sys.executable, "-c", "from softwave_cad.cli import main; main()",
-                           *args], capture_output=True, text=True, timeout=timeout)
+                           *args], capture_output=True, text=True, timeout=timeout,
+                          check=False)
 
 
 @pytest.fixture
@@ -205,7 +206,7 @@ def test_infinite_youngs_modulus_is_named(tmp_path, run):
 @pytest.mark.parametrize("cell, words", [
     ("true", "'true' is not a number"), ("1_0", "'1_0' is not a number"),
     ("inf", "'inf' is not a number"), (" 2.5.1", "not a number"),
-    ("1e999", "beyond the float range"),
+    ("1e999", "beyond the float range"), ("\u0663", "not a number"), ("1e", "not a number"),
 ])
 def test_csv_strings_and_bools_are_not_numbers(tmp_path, cell, words, run):
     p = tmp_path / "s.csv"
@@ -284,3 +285,24 @@ def test_calibrate_output_refuses_existing_files(tmp_path, run):
     assert proc.returncode == 0, proc.stderr
     assert "gamma = " in (out / "calibration.toml").read_text()
     assert not _no_temporaries(out)
+
+
+def test_absurd_given_frequency_and_wavenumber_are_named(tmp_path, run):
+    p = write_csv(tmp_path / "w.csv", T, X, Y)
+    for f in ("1e300", "inf", "nan", "-1", "0"):
+        refused(run("analyze", str(p), "--frequency", f), "`frequency_hz`")
+    with pytest.raises(InputError, match="wavenumber_per_mm"):
+        identify(T, X, Y, frequency_hz=F, wavenumber_per_mm=1e300)
+    ok = run("analyze", str(p), "--frequency", "0.25", "--json")
+    assert ok.returncode == 0 and '"frequency_hz": 0.25' in ok.stdout
+
+
+def test_crowded_positions_refused_by_the_wavenumber_search():
+    """500 positions 0.1 um apart and 12 along 280 mm: the median spacing asks for spectra of
+    6.7e7 values; refused by name, and accepted with the wavenumber given."""
+    x = np.concatenate([100.0 + np.arange(500) * 1e-4, np.linspace(0.0, 280.0, 12)])
+    y = synthetic_wave(T, x, 1.0, 0.2, K, 2 * np.pi * F)
+    with pytest.raises(InputError, match="wavenumber search: the search spectrum needs .* values > limit"):
+        identify(T, x, y, frequency_hz=F)
+    fit = identify(T, x, y, frequency_hz=F, wavenumber_per_mm=K)
+    assert abs(fit.u_plus - 1.0) < 1e-8 and abs(fit.u_minus - 0.2) < 1e-8

@@ -8,8 +8,14 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from softwave_cad.analysis.identify import (identify, search_frequency, search_wavenumber,
-                                            spatial_matrix, synthetic_wave, temporal_matrix)
+from softwave_cad.analysis.identify import (
+    identify,
+    search_frequency,
+    search_wavenumber,
+    spatial_matrix,
+    synthetic_wave,
+    temporal_matrix,
+)
 from softwave_cad.analysis.spectrum import harmonic_power, nufft_grid, spatial_power
 from softwave_cad.bench import analysis as bench_analysis
 from softwave_cad.bench.runner import key_figures
@@ -95,7 +101,7 @@ def test_bench_rows_against_truth(tmp_path):
         assert r["u_plus_error_mm"] < 5e-3 and r["u_minus_error_mm"] < 5e-3
         assert r["f_rel_error"] < 1e-3 and r["k_rel_error"] < 1e-3
         assert r["median_s"] > 0
-    t, x, y, f = bench_analysis.record(1_000)
+    _, _, y, f = bench_analysis.record(1_000)
     assert y.shape == (1_000, 12) and f == pytest.approx(9.0)
     png = bench_analysis.plot(rows, tmp_path / "a.png")
     import matplotlib.image as mpimg
@@ -105,3 +111,37 @@ def test_bench_rows_against_truth(tmp_path):
         "rows": rows, "time_exponent": 1.0, "max_u_error_mm": 1e-4}}}
     figures = {row[1]: row[2] for row in key_figures(summary)}
     assert figures["identify time vs frames (n^1.00)"].startswith("1000: ")
+
+
+@pytest.mark.parametrize("n", [1_000, 1_000_000])
+def test_periodogram_peak_does_not_depend_on_the_record_length(n):
+    """A clean sinusoid of 9 cycles: the power at its grid frequency is its whole energy for a
+    thousand frames and for a million (a determinant guard once scaled with n^4 and silenced
+    every frequency of records past about 300,000 frames)."""
+    t = np.arange(n) / 1000.0
+    f = 9.0 / np.ptp(t)
+    s = np.stack([np.cos(2 * np.pi * f * t), np.sin(2 * np.pi * f * t)], 1)
+    step = 1.0 / (np.ptp(t) * 8)
+    power = harmonic_power(t, s, step, 6, 200)
+    energy = np.sum((s - s.mean(axis=0)) ** 2)
+    assert int(np.argmax(power)) + 6 == 72
+    assert power[72 - 6] == pytest.approx(energy, rel=1e-6)
+
+
+@pytest.mark.parametrize("n, count", [(7, 40), (1000, 9000), (1001, 20000)])
+def test_evenly_spaced_samples_take_the_exact_fft(n, count):
+    """Evenly spaced samples with step * spacing = 1 / (8 (n - 1)): the zero-padded FFT path,
+    equal to the direct sum to rounding, beyond the FFT length too (m wraps)."""
+    p = 3.0 + np.arange(n) * 0.001
+    step = 1.0 / (8 * np.ptp(p))
+    from softwave_cad.analysis.spectrum import _uniform_fft_length
+    assert _uniform_fft_length(p, step) == 8 * (n - 1)
+    w = np.random.default_rng(n).normal(size=(2, n))
+    got = nufft_grid(p, w, step, count)
+    m = np.arange(count)
+    direct = w @ np.exp(-2j * np.pi * step * np.outer(p, m))
+    assert np.max(np.abs(got - direct)) <= 1e-9 * np.abs(w).sum()
+    jitter = p + np.r_[0.0, 1e-7, np.zeros(n - 2)]          # not evenly spaced: the NUFFT
+    assert _uniform_fft_length(jitter, step) == 0
+    direct_j = w @ np.exp(-2j * np.pi * step * np.outer(jitter, m))
+    assert np.max(np.abs(nufft_grid(jitter, w, step, count) - direct_j)) <= 1e-7 * np.abs(w).sum()

@@ -88,7 +88,7 @@ def test_precurved_cores_print_flat_without_support(tmp_path):
 def test_standoff_legs_fused_posts_up_and_touching_the_mold(tmp_path):
     d = design_from("straight", fabrication__core__support="standoffs")
     ctx = run_stage(tmp_path, d)
-    sups = ctx.artifacts["core_supports"]
+    sups = ctx.outputs.core_supports
     recs = {r["name"]: r for r in ctx.solids}
     for n in (1, 2):
         name = f"core_net{n}"
@@ -112,9 +112,9 @@ def test_standoff_legs_fused_posts_up_and_touching_the_mold(tmp_path):
     from softwave_cad.kernels.mesh import build_mesh
     from softwave_cad.parts.molds import mold_parts
 
-    paths = ctx.artifacts["core_paths"]
+    paths = ctx.outputs.core_paths
     molds = {p.name: build_mesh(p.solid, 0.02) for p in mold_parts(d, paths)}
-    legs = ctx.artifacts["core_leg_meshes"]
+    legs = ctx.outputs.core_leg_meshes
     fig = stage_cores.standoff_mold_overlap(legs, molds, sups, 0.02)
     assert fig["standoffs_in_mold_mm3"] <= fig["bound_mm3"]
     # a leg 0.5 mm too long runs into the floor: refused

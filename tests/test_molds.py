@@ -16,10 +16,13 @@ from scipy.integrate import quad
 
 from softwave_cad.pipeline import stage_molds
 from softwave_cad.pipeline.context import BuildContext
+from support import with_core_outputs
 from softwave_cad.foundation.errors import DesignCheckError, FieldError, ProofError
 from softwave_cad.kernels.mesh import build_mesh, mesh_boolean
 from softwave_cad.layout.rules import make_layout
-from softwave_cad.proof.assembly_proof import assembly_proof, overhang_area, thickness_mm
+from softwave_cad.proof.assembly_proof import assembly_proof, thickness_mm
+from softwave_cad.proof.mesh_proof import prove_file_of_mesh
+from softwave_cad.proof.placement import overhang_area
 from softwave_cad.parts.body import body_part, body_volume_mm3, mid_length_mm
 from softwave_cad.parts.cores import core_parts
 from softwave_cad.parts.molds import mold_checks, mold_plan, parts_of_plan, placed_bounds
@@ -181,7 +184,8 @@ def test_split_off_fails_check_with_size_needed(tmp_path):
     need = plan.x_hi - plan.x_lo
     assert not fit.passed and fit.figure == pytest.approx(need)
     assert f"needs a bed of {need:.2f} x {plan.footprint_width:.2f} mm" in fit.detail
-    ctx = BuildContext(design=d, layout=make_layout(d), out_dir=tmp_path, formats=("stl",))
+    ctx = with_core_outputs(BuildContext(design=d, layout=make_layout(d), out_dir=tmp_path,
+                                         formats=("stl",)))
     with pytest.raises(DesignCheckError, match="mold_fits_bed"):
         stage_molds.run(ctx)
     assert not any(tmp_path.iterdir())
@@ -189,7 +193,8 @@ def test_split_off_fails_check_with_size_needed(tmp_path):
 
 # ---------------------------------------------------------------- solids and the stage
 def _build(d, tmp_path, formats=("stl",)) -> BuildContext:
-    ctx = BuildContext(design=d, layout=make_layout(d), out_dir=tmp_path, formats=formats)
+    ctx = with_core_outputs(BuildContext(design=d, layout=make_layout(d), out_dir=tmp_path,
+                                         formats=formats))
     stage_molds.run(ctx)
     return ctx
 
@@ -395,12 +400,12 @@ def test_tampered_stl_fails_its_proof(tmp_path):
     stl.write_bytes(bytes(data[:84 + 50 * (n - 1)]))
     rec = next(s for s in ctx.solids if s["name"] == "mold_bottom")
     with pytest.raises(ProofError, match="watertight"):
-        stage_molds._mesh_proof(stl, rec["volume_mm3"], rec["bbox_mm"], 0)
+        prove_file_of_mesh(stl, rec["volume_mm3"], rec["bbox_mm"], 0)
 
 
 @pytest.mark.occ
 def test_step_molds_read_back(tmp_path):
-    from softwave_cad.proof.step_proof import diagnose_step
+    from softwave_cad.occ import diagnose_step
 
     d = design("straight", fabrication__printer__bed_x_mm=400.0)
     ctx = _build(d, tmp_path, ("stl", "step"))
@@ -556,7 +561,8 @@ def test_precurved_stub_lengths_around_the_wall_build_or_are_refused(tmp_path, t
     if not rep.passed:   # refused before any kernel runs, by name
         assert all(r.name for r in rep.failed)
         return
-    ctx = BuildContext(design=d, layout=rep.layout, out_dir=tmp_path, formats=("stl",))
+    ctx = with_core_outputs(BuildContext(design=d, layout=rep.layout, out_dir=tmp_path,
+                                         formats=("stl",)))
     stage_molds.run(ctx)     # raises ProofError if a file does not read back valid
     assert all(c["passed"] for c in ctx.figures["mold_checks"])
     for rec in ctx.solids:

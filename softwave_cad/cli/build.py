@@ -50,8 +50,11 @@ def summary(folder: Any, man: dict[str, Any]) -> dict[str, Any]:
 @click.option("--json", "as_json", is_flag=True,
               help="print the summary (files, figures, checks) as JSON on stdout")
 @click.option("-q", "--quiet", is_flag=True, help="no progress output")
+@click.option("--force", is_flag=True,
+              help="replace OUT/<name>/ even when it is an earlier build of another design "
+              "file or was edited (never a folder of yours: it must hold a softwave-cad build)")
 def command(design: str, out: str, formats: str | None, sets: tuple[str, ...], as_json: bool,
-            quiet: bool) -> None:
+            quiet: bool, force: bool) -> None:
     """Build DESIGN into OUT/<name>/: tables, solids, strain layers, report, manifest."""
     from pathlib import Path  # noqa: PLC0415
 
@@ -61,7 +64,8 @@ def command(design: str, out: str, formats: str | None, sets: tuple[str, ...], a
     d = load_design(design, overrides)
     fmts = _parse_formats(formats)
     say = (lambda s: None) if quiet else (lambda s: click.echo(f"  {s} ...", err=True))
-    final = build(d, Path(out), fmts, progress=say, overrides=overrides)
+    final = build(d, Path(out), fmts, progress=say, overrides=overrides, source=design,
+                  force=force)
     man = json.loads((final / "manifest.json").read_text())
     if as_json:
         click.echo(json.dumps(summary(final, man), indent=2))

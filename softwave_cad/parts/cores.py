@@ -11,7 +11,7 @@ from ..design.schema import Design
 from ..foundation.errors import InputError
 from ..foundation.results import CheckResult, check
 from ..geometry.path import Arc, Path, PrecurveRun
-from ..geometry.sweep import profile_area, tip_frames
+from ..geometry.sweep import TEARDROP_TIP, profile_area, tip_frames
 from ..layout.types import Layout
 from ..routing.comb import comb_volume
 from ..wave.body_curve import body_curve
@@ -25,7 +25,7 @@ from .core_support import (
 )
 from .description import Cylinder, Node, Part, Sweep, Union_
 
-TIP = (0.0, 1.0, 0.0)  # teardrop tip up (design +y), i.e. up on the bed
+TIP = TEARDROP_TIP
 # design (x, y, z) -> print (x, -z, y): the mid-surface lies flat, design y is print height
 TO_BED = np.array([[1.0, 0.0, 0.0, 0.0],
                    [0.0, 0.0, -1.0, 0.0],

@@ -5,20 +5,26 @@ and prove it. Routing checks run (and refuse) before any kernel does."""
 from __future__ import annotations
 
 import time
-from typing import Any
 
 import numpy as np
 
 from ..export.mesh_files import write_3mf, write_stl
 from ..foundation.errors import DesignCheckError, ProofError
+from ..foundation.results import ProofResult
 from ..foundation.tolerances import TOL
-from ..geometry.sweep import tip_twist
 from ..kernels.mesh import build_mesh, to_manifold
 from ..kernels.meshdata import MeshData
+from ..occ import (
+    build_occ,
+    diagnose_step,
+    occ_volume,
+    transformed,
+    volume_rule,
+    write_step,
+)
 from ..parts.core_print import bend_strain
 from ..parts.core_support import CoreSupport, leg_nodes, sag_checks
 from ..parts.cores import (
-    TIP,
     core_fit_checks,
     core_length,
     core_parts,
@@ -27,16 +33,16 @@ from ..parts.cores import (
     legs_of,
     sweeps_of,
 )
-from ..parts.description import Part, Sweep, Union_
+from ..parts.description import Part, Union_
 from ..proof.mesh_proof import diagnose_file, proof_checks, require, volume_bound
 from ..proof.print_pose import print_pose_figures, read_triangles
+from ..proof.step_proof import step_proof_checks
 from ..routing import route_networks, routing_checks
 from ..routing.comb import comb_fingers
-from ..routing.lanes import routing_frame
+from ..routing.step_refusals import refuse_step
 from .context import BuildContext
 
 STEP_VOLUME_REL_TOL = 1e-6
-TWIST_TOL_RAD = 1e-6  # as kernels.occ.TWIST_TOL_RAD (not imported: occ loads lazily)
 
 
 def bbox_tolerance(tol: float) -> float:
@@ -45,20 +51,15 @@ def bbox_tolerance(tol: float) -> float:
     return tol + 1e-3
 
 
-def _prove_mesh_file(path, part: Part, bound: float, bbox, tol: float) -> dict[str, Any]:
-    diag = diagnose_file(path)
-    proof = proof_checks(diag, part.exact_volume_mm3, bound, bbox, bbox_tolerance(tol))
+def _prove_mesh_file(path, part: Part, bound: float, bbox, tol: float) -> ProofResult:
+    proof = proof_checks(diagnose_file(path), part.exact_volume_mm3, bound, bbox,
+                         bbox_tolerance(tol))
     require(proof, path.name)
-    proof["diagnosis"] = diag.as_dict()
     return proof
 
 
 def _step(ctx: BuildContext, part: Part, matrix: np.ndarray, bbox, tol: float
-          ) -> tuple[dict[str, Any], float, float]:
-    from ..export.step_file import transformed, write_step
-    from ..kernels.occ import build_occ, occ_volume, volume_rule
-    from ..proof.step_proof import diagnose_step, step_proof_checks
-
+          ) -> tuple[ProofResult, float, float]:
     t0 = time.perf_counter()
     shape = build_occ(part.solid)
     t_occ = time.perf_counter() - t0
@@ -69,18 +70,17 @@ def _step(ctx: BuildContext, part: Part, matrix: np.ndarray, bbox, tol: float
     diag = diagnose_step(path, rule)
     proof = step_proof_checks(diag, part.exact_volume_mm3, STEP_VOLUME_REL_TOL, bbox,
                               bbox_tolerance(tol))
-    bad = [k for k, v in proof["checks"].items() if not v["passed"]]
-    if bad:
-        raise ProofError(f"{path.name}: read-back proof failed: {', '.join(bad)} "
-                         f"({ {k: proof['checks'][k]['figure'] for k in bad} }).")
-    proof["diagnosis"] = diag.as_dict()
-    ctx.add_file(path, "core", "PVA", solid=part.name, proof=proof, kernel="occ")
+    if not proof.passed:
+        raise ProofError(f"{path.name}: read-back proof failed: "
+                         f"{', '.join(c.name for c in proof.failed)} "
+                         f"({ {c.name: c.figure for c in proof.failed} }).")
+    ctx.add_file(path, "core", "PVA", solid=part.name, proof=proof.as_dict(), kernel="occ")
     return proof, vol, t_occ
 
 
 def standoff_mold_overlap(leg_meshes: dict[str, MeshData], mold_meshes: dict[str, MeshData],
                           supports: dict[str, CoreSupport], tol: float
-                          ) -> dict[str, Any]:
+                          ) -> dict[str, float]:
     """Volume the standoff legs share with the closed mold (design coordinates, mm^3): their
     feet only touch the cavity face, so it is at most the feet's area times the faces'
     chordal tolerance (a tessellated face lies within tol of the exact one)."""
@@ -103,7 +103,7 @@ def run(ctx: BuildContext) -> None:
     tol = d.fabrication.core.chordal_tolerance_mm
     t0 = time.perf_counter()
     paths = route_networks(d, ctx.layout)
-    done = [c for c in ctx.artifacts.get("check_results", ()) if c.group == "routing"]
+    done = [c for c in ctx.outputs.check_results or () if c.group == "routing"]
     checks = done or routing_checks(d, ctx.layout, paths)  # run_checks already measured them
     ctx.figures["routing_checks"] = [c.as_dict() for c in checks]
     failed = [c for c in checks if not c.passed]
@@ -113,23 +113,7 @@ def run(ctx: BuildContext) -> None:
                                                  f"{c.bound}): {c.detail}" for c in failed),
             [c.name for c in failed])
     fingers = None
-    if d.channels.topology == "comb" and "step" in ctx.formats and \
-            np.isfinite(routing_frame(d).curve.min_radius_mm()):
-        raise DesignCheckError(
-            "Check `comb_step` failed: STEP of comb cores on a pre-curved body is refused: "
-            "each finger meets its lane as two equal-radius tubes with crossing axes, whose "
-            "surfaces touch tangentially at two points, and OCC's fuse of such junctions on "
-            "the pre-curve's spline faces gives invalid solids (measured). Write STL/3MF, or "
-            "use channels.topology = \"serpentine\".", ["comb_step"])
-    if "step" in ctx.formats and d.fabrication.core.profile == "teardrop":
-        twist = max(tip_twist(Sweep(p, d.channels.radius_mm, "teardrop", TIP))
-                    for p in paths.values())
-        if twist > TWIST_TOL_RAD:
-            raise DesignCheckError(
-                f"Check `teardrop_step` failed: the teardrop's tip frame twists by "
-                f"{np.degrees(twist):.3g} deg along the core (tip kept up on a non-planar "
-                "path); OCC sweeps only twist-free frames. Write STL/3MF, or use "
-                "fabrication.core.profile = \"circle\".", ["teardrop_step"])
+    refuse_step(d, paths, ctx.formats)
     if d.channels.topology == "comb":
         fingers = comb_fingers(d, ctx.layout)
     supports = core_supports(d, paths, fingers, ctx.layout)
@@ -157,26 +141,25 @@ def run(ctx: BuildContext) -> None:
         t_mesh = time.perf_counter() - ts
         t_mesh_total += t_mesh
         # the placed core's channel (tubes without standoff legs: the assembly proves the
-        # silicone walls around the channels; the legs are listed in the manifest)
-        tubes = placed.solid if not legs_of(placed.solid) else Union_(
-            tuple(sweeps_of(placed.solid)))
-        channel = tubes.children[0] if isinstance(tubes, Union_) and \
-            len(tubes.children) == 1 else tubes
-        meshes[part.name] = mesh if (placed.print_solid is None and channel is placed.solid) \
-            else build_mesh(channel, tol)
+        # silicone walls around the channels; the legs are separate objects)
+        tubes = sweeps_of(placed.solid)
+        channel = tubes[0] if len(tubes) == 1 else Union_(tuple(tubes))
+        same = placed.print_solid is None and not legs_of(placed.solid)
+        meshes[part.name] = mesh if same else build_mesh(channel, tol)
         bound = volume_bound(part, tol)
         bbox_print = exact_bbox(part.solid, m)
         printed = mesh.transformed(m)
-        proofs: dict[str, Any] = {}
+        proofs: dict[str, ProofResult] = {}
 
         stl = write_stl(ctx.out_dir / f"{part.name}.stl", printed, part.name)
         proofs["stl"] = _prove_mesh_file(stl, part, bound, bbox_print, tol)
-        ctx.add_file(stl, "core", "PVA", solid=part.name, proof=proofs["stl"], kernel="mesh")
+        ctx.add_file(stl, "core", "PVA", solid=part.name, proof=proofs["stl"].as_dict(),
+                     kernel="mesh")
         if "3mf" in ctx.formats:
             f3 = write_3mf(ctx.out_dir / f"{part.name}.3mf",
                            [(part.name, mesh, m, part.material, part.role)])
             proofs["3mf"] = _prove_mesh_file(f3, part, bound, bbox_print, tol)
-            ctx.add_file(f3, "core", "PVA", solid=part.name, proof=proofs["3mf"],
+            ctx.add_file(f3, "core", "PVA", solid=part.name, proof=proofs["3mf"].as_dict(),
                          kernel="mesh")
         occ_vol = None
         if "step" in ctx.formats:
@@ -198,18 +181,17 @@ def run(ctx: BuildContext) -> None:
             bed_contact_mm2=pose["bed_contact_mm2"], overhang_mm2=pose["overhang_mm2"],
             overhang_first_layer_mm2=pose["overhang_first_layer_mm2"],
             support=supports[part.name].as_dict(),
-            checks={fmt: {k: v["passed"] for k, v in pr["checks"].items()}
-                    for fmt, pr in proofs.items()},
-            proofs=proofs)
+            checks={fmt: pr.passes() for fmt, pr in proofs.items()},
+            proofs={fmt: pr.as_dict() for fmt, pr in proofs.items()})
     ctx.timings_s["cores_mesh_kernel"] = t_mesh_total
     if "step" in ctx.formats:
         ctx.timings_s["cores_occ_kernel"] = t_occ_total
-    ctx.artifacts["core_paths"] = paths
-    ctx.artifacts["core_fingers"] = fingers
-    ctx.artifacts["core_parts"] = parts
-    ctx.artifacts["core_supports"] = supports
-    ctx.artifacts["core_leg_meshes"] = {
+    ctx.outputs.core_paths = paths
+    ctx.outputs.core_fingers = fingers
+    ctx.outputs.core_parts = parts
+    ctx.outputs.core_meshes = meshes
+    ctx.outputs.core_supports = supports
+    ctx.outputs.core_leg_meshes = {
         f"{name}_standoffs": build_mesh(Union_(leg_nodes(sup)), tol)
         for name, sup in sorted(supports.items()) if sup.legs}
     ctx.figures["core_bend_strain"] = bend_strain(d)
-    ctx.artifacts["core_meshes"] = meshes
