@@ -199,3 +199,13 @@ def test_comb_cores_fingers_hang_on_their_lane():
     lf = fingers[1][0].length
     assert stubs.sag_mm >= q * lf**4 / (8 * E * SEC.inertia)
     assert core_support(d, core, lay, method="standoffs").sag_mm <= 0.3
+
+
+def test_standoffs_wider_than_the_core_are_refused():
+    from softwave_cad.foundation.errors import DesignCheckError
+
+    d = design_from("straight", fabrication__core__support="standoffs",
+                    fabrication__core__standoff_diameter_mm=2.5)
+    lay = make_layout(d)
+    with pytest.raises(DesignCheckError, match="standoff_diameter"):
+        core_support(d, [route_networks(d, lay)[1]], lay)

@@ -105,6 +105,7 @@ MEANINGS: dict[str, str] = {
                 "casting pose by at most fabrication.core.max_sag_mm.",
     "core_standoffs_push": "Every standoff leg presses on its cavity face (none is pulled: it "
                            "would lift off and not hold the core).",
+    "standoff_diameter": "Standoff legs are no wider than the core they hold.",
     "core_bend_strain": "A core printed flat and bent onto the pre-curve strains its outer "
                         "fibre by r / R_min, within fabrication.core.pva_max_strain (elastic).",
     # bounded work and printability (issue 13)

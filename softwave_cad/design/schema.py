@@ -117,22 +117,22 @@ class Core(_Strict):
     support: Literal["two_pour", "standoffs"] = Field(
         "two_pour", description="what holds the cores in the mold: a groove in the cured first "
         "pour (two_pour) or PVA legs fused to the cores (standoffs)")
-    pva_youngs_modulus_mpa: float = Field(2500.0, gt=0, le=1e6,
+    pva_youngs_modulus_mpa: float = Field(2500.0, ge=1.0, le=1e6,
                                           description="Young's modulus of the printed PVA, MPa")
     pva_shear_modulus_mpa: float | None = Field(
-        None, gt=0, le=1e6, description="shear modulus of the PVA; default E / 2.7, MPa")
+        None, ge=1.0, le=1e6, description="shear modulus of the PVA; default E / 2.7, MPa")
     pva_density_kg_m3: float = Field(1230.0, gt=100, le=5000,
                                      description="density of the printed PVA, kg/m^3")
-    max_sag_mm: float = Field(0.3, gt=0, le=100,
+    max_sag_mm: float = Field(0.3, ge=MIN_LENGTH_MM, le=100,
                               description="largest sag of a core on its supports, mm")
     sag_load: Literal["dry", "submerged"] = Field(
         "dry", description="sag under the full PVA weight (dry, in the empty mold) or the net "
         "weight once submerged in silicone (rho_pva - rho_silicone)")
-    sag_element_mm: float = Field(2.0, gt=0, le=100,
+    sag_element_mm: float = Field(2.0, ge=0.05, le=50,
                                   description="element length of the core's sag frame, mm")
-    standoff_diameter_mm: float = Field(1.0, gt=0, le=20,
+    standoff_diameter_mm: float = Field(1.0, ge=0.1, le=20,
                                         description="diameter of a standoff leg (its pinhole), mm")
-    pva_max_strain: float = Field(0.01, gt=0, le=0.5,
+    pva_max_strain: float = Field(0.01, ge=1e-6, le=0.5,
                                   description="largest elastic strain of the printed PVA (a "
                                   "flat-printed core bent onto a pre-curve), dimensionless")
 
@@ -162,7 +162,7 @@ class Printer(_Strict):
                              "wall is at least two extrusion lines, mm")
     resolution_mm: float = Field(0.01, ge=0.001, le=1,
                                  description="smallest feature step the printer resolves, mm")
-    layer_mm: float = Field(0.2, gt=0, le=2, description="first-layer height, mm (bed "
+    layer_mm: float = Field(0.2, ge=0.01, le=2, description="first-layer height, mm (bed "
                             "contact is the part's section at half of it)")
 
 

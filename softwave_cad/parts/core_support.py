@@ -277,6 +277,12 @@ def core_support(design: Design, paths: list[Path], layout: Layout | None = None
     stubs = (sol if method in ("stubs", "standoffs") else _solve(design, fr, g, [], "stubs")
              ).max_deflection_mm * scale
     if method == "standoffs":
+        if c.standoff_diameter_mm > 2.0 * design.channels.radius_mm:
+            raise DesignCheckError(
+                f"Check `standoff_diameter` failed: standoff legs of "
+                f"{c.standoff_diameter_mm:g} mm are wider than the {2 * design.channels.radius_mm:g}"
+                " mm core they hold (fabrication.core.standoff_diameter_mm <= 2 "
+                "channels.radius_mm).", ["standoff_diameter"])
         spacing = MIN_LEG_SPACING * c.standoff_diameter_mm
         cv = body_curve(design)
         cand = {int(i): _leg_at(design, layout, fr, int(i), g, cv)
