@@ -7,10 +7,10 @@ import json
 
 import numpy as np
 import pytest
+from support import design_from
 
-from conftest import design_from
 from softwave_cad.export.mesh_files import Y_UP_TO_Z_UP, write_3mf
-from softwave_cad.foundation.errors import InputError
+from softwave_cad.foundation.errors import InternalError
 from softwave_cad.kernels.meshdata import MeshData
 from softwave_cad.pipeline.pipeline import build
 
@@ -93,7 +93,7 @@ def test_assembly_is_z_up(tmp_path, template):
     assert set(objs) == set(solids)
     rec = {f["path"]: f for f in man["files"]}["assembly.3mf"]
     assert np.allclose(rec["transform_design_to_file"], Y_UP_TO_Z_UP)
-    for name, (mat, role, v) in objs.items():
+    for name, (mat, _role, v) in objs.items():
         assert mat == ("PVA" if name.startswith("core_") else "PLA") == rec["materials"][name]
         # (x, y, z) design -> (x, -z, y): x kept, design height becomes z
         lo, hi = np.array(solids[name]["bbox_design_mm"])
@@ -136,8 +136,8 @@ def test_writer_transform_mirror_and_refusals(tmp_path):
         tm = scene.geometry[scene.graph[n][1]].copy()
         tm.apply_transform(scene.graph[n][0])
         assert tm.volume == pytest.approx(6000.0, rel=1e-9)   # mirror keeps outward normals
-    with pytest.raises(InputError, match="uniquely named"):
+    with pytest.raises(InternalError, match="uniquely named"):
         write_3mf(tmp_path / "u.3mf", [("a", mesh, None), ("a", mesh, None)])
-    with pytest.raises(InputError, match="has none"):
+    with pytest.raises(InternalError, match="has none"):
         write_3mf(tmp_path / "e.3mf", [("e", MeshData(np.zeros((0, 3)), np.zeros((0, 3))),
                                         None)])

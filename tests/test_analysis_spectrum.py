@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from support import examples
 
 from softwave_cad.analysis.identify import (
     identify,
@@ -21,7 +22,7 @@ from softwave_cad.bench import analysis as bench_analysis
 from softwave_cad.bench.runner import key_figures
 
 
-@settings(max_examples=25, deadline=None)
+@settings(max_examples=examples(25), deadline=None)
 @given(n=st.integers(1, 400), count=st.integers(1, 700), origin=st.floats(-1e3, 1e3),
        span=st.floats(1e-3, 1e3), seed=st.integers(0, 2**16))
 def test_nufft_matches_direct_sum(n, count, origin, span, seed):

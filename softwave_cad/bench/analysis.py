@@ -55,8 +55,8 @@ def bench_frames(frames: tuple[int, ...], repeat: int = 1) -> list[dict[str, Any
 
 def plot(rows: list[dict[str, Any]], path: Path) -> Path:
     """Time against frames, log-log, with the fitted exponent."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
+    from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: PLC0415  (heavy)
+    from matplotlib.figure import Figure  # noqa: PLC0415
 
     n = [r["frames"] for r in rows]
     s = [r["median_s"] for r in rows]

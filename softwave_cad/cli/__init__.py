@@ -20,7 +20,8 @@ import importlib.util  # noqa: E402
 import signal  # noqa: E402
 import sys  # noqa: E402
 import warnings  # noqa: E402
-from typing import Any, Iterator  # noqa: E402
+from collections.abc import Iterator  # noqa: E402
+from typing import Any  # noqa: E402
 
 import click  # noqa: E402
 
@@ -82,10 +83,10 @@ def _raise_interrupted(signum: int, frame: Any) -> None:
 @contextlib.contextmanager
 def _signals_raise() -> Iterator[None]:
     """SIGINT and SIGTERM raise :class:`Interrupted` (main thread only), restored after."""
-    old: dict[int, Any] = {}
+    old: dict[signal.Signals, Any] = {}
     try:
-        for sig in (signal.SIGINT, signal.SIGTERM):
-            old[sig] = signal.signal(sig, _raise_interrupted)
+        for sig_name in (signal.SIGINT, signal.SIGTERM):
+            old[sig_name] = signal.signal(sig_name, _raise_interrupted)
     except ValueError:  # not the main thread: leave the handlers alone
         pass
     try:

@@ -8,14 +8,14 @@ lib3mf's strict reader asks. Units mm.
 from __future__ import annotations
 
 import zipfile
+from collections.abc import Sequence
 from pathlib import Path as FsPath
-from typing import Sequence
 from xml.sax.saxutils import quoteattr
 
 import numpy as np
 from numpy.typing import NDArray
 
-from ..foundation.errors import InputError
+from ..foundation.errors import InternalError
 from ..kernels.meshdata import MeshData
 
 _STL_RECORD = np.dtype([("normal", "<f4", (3,)), ("v", "<f4", (3, 3)), ("attr", "<u2")])
@@ -44,7 +44,7 @@ _RELS = (
 def write_stl(path: str | FsPath, mesh: MeshData, name: str = "softwave-cad") -> FsPath:
     """Binary STL of the mesh (float32 vertices, unit normals), mm."""
     if mesh.triangles == 0:
-        raise InputError(f"Argument `mesh` has to have triangles; {name!r} has none.")
+        raise InternalError(f"Argument `mesh` has to have triangles; {name!r} has none.")
     tri = mesh.vertices[mesh.faces]
     nrm = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
     ln = np.linalg.norm(nrm, axis=1, keepdims=True)
@@ -84,7 +84,7 @@ def write_3mf(path: str | FsPath, objects: Sequence[tuple], *,
     named base material (PLA, PVA, silicone), ``role`` object metadata."""
     names = [o[0] for o in objects]
     if len(set(names)) != len(names) or not names:
-        raise InputError(f"Argument `objects` has to hold uniquely named meshes, not {names}.")
+        raise InternalError(f"Argument `objects` has to hold uniquely named meshes, not {names}.")
     mats = list(dict.fromkeys(o[3] for o in objects if len(o) > 3 and o[3]))
     res: list[str] = []
     if mats:
@@ -96,7 +96,7 @@ def write_3mf(path: str | FsPath, objects: Sequence[tuple], *,
     for i, obj in enumerate(objects):
         name, mesh = obj[0], obj[1]
         if mesh.triangles == 0:
-            raise InputError(f"Argument `objects` has to hold meshes with triangles; {name!r} "
+            raise InternalError(f"Argument `objects` has to hold meshes with triangles; {name!r} "
                              "has none.")
         m = orient @ (np.eye(4) if obj[2] is None else np.asarray(obj[2], float).reshape(4, 4))
         if np.linalg.det(m[:3, :3]) < 0:

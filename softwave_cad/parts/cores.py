@@ -8,7 +8,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..design.schema import Design
-from ..foundation.errors import InputError
+from ..foundation.errors import InternalError
 from ..foundation.results import CheckResult, check
 from ..geometry.path import Arc, Path, PrecurveRun
 from ..geometry.sweep import TEARDROP_TIP, profile_area, tip_frames
@@ -134,8 +134,8 @@ def sweeps_of(node: Node) -> list[Sweep]:
     if isinstance(node, Union_) and all(isinstance(c, (Sweep, Cylinder))
                                         for c in node.children):
         return [c for c in node.children if isinstance(c, Sweep)]
-    raise InputError(f"Argument `node` has to be a Sweep or a union of sweeps and cylinders, "
-                     f"not {type(node).__name__}.")
+    raise InternalError(f"Argument `node` has to be a Sweep or a union of sweeps and "
+                        f"cylinders, not {type(node).__name__}.")
 
 
 def legs_of(node: Node) -> list[Cylinder]:

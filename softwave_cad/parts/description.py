@@ -7,10 +7,10 @@ A part is described once here and built by ``softwave_cad.kernels.mesh`` (manifo
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Union
 
 import numpy as np
 
+from ..foundation.errors import InternalError
 from ..geometry.profile import Profile2D
 from ..geometry.sweep import Sweep
 
@@ -45,21 +45,21 @@ class Prism:
 
 @dataclass(frozen=True)
 class Union_:
-    children: tuple["Node", ...]
+    children: tuple[Node, ...]
 
 
 @dataclass(frozen=True)
 class Difference:
-    base: "Node"
-    tools: tuple["Node", ...]
+    base: Node
+    tools: tuple[Node, ...]
 
 
 @dataclass(frozen=True)
 class Intersection:
-    children: tuple["Node", ...]
+    children: tuple[Node, ...]
 
 
-Node = Union[Box, Cylinder, Sweep, Prism, Union_, Difference, Intersection]
+Node = Box | Cylinder | Sweep | Prism | Union_ | Difference | Intersection
 
 
 @dataclass(frozen=True)
@@ -80,13 +80,19 @@ class Part:
     exact_volume_mm3: float | None = None
     # the solid written for printing when it differs from ``solid`` (e.g. a pre-curved core
     # printed developed flat and bent into place), with its own exact volume; None: ``solid``
-    print_solid: "Node | None" = None
+    print_solid: Node | None = None
     print_exact_volume_mm3: float | None = None
 
     @property
-    def printed(self) -> "Part":
+    def printed(self) -> Part:
         """This part as printed: ``print_solid`` (when set) as its solid."""
         if self.print_solid is None:
             return self
         return Part(self.name, self.role, self.material, self.print_solid, self.print_transform,
                     self.print_exact_volume_mm3)
+
+    def exact_volume(self) -> float:
+        """The closed-form volume (mm^3); InternalError for a part that has none."""
+        if self.exact_volume_mm3 is None:
+            raise InternalError(f"Argument `part` {self.name!r} has to carry exact_volume_mm3.")
+        return self.exact_volume_mm3
