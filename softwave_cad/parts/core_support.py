@@ -40,8 +40,8 @@ G_MM_S2 = 9806.65          # standard gravity, mm/s^2
 GRAVITY_DESIGN = (0.0, -1.0, 0.0)   # default casting pose: gravity along -y (design)
 MIN_LEG_SPACING = 2.0      # legs at least this many leg diameters apart
 MAX_LEGS_PER_CORE = 400
-UNCOVERED_WEIGHT = 0.6
-MERGE_REL = 1e-3           # frame samples closer than this many elements are one node     # a spot no strain layer covers wins only if it sags 1/0.6 x more
+UNCOVERED_WEIGHT = 0.6     # a spot no strain layer covers wins only if it sags 1/0.6 x more
+MERGE_REL = 1e-3           # frame samples closer than this many elements are one node
 
 
 @dataclass(frozen=True)
@@ -139,8 +139,9 @@ def core_frame(paths: list[Path], ds: float, leg_radius: float, body_length: flo
         along = t * seg.length
         good = isinstance(seg, (Line, PrecurveRun)) and 0 < k < len(main.segments) - 1
         leg = good & (along >= leg_radius) & (along <= seg.length - leg_radius)
-        # G1 path: a segment's first sample is the previous end; a sample closer than MERGE_REL ds to the previous node is that node (the segment's
-        # end point is kept: the next segment starts there)
+        # G1 path: a segment's first sample is the previous end; a sample closer than
+        # MERGE_REL ds to the previous node is that node (a segment's end point is kept: the
+        # next segment starts there)
         prev = pts[-1][-1] if pts else None
         idx: list[int] = []
         for j in range(len(p)):
@@ -280,9 +281,10 @@ def core_support(design: Design, paths: list[Path], layout: Layout | None = None
         if c.standoff_diameter_mm > 2.0 * design.channels.radius_mm:
             raise DesignCheckError(
                 f"Check `standoff_diameter` failed: standoff legs of "
-                f"{c.standoff_diameter_mm:g} mm are wider than the {2 * design.channels.radius_mm:g}"
-                " mm core they hold (fabrication.core.standoff_diameter_mm <= 2 "
-                "channels.radius_mm).", ["standoff_diameter"])
+                f"{c.standoff_diameter_mm:g} mm are wider than the "
+                f"{2 * design.channels.radius_mm:g} mm core they hold "
+                "(fabrication.core.standoff_diameter_mm <= 2 channels.radius_mm).",
+                ["standoff_diameter"])
         spacing = MIN_LEG_SPACING * c.standoff_diameter_mm
         cv = body_curve(design)
         cand = {int(i): _leg_at(design, layout, fr, int(i), g, cv)
