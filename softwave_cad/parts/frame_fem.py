@@ -11,6 +11,10 @@ q_t L^4 / 384 EI) is exact too. Units: mm, N, MPa (N/mm^2), rad.
 
 from __future__ import annotations
 
+import contextlib
+import signal
+import threading
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -22,6 +26,22 @@ from ..foundation.errors import InputError
 from ..foundation.tolerances import TOL
 
 BACKWARD_ERROR_MAX = 1e-10   # |K u - f| / (|K| |u| + |f|) of an accepted solve (1-norms)
+
+
+@contextlib.contextmanager
+def _signals_held() -> Iterator[None]:
+    """Hold SIGINT / SIGTERM while SuperLU runs (delivered right after): SuperLU swallows an
+    exception a Python signal handler raises inside it (measured: the solve then returns as if
+    nothing happened), so an interrupt must land outside it."""
+    if not hasattr(signal, "pthread_sigmask") or \
+            threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
 @dataclass(frozen=True)
@@ -143,8 +163,9 @@ def solve_frame(nodes: NDArray[np.float64], elements: NDArray[np.int64], youngs_
     if free.size:   # (every DOF fixed: nothing moves)
         kff = k[free][:, free].tocsc()
         try:
-            lu = spla.splu(kff)
-            u[free] = lu.solve(f[free])
+            with _signals_held():
+                lu = spla.splu(kff)
+                u[free] = lu.solve(f[free])
         except RuntimeError as exc:
             raise InputError("Argument `fixed` has to hold the frame (the stiffness is singular: "
                              "a mechanism).") from exc

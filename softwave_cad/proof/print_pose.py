@@ -14,7 +14,6 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-import trimesh
 from numpy.typing import NDArray
 
 from ..foundation.errors import ProofError
@@ -24,6 +23,10 @@ OVERHANG_SIN = np.sin(np.radians(45.0))
 
 def read_triangles(path: Path) -> NDArray[np.float64]:
     """Triangles (n, 3, 3) of an STL or 3MF file, read back with trimesh."""
+    # imported here like proof.mesh_proof does: trimesh's optional-dependency guards catch
+    # BaseException, so a SIGINT landing during its first import would be swallowed
+    import trimesh  # noqa: PLC0415
+
     try:
         mesh = trimesh.load(str(path), force="mesh")
     except Exception as exc:  # noqa: BLE001 - any reader failure is a failed proof
