@@ -12,7 +12,9 @@ from ..design.schema import Design
 from ..foundation.errors import DesignCheckError
 from ..foundation.results import CheckResult
 from ..layout.types import Layout
-from ..parts.cores import core_fit_checks, core_parts
+from ..parts.core_print import print_checks
+from ..parts.core_support import sag_checks
+from ..parts.cores import core_fit_checks, core_parts, core_supports
 from ..parts.molds import mold_checks
 from ..routing.checks import routing_checks
 from ..routing.comb import comb_fingers
@@ -30,7 +32,9 @@ def _routing(design: Design, layout: Layout, paths: Paths) -> list[CheckResult]:
 def _cores(design: Design, layout: Layout, paths: Paths) -> list[CheckResult]:
     """Each PVA core on the bed (best in-plane rotation) and under the print height (issue 3)."""
     fingers = comb_fingers(design, layout) if design.channels.topology == "comb" else None
-    return core_fit_checks(design, core_parts(design, paths, fingers))
+    supports = core_supports(design, paths, fingers, layout)
+    return (core_fit_checks(design, core_parts(design, paths, fingers, supports))
+            + sag_checks(design, supports) + print_checks(design))
 
 
 def _mold(design: Design, layout: Layout, paths: Paths) -> list[CheckResult]:

@@ -14,6 +14,7 @@ from ..foundation.results import CheckResult
 from ..geometry.path import Path as CorePath
 from ..kernels.meshdata import MeshData
 from ..layout.types import Layout
+from ..parts.core_support import CoreSupport
 from ..parts.description import Part
 from ..predict.discrete import Prediction
 from ..predict.maps import PhaseSweep, PressureMap
@@ -32,7 +33,11 @@ class StageOutputs:
         core_paths: routed centreline of each network (cores stage), design coordinates.
         core_fingers: comb fingers of each network, or None for a serpentine (cores stage).
         core_parts: the core part descriptions (cores stage).
-        core_meshes: core meshes by part name, design coordinates (cores stage).
+        core_meshes: core meshes by part name, design coordinates (cores stage): the
+            channel tubes only, without standoff legs.
+        core_supports: what holds each core and its sag, by part name (cores stage).
+        core_leg_meshes: the standoff legs of each core (``core_net<n>_standoffs``), design
+            coordinates, when the cores stand on legs (cores stage).
         prediction, pressure_map, phase_sweep: the predicted wave and its maps (prediction
             stage).
         strain_plan: what the strain-layer DXF holds (strain stage); the report proves the
@@ -46,6 +51,8 @@ class StageOutputs:
     core_fingers: dict[int, list[CorePath]] | None = None
     core_parts: list[Part] | None = None
     core_meshes: dict[str, MeshData] | None = None
+    core_supports: dict[str, CoreSupport] | None = None
+    core_leg_meshes: dict[str, MeshData] | None = None
     prediction: Prediction | None = None
     pressure_map: PressureMap | None = None
     phase_sweep: PhaseSweep | None = None

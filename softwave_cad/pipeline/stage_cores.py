@@ -12,11 +12,30 @@ from ..export.mesh_files import write_3mf, write_stl
 from ..foundation.errors import DesignCheckError, ProofError
 from ..foundation.results import ProofResult
 from ..foundation.tolerances import TOL
-from ..kernels.mesh import build_mesh
-from ..occ import build_occ, diagnose_step, occ_volume, transformed, volume_rule, write_step
-from ..parts.cores import core_fit_checks, core_length, core_parts, exact_bbox
-from ..parts.description import Part
+from ..kernels.mesh import build_mesh, to_manifold
+from ..kernels.meshdata import MeshData
+from ..occ import (
+    build_occ,
+    diagnose_step,
+    occ_volume,
+    transformed,
+    volume_rule,
+    write_step,
+)
+from ..parts.core_print import bend_strain
+from ..parts.core_support import CoreSupport, leg_nodes, sag_checks
+from ..parts.cores import (
+    core_fit_checks,
+    core_length,
+    core_parts,
+    core_supports,
+    exact_bbox,
+    legs_of,
+    sweeps_of,
+)
+from ..parts.description import Part, Union_
 from ..proof.mesh_proof import diagnose_file, proof_checks, require, volume_bound
+from ..proof.print_pose import print_pose_figures, read_triangles
 from ..proof.step_proof import step_bbox_tolerance, step_proof_checks
 from ..routing import route_networks, routing_checks
 from ..routing.comb import comb_fingers
@@ -58,6 +77,25 @@ def _step(ctx: BuildContext, part: Part, matrix: np.ndarray, bbox, tol: float
     return proof, vol, t_occ
 
 
+def standoff_mold_overlap(leg_meshes: dict[str, MeshData], mold_meshes: dict[str, MeshData],
+                          supports: dict[str, CoreSupport], tol: float
+                          ) -> dict[str, float]:
+    """Volume the standoff legs share with the closed mold (design coordinates, mm^3): their
+    feet only touch the cavity face, so it is at most the feet's area times the faces'
+    chordal tolerance (a tessellated face lies within tol of the exact one)."""
+    shared = 0.0
+    for lm in leg_meshes.values():
+        legs = to_manifold(lm, "standoffs")
+        for mm in mold_meshes.values():
+            shared += float((legs ^ to_manifold(mm, "mold")).volume())
+    feet = sum(np.pi * lg.radius**2 for s in supports.values() for lg in s.legs)
+    bound = feet * (tol + TOL.stl_bbox_mm)
+    if shared > bound:
+        raise ProofError(f"standoffs: the legs run {shared:.3g} mm^3 into the mold (bound "
+                         f"{bound:.3g} mm^3: their feet only touch the cavity faces).")
+    return {"standoffs_in_mold_mm3": shared, "bound_mm3": bound}
+
+
 def run(ctx: BuildContext) -> None:
     """Route, build, write, read back and record both cores."""
     d = ctx.design
@@ -77,7 +115,14 @@ def run(ctx: BuildContext) -> None:
     refuse_step(d, paths, ctx.formats)
     if d.channels.topology == "comb":
         fingers = comb_fingers(d, ctx.layout)
-    parts = core_parts(d, paths, fingers)
+    supports = core_supports(d, paths, fingers, ctx.layout)
+    sag = sag_checks(d, supports)
+    ctx.figures["core_sag_checks"] = [c.as_dict() for c in sag]
+    bad = [c for c in sag if not c.passed]
+    if bad:
+        raise DesignCheckError("; ".join(f"Check `{c.name}` failed: {c.detail}" for c in bad),
+                               [c.name for c in bad])
+    parts = core_parts(d, paths, fingers, supports)
     fit = core_fit_checks(d, parts)
     ctx.figures["core_fit_checks"] = [c.as_dict() for c in fit]
     for c in fit:
@@ -87,13 +132,19 @@ def run(ctx: BuildContext) -> None:
 
     meshes = {}
     t_mesh_total, t_occ_total = 0.0, 0.0
-    for part in parts:
+    for placed in parts:
+        part = placed.printed          # the solid as printed (developed on a pre-curved body)
         m = np.asarray(part.print_transform, float)
         ts = time.perf_counter()
         mesh = build_mesh(part.solid, tol)
         t_mesh = time.perf_counter() - ts
         t_mesh_total += t_mesh
-        meshes[part.name] = mesh
+        # the placed core's channel (tubes without standoff legs: the assembly proves the
+        # silicone walls around the channels; the legs are separate objects)
+        tubes = sweeps_of(placed.solid)
+        channel = tubes[0] if len(tubes) == 1 else Union_(tuple(tubes))
+        same = placed.print_solid is None and not legs_of(placed.solid)
+        meshes[part.name] = mesh if same else build_mesh(channel, tol)
         bound = volume_bound(part, tol)
         bbox_print = exact_bbox(part.solid, m)
         printed = mesh.transformed(m)
@@ -113,7 +164,8 @@ def run(ctx: BuildContext) -> None:
         if "step" in ctx.formats:
             proofs["step"], occ_vol, t_occ = _step(ctx, part, m, bbox_print, tol)
             t_occ_total += t_occ
-        lo, hi = mesh.bbox
+        lo, hi = meshes[part.name].bbox
+        pose = print_pose_figures(read_triangles(stl), d.fabrication.printer.layer_mm)
         ctx.add_solid(
             part.name, role=part.role, material=part.material,
             volume_mm3=mesh.volume, exact_volume_mm3=part.exact_volume_mm3,
@@ -123,6 +175,11 @@ def run(ctx: BuildContext) -> None:
             triangles=mesh.triangles,
             bbox_mm=[list(b) for b in printed.bbox], bbox_design_mm=[list(lo), list(hi)],
             transform_design_to_print=m.tolist(), build_time_mesh_s=t_mesh,
+            printed_developed=placed.print_solid is not None,
+            exact_volume_placed_mm3=placed.exact_volume_mm3,
+            bed_contact_mm2=pose["bed_contact_mm2"], overhang_mm2=pose["overhang_mm2"],
+            overhang_first_layer_mm2=pose["overhang_first_layer_mm2"],
+            support=supports[part.name].as_dict(),
             checks={fmt: pr.passes() for fmt, pr in proofs.items()},
             proofs={fmt: pr.as_dict() for fmt, pr in proofs.items()})
     ctx.timings_s["cores_mesh_kernel"] = t_mesh_total
@@ -132,3 +189,8 @@ def run(ctx: BuildContext) -> None:
     ctx.outputs.core_fingers = fingers
     ctx.outputs.core_parts = parts
     ctx.outputs.core_meshes = meshes
+    ctx.outputs.core_supports = supports
+    ctx.outputs.core_leg_meshes = {
+        f"{name}_standoffs": build_mesh(Union_(leg_nodes(sup)), tol)
+        for name, sup in sorted(supports.items()) if sup.legs}
+    ctx.figures["core_bend_strain"] = bend_strain(d)

@@ -33,6 +33,7 @@ from ..proof.mesh_proof import abs_volume_error_bound, prove_file_of_mesh
 from ..proof.placement import placement_proof
 from ..proof.step_proof import step_bbox_tolerance, step_proof_checks
 from .context import BuildContext, required
+from .stage_cores import standoff_mold_overlap
 
 ASSEMBLY = "assembly.3mf"
 INSERT_LIFT_MM = 20.0     # gap above the riser top at which assembly.3mf shows the insert
@@ -196,12 +197,17 @@ def run(ctx: BuildContext) -> None:
     lift[1, 3] = INSERT_LIFT_MM + (plan.riser.y1 if plan.riser else plan.y_ceil) - plan.y_floor
     shown = {k: (m.transformed(lift) if roles[k] == "mold_insert" else m)
              for k, m in meshes.items()}
-    objects = {**{k: core_meshes[k] for k in sorted(core_meshes)}, **shown}
+    legs = ctx.outputs.core_leg_meshes or {}
+    if legs:   # standoffs: their feet touch the cavity faces, never run into the mold
+        ctx.figures["assembly"]["standoffs"] = standoff_mold_overlap(
+            legs, meshes, required(ctx.outputs.core_supports, "core_supports"), tol)
+    objects = {**{k: core_meshes[k] for k in sorted(core_meshes)}, **legs, **shown}
     if layer is not None:
         objects["silicone_first_pour"] = layer
     cores = required(ctx.outputs.core_parts, "core_parts")
     mat_roles = {p.name: (p.material, p.role) for p in [*cores, *parts]}
     mat_roles["silicone_first_pour"] = ("silicone", "silicone_first_pour")
+    mat_roles.update({k: ("PVA", "core standoffs") for k in legs})
     asm = write_3mf(ctx.out_dir / ASSEMBLY,
                     [(k, v, None, *mat_roles.get(k, (None, None))) for k, v in objects.items()],
                     orientation=Y_UP_TO_Z_UP)
