@@ -310,7 +310,8 @@ def encode_png(fig: Figure) -> tuple[bytes, tuple[int, int]]:
     buf = io.BytesIO()
     fig.savefig(buf, dpi=DPI, format="png", pil_kwargs=PNG_OPTIONS)
     w, h = fig.get_size_inches() * DPI
-    return buf.getvalue(), (round(float(w)), round(float(h)))
+    # Agg renders int(width) x int(height) pixels (truncated, not rounded)
+    return buf.getvalue(), (int(float(w)), int(float(h)))
 
 
 def draw_pictures(parts: list[LoadedPart], design, names: list[str]
