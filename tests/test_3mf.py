@@ -90,7 +90,12 @@ def test_assembly_is_z_up(tmp_path, template):
     man = json.loads((out / "manifest.json").read_text())
     solids = {s["name"]: s for s in man["solids"]}
     objs = read_strict(out / "assembly.3mf")
-    assert set(objs) == set(solids)
+    legs = {n for n in objs if n.endswith("_standoffs")}   # standoff legs: assembly only
+    assert set(objs) - legs == set(solids)
+    assert legs == ({"core_net1_standoffs", "core_net2_standoffs"}
+                    if d.fabrication.core.support == "standoffs" else set())
+    for n in legs:
+        objs.pop(n)
     rec = {f["path"]: f for f in man["files"]}["assembly.3mf"]
     assert np.allclose(rec["transform_design_to_file"], Y_UP_TO_Z_UP)
     for name, (mat, _role, v) in objs.items():
