@@ -13,7 +13,9 @@ from softwave_cad.export.mesh_files import write_stl
 from softwave_cad.foundation.errors import DesignCheckError, ProofError
 from softwave_cad.kernels.meshdata import MeshData
 from softwave_cad.layout.rules import make_layout
+from softwave_cad.parts.core_support import legs_volume_mm3
 from softwave_cad.parts.cores import bed_fit, core_parts, exact_bbox
+from softwave_cad.parts.ports import socket_volume_mm3
 from softwave_cad.pipeline import stage_cores
 from softwave_cad.pipeline.context import BuildContext
 from softwave_cad.proof.mesh_proof import diagnose_file, proof_checks, require, volume_bound
@@ -201,8 +203,13 @@ def test_teardrop_core_prints_with_tip_up(tmp_path):
     for rec in ctx.solids:
         lo, hi = rec["bbox_mm"]
         assert hi[2] - lo[2] == pytest.approx(r + np.sqrt(2) * r, abs=1e-6)
+        bed = 1.0 if rec["transform_design_to_print"][2][1] < 0 else -1.0  # upside down
         assert rec["exact_volume_mm3"] == pytest.approx(r * r * (0.75 * np.pi + 1)
-                                                        * rec["path_length_mm"], rel=1e-12)
+                                                        * rec["path_length_mm"]
+                                                        + socket_volume_mm3(d, bed)
+                                                        + legs_volume_mm3(
+                                                            ctx.outputs.core_supports[rec["name"]],
+                                                            r, "teardrop"), rel=1e-12)
         assert rec["checks"]["stl"]["volume"]
 
 

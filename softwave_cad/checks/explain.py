@@ -122,6 +122,16 @@ MEANINGS: dict[str, str] = {
     "standoff_diameter": "Standoff legs are no wider than the core they hold.",
     "core_bend_strain": "A core printed flat and bent onto the pre-curve strains its outer "
                         "fibre by r / R_min, within fabrication.core.pva_max_strain (elastic).",
+    # ports (issue 9)
+    "port_socket_wall": "Each inlet's tube socket (a PVA boss of the tube's outer diameter on "
+                        "the core, fabrication.casting.tube_outer_diameter_mm) keeps at least "
+                        "the face wall of silicone to the body's top, bottom and side faces.",
+    "port_socket_diameter": "The tube's outer diameter is wider than the channel, so the "
+                            "socket is a step the tube seats against.",
+    "port_socket_depth": "The channel runs straight from its inlet over the socket's depth "
+                         "(fabrication.casting.socket_depth_mm), so the tube fits the socket.",
+    "port_digit_fits": "Each network's raised digit on the mold's cavity floor lies inside "
+                       "the floor, beside its inlet, clear of the cores.",
     # bounded work and printability (issue 13)
     "channel_count": "Each network holds no more channels than fabrication.limits allows, so "
                      "`check` and `build` stay fast.",

@@ -14,8 +14,9 @@ from ..foundation.results import CheckResult
 from ..layout.types import Layout
 from ..parts.core_print import print_checks
 from ..parts.core_support import sag_checks
-from ..parts.cores import core_fit_checks, core_parts, core_supports
+from ..parts.cores import core_fit_checks, core_parts, core_supports, port_checks
 from ..parts.molds import mold_checks
+from ..parts.port_marks import mark_checks
 from ..routing.checks import routing_checks
 from ..routing.comb import comb_fingers
 from ..routing.networks import route_networks
@@ -33,12 +34,13 @@ def _cores(design: Design, layout: Layout, paths: Paths) -> list[CheckResult]:
     """Each PVA core on the bed (best in-plane rotation) and under the print height (issue 3)."""
     fingers = comb_fingers(design, layout) if design.channels.topology == "comb" else None
     supports = core_supports(design, paths, fingers, layout)
-    return (core_fit_checks(design, core_parts(design, paths, fingers, supports))
-            + sag_checks(design, supports) + print_checks(design))
+    parts = core_parts(design, paths, fingers, supports)
+    return (core_fit_checks(design, parts) + sag_checks(design, supports)
+            + print_checks(design) + port_checks(design, paths, parts, fingers))
 
 
 def _mold(design: Design, layout: Layout, paths: Paths) -> list[CheckResult]:
-    return mold_checks(design, core_paths=paths)
+    return mold_checks(design, core_paths=paths) + mark_checks(design)
 
 
 def _strain(design: Design, layout: Layout, paths: Paths) -> list[CheckResult]:

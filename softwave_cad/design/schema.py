@@ -171,7 +171,7 @@ class Casting(_Strict):
     cure_h: float = Field(4.0, gt=0, le=200, description="cure time at room temperature, h")
     tube_outer_diameter_mm: float = Field(3.2, gt=0, le=50, description="outer diameter of "
                                           "the silicone tube glued into each inlet, mm")
-    socket_depth_mm: float = Field(5.0, gt=0, le=100, description="depth of each tube socket "
+    socket_depth_mm: float = Field(3.0, gt=0, le=100, description="depth of each tube socket "
                                    "in the cast body's end face, mm")
     dissolve_water_c: float = Field(50.0, gt=0, le=100,
                                     description="water temperature to dissolve the PVA, C")

@@ -17,7 +17,8 @@ from ..geometry.path import vec2
 from ..geometry.profile import OffsetCurve2D, Polyline2D, Profile2D
 from ..wave.body_curve import body_curve
 from ..wave.precurve import PreCurve
-from .description import Part, Prism
+from .description import Difference, Part, Prism
+from .port_marks import mark_strokes, marks_volume_mm3, stroke_prism
 
 
 def check_no_cusp(design: Design) -> None:
@@ -61,10 +62,14 @@ def body_volume_mm3(design: Design) -> float:
 
 
 def body_part(design: Design) -> Part:
-    """The cast body (cavity of the mold, silicone before the cores are removed)."""
+    """The cast body (cavity of the mold, silicone before the cores are removed), with each
+    network's port digit engraved in its bottom face beside the inlet (``port_marks``): the
+    exact volume is w h L_mid minus the digits' strokes."""
     check_no_cusp(design)
     b = design.body
     prism = Prism(body_profile(body_curve(design), b.length_mm, b.height_mm),
                   -b.width_mm / 2.0, b.width_mm / 2.0)
-    return Part(name="body", role="cast body", material="silicone", solid=prism,
-                exact_volume_mm3=body_volume_mm3(design))
+    marks = tuple(stroke_prism(design, s) for v in mark_strokes(design).values() for s in v)
+    return Part(name="body", role="cast body", material="silicone",
+                solid=Difference(prism, marks),
+                exact_volume_mm3=body_volume_mm3(design) - marks_volume_mm3(design))

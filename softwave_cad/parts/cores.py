@@ -24,6 +24,7 @@ from .core_support import (
     legs_volume_mm3,
 )
 from .description import Cylinder, Node, Part, Sweep, Union_
+from .ports import Socket, inlet_socket, socket_checks, socket_volume_mm3
 
 TIP = TEARDROP_TIP
 # design (x, y, z) -> print (x, -z, y): the mid-surface lies flat, design y is print height
@@ -139,8 +140,14 @@ def sweeps_of(node: Node) -> list[Sweep]:
 
 
 def legs_of(node: Node) -> list[Cylinder]:
-    """The standoff legs (cylinders) of a core."""
-    return [c for c in node.children if isinstance(c, Cylinder)] \
+    """The standoff legs (cylinders, not the inlet socket boss) of a core."""
+    return [c for c in node.children if isinstance(c, Cylinder) and not isinstance(c, Socket)] \
+        if isinstance(node, Union_) else []
+
+
+def sockets_of(node: Node) -> list[Socket]:
+    """The inlet socket bosses of a core (``parts.ports``)."""
+    return [c for c in node.children if isinstance(c, Socket)] \
         if isinstance(node, Union_) else []
 
 
@@ -161,7 +168,8 @@ def exact_bbox(solid: Node, matrix: NDArray[np.float64] | None = None
     # axis k of the transformed frame is the design direction rot[k]
     dirs = np.vstack([rot, -rot])
     sup = np.max([sweep_support(sw, dirs) for sw in sweeps_of(solid)]
-                 + [cylinder_support(c, dirs) for c in legs_of(solid)], axis=0)
+                 + [cylinder_support(c, dirs) for c in legs_of(solid) + sockets_of(solid)],
+                 axis=0)
     hi = sup[:3] + m[:3, 3]
     lo = -sup[3:] + m[:3, 3]
     return tuple(map(float, lo)), tuple(map(float, hi))
@@ -266,8 +274,9 @@ def core_parts(design: Design, paths: dict[int, Path],
                supports: dict[str, CoreSupport] | None = None) -> list[Part]:
     """``core_net1``, ``core_net2``: role "core", material "PVA", exact volume, bed placement.
     With ``fingers`` (comb topology) a core is the union of its lane and finger sweeps; with
-    ``supports`` holding standoff legs, of those too. On a pre-curved body the printed solid
-    is the core developed flat (``core_print``), bent into place when cast."""
+    ``supports`` holding standoff legs, of those too; every core carries its inlet socket
+    boss (``ports.inlet_socket``) on the bed side of its print pose. On a pre-curved body the
+    printed solid is the core developed flat (``core_print``), bent into place when cast."""
     r = design.channels.radius_mm
     prof = design.fabrication.core.profile
     dev, dev_f = developed_paths(design, paths, fingers) if is_precurved(design) \
@@ -277,27 +286,42 @@ def core_parts(design: Design, paths: dict[int, Path],
         name = f"core_net{n}"
         sup = (supports or {}).get(name)
         legs = leg_nodes(sup) if sup is not None else ()
+        # standoff legs on the bottom face print as posts standing up from the tube lying on
+        # the bed (the core upside down); otherwise the core lies as placed, design +y up
+        flip = sup is not None and any(lg.face == "bottom" for lg in sup.legs)
+        bed = 1.0 if flip else -1.0            # design y of the bed side in the print pose
+        sock_v = socket_volume_mm3(design, bed)
         fs = None if fingers is None else fingers[n]
-        solid, exact = _core_solid(design, paths[n], fs, legs)
+        solid, exact = _core_solid(design, paths[n], fs,
+                                   legs + (inlet_socket(design, paths[n], bed),))
+        exact += sock_v
         legs_v = 0.0 if sup is None else legs_volume_mm3(sup, r, prof)
         printed, printed_v = None, None
         if dev is not None:
             dlegs = _developed_legs(design, sup) if sup is not None else ()
             printed, printed_v = _core_solid(design, dev[n], None if dev_f is None
-                                             else dev_f[n], dlegs)
+                                             else dev_f[n],
+                                             dlegs + (inlet_socket(design, dev[n], bed),))
+            printed_v += sock_v
             if sup is not None:   # developed legs: h / 2 long, straight along y
                 printed_v += sum(np.pi * lg.radius**2 * design.body.height_mm / 2.0
                                  - leg_overlap_mm3(lg.radius, r, prof, lg.face == "top")
                                  for lg in sup.legs)
-        # standoff legs on the bottom face print as posts standing up from the tube lying on
-        # the bed (the core upside down); otherwise the core lies as placed, design +y up
-        flip = sup is not None and any(lg.face == "bottom" for lg in sup.legs)
         m = print_transform(design, solid if printed is None else printed, flip)
         parts.append(Part(name=name, role="core", material="PVA", solid=solid,
                           print_transform=tuple(tuple(map(float, row)) for row in m),
                           exact_volume_mm3=exact + legs_v, print_solid=printed,
                           print_exact_volume_mm3=printed_v))
     return parts
+
+
+def port_checks(design: Design, paths: dict[int, Path], parts: list[Part],
+                fingers: dict[int, list[Path]] | None = None) -> list[CheckResult]:
+    """The inlet socket checks (``ports.socket_checks``) on the placed sockets of the cores
+    (``parts``, from ``core_parts``) and the paths as printed."""
+    dev = developed_paths(design, paths, fingers)[0] if is_precurved(design) else paths
+    socks = {n: sockets_of(p.solid)[0] for n, p in zip(sorted(paths), parts, strict=True)}
+    return socket_checks(design, socks, dev)
 
 
 def core_length(part: Part) -> float:

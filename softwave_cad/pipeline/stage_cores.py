@@ -30,7 +30,7 @@ from ..parts.cores import (
     core_parts,
     core_supports,
     exact_bbox,
-    legs_of,
+    port_checks,
     sweeps_of,
 )
 from ..parts.description import Part, Union_
@@ -123,6 +123,12 @@ def run(ctx: BuildContext) -> None:
         raise DesignCheckError("; ".join(f"Check `{c.name}` failed: {c.detail}" for c in bad),
                                [c.name for c in bad])
     parts = core_parts(d, paths, fingers, supports)
+    ports = port_checks(d, paths, parts, fingers)
+    ctx.figures["port_checks"] = [c.as_dict() for c in ports]
+    bad = [c for c in ports if not c.passed]
+    if bad:
+        raise DesignCheckError("; ".join(f"Check `{c.name}` failed: {c.detail}" for c in bad),
+                               [c.name for c in bad])
     fit = core_fit_checks(d, parts)
     ctx.figures["core_fit_checks"] = [c.as_dict() for c in fit]
     for c in fit:
@@ -141,9 +147,10 @@ def run(ctx: BuildContext) -> None:
         t_mesh_total += t_mesh
         # the placed core's channel (tubes without standoff legs: the assembly proves the
         # silicone walls around the channels; the legs are separate objects)
+        # (nor the inlet socket bosses: check port_socket_wall holds their walls)
         tubes = sweeps_of(placed.solid)
         channel = tubes[0] if len(tubes) == 1 else Union_(tuple(tubes))
-        same = placed.print_solid is None and not legs_of(placed.solid)
+        same = False              # the printed core carries its socket boss
         meshes[part.name] = mesh if same else build_mesh(channel, tol)
         bound = volume_bound(part, tol)
         bbox_print = exact_bbox(part.solid, m)

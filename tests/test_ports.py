@@ -1,0 +1,134 @@
+"""Ports: the inlet socket boss of each core, measured on the written core STL against the
+fields, its exact volume against closed forms, and the named checks that fail on purpose."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import trimesh
+from support import TWO, design_from, hand_layout
+
+from softwave_cad.checks.run import run_checks
+from softwave_cad.foundation.errors import DesignCheckError
+from softwave_cad.layout.rules import make_layout
+from softwave_cad.parts.core_support import legs_volume_mm3
+from softwave_cad.parts.cores import core_parts, sockets_of
+from softwave_cad.parts.ports import socket_volume_mm3, tube_in_boss_area
+from softwave_cad.pipeline import stage_cores
+from softwave_cad.pipeline.context import BuildContext
+
+
+def _run(tmp_path, design, layout=None) -> BuildContext:
+    ctx = BuildContext(design=design, layout=layout or make_layout(design), out_dir=tmp_path,
+                       formats=("stl",))
+    stage_cores.run(ctx)
+    return ctx
+
+
+def _design_mesh(ctx: BuildContext, rec: dict) -> trimesh.Trimesh:
+    """The written STL read back and carried from the print pose into design coordinates."""
+    mesh = trimesh.load_mesh(ctx.out_dir / f"{rec['name']}.stl")
+    mesh.apply_transform(np.linalg.inv(np.asarray(rec["transform_design_to_print"])))
+    return mesh
+
+
+@pytest.mark.parametrize("od, depth", [(3.2, 3.0), (2.6, 2.0)])
+def test_socket_measured_on_core_stl(tmp_path, od, depth):
+    d = design_from("straight", fabrication__casting__tube_outer_diameter_mm=od,
+                    fabrication__casting__socket_depth_mm=depth)
+    ctx = _run(tmp_path, d)
+    r = d.channels.radius_mm
+    tol = d.fabrication.core.chordal_tolerance_mm + 0.005   # a chord inside the circle
+    for rec in ctx.solids:
+        mesh = _design_mesh(ctx, rec)
+        net = int(rec["name"].removeprefix("core_net"))
+        z0 = ctx.outputs.core_paths[net].segments[0].p1[2]
+        # a section across the socket: one loop of the tube's outer diameter
+        sec = mesh.section(plane_origin=[depth / 2, 0, 0], plane_normal=[1, 0, 0])
+        pts = sec.vertices[np.abs(sec.vertices[:, 2] - z0) < od]
+        assert np.ptp(pts[:, 2]) == pytest.approx(od, abs=tol)
+        assert np.ptp(pts[:, 1]) == pytest.approx(od, abs=tol)
+        # tangent to the tube on the bed side (design +y when the core prints upside down)
+        ext = sorted([abs(pts[:, 1].min()), abs(pts[:, 1].max())])
+        assert ext[0] == pytest.approx(r, abs=tol)
+        assert ext[1] == pytest.approx(od - r, abs=tol)
+        # in the print pose the boss's lowest point is on the bed with the tube's
+        printed = trimesh.load_mesh(ctx.out_dir / f"{rec['name']}.stl")
+        m = np.asarray(rec["transform_design_to_print"])
+        boss_low = (pts @ m[:3, :3].T + m[:3, 3])[:, 2].min()
+        assert boss_low == pytest.approx(printed.bounds[0][2], abs=tol)
+        # past the socket's depth, on the straight stub outside: the channel only
+        out = mesh.section(plane_origin=[-1.0, 0, 0], plane_normal=[1, 0, 0])
+        q = out.vertices[np.abs(out.vertices[:, 2] - z0) < od]
+        assert np.ptp(q[:, 2]) == pytest.approx(2 * r, abs=tol)
+        # depth: the section's height drops from the tube's OD to the channel's at the
+        # socket's floor (the channel itself may turn sideways in z there)
+        def height(x: float, mesh=mesh, z0=z0) -> float:
+            c = mesh.section(plane_origin=[x, 0, 0], plane_normal=[1, 0, 0]).vertices
+            return float(np.ptp(c[np.abs(c[:, 2] - z0) < 2 * od][:, 1]))
+        assert height(depth - 0.01) == pytest.approx(od, abs=tol)
+        assert height(depth + 0.01) == pytest.approx(2 * r, abs=tol)
+        assert height(0.01) == pytest.approx(od, abs=tol)
+
+
+def test_socket_volume_closed_form():
+    d = design_from("straight")
+    c, r = d.fabrication.casting, d.channels.radius_mm
+    want = np.pi * ((c.tube_outer_diameter_mm / 2) ** 2 - r * r) * c.socket_depth_mm
+    assert socket_volume_mm3(d, -1.0) == pytest.approx(want, rel=1e-14)
+    paths = stage_cores.route_networks(d, make_layout(d))
+    with_sock = core_parts(d, paths)
+    socks = [sockets_of(p.solid) for p in with_sock]
+    assert all(len(s) == 1 for s in socks)
+    assert all(s[0].radius == c.tube_outer_diameter_mm / 2 for s in socks)
+
+
+@pytest.mark.parametrize("tip_toward_bed", [False, True])
+def test_teardrop_in_boss_area_against_grid(tip_toward_bed):
+    """The teardrop's section inside the boss against a 4000 x 4000 cell count."""
+    r, big = 1.0, 1.6
+    got = tube_in_boss_area(r, big, "teardrop", tip_toward_bed)
+    ext = np.sqrt(2) * r if tip_toward_bed else r
+    e = big - ext
+    n = 4000
+    g = (np.arange(n) + 0.5) / n * 2 * big - big
+    v, w = np.meshgrid(g, g, indexing="ij")
+    # tube frame: w measured from the tube axis, tip towards +w (or -w, towards the bed)
+    wt = w + e
+    tw = -wt if tip_toward_bed else wt
+    in_circle = v * v + wt * wt <= r * r
+    kite = (tw >= r / np.sqrt(2)) & (np.abs(v) + tw <= np.sqrt(2) * r)
+    tear = in_circle | kite
+    assert tear.sum() * (2 * big / n) ** 2 == pytest.approx(r * r * (0.75 * np.pi + 1),
+                                                            rel=2e-3)
+    inside = tear & (v * v + w * w <= big * big)
+    cell = (2 * big / n) ** 2
+    assert got == pytest.approx(inside.sum() * cell, rel=2e-3)
+    assert got <= r * r * (0.75 * np.pi + 1.0) * (1 + 1e-6)
+
+
+def test_teardrop_core_volume_and_proofs(tmp_path):
+    d = design_from("straight", fabrication__core__profile="teardrop")
+    ctx = _run(tmp_path, d, hand_layout(TWO))
+    r = d.channels.radius_mm
+    for rec in ctx.solids:
+        sock = socket_volume_mm3(d, 1.0 if rec["transform_design_to_print"][2][1] < 0 else -1.0)
+        assert rec["exact_volume_mm3"] == pytest.approx(
+            r * r * (0.75 * np.pi + 1) * rec["path_length_mm"] + sock
+            + legs_volume_mm3(ctx.outputs.core_supports[rec["name"]], r, "teardrop"), rel=1e-12)
+        assert rec["checks"]["stl"]["volume"]
+
+
+def test_port_checks_fail_on_purpose(tmp_path):
+    thick = design_from("straight", fabrication__casting__tube_outer_diameter_mm=7.0)
+    rep = run_checks(thick)
+    bad = {c.name for c in rep.results if not c.passed}
+    assert "port_socket_wall" in bad
+    deep = design_from("straight", fabrication__casting__socket_depth_mm=5.0)
+    assert "port_socket_depth" in {c.name for c in run_checks(deep).results if not c.passed}
+    thin = design_from("straight", fabrication__casting__tube_outer_diameter_mm=2.0)
+    assert "port_socket_diameter" in {c.name for c in run_checks(thin).results
+                                      if not c.passed}
+    with pytest.raises(DesignCheckError) as exc:
+        _run(tmp_path, deep)
+    assert "port_socket_depth" in exc.value.checks
