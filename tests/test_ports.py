@@ -12,6 +12,9 @@ from softwave_cad.checks.run import run_checks
 from softwave_cad.foundation.errors import DesignCheckError
 from softwave_cad.layout.rules import make_layout
 from softwave_cad.parts.core_support import legs_volume_mm3
+from softwave_cad.kernels.mesh import build_mesh, mesh_boolean
+from softwave_cad.parts import port_marks as pm
+from softwave_cad.parts.body import body_part, body_volume_mm3
 from softwave_cad.parts.cores import core_parts, sockets_of
 from softwave_cad.parts.ports import socket_volume_mm3, tube_in_boss_area
 from softwave_cad.pipeline import stage_cores
@@ -132,3 +135,80 @@ def test_port_checks_fail_on_purpose(tmp_path):
     with pytest.raises(DesignCheckError) as exc:
         _run(tmp_path, deep)
     assert "port_socket_depth" in exc.value.checks
+
+
+# ---- port marks -------------------------------------------------------------------------
+
+def _digit_area(digit: int) -> float:
+    """Closed form: horizontal strokes (w - 2t - 2g) t, vertical strokes t (h/2 - g/2)."""
+    w, h, t, g = (pm.DIGIT_WIDTH_MM, pm.DIGIT_HEIGHT_MM, pm.STROKE_MM, pm.CORNER_GAP_MM)
+    segs = pm.SEGMENTS[digit]
+    n_h = sum(s in "agd" for s in segs)
+    return n_h * (w - 2 * t - 2 * g) * t + (len(segs) - n_h) * t * (h / 2 - g / 2)
+
+
+def test_digit_strokes_closed_form_and_readable():
+    d = design_from("straight")
+    for n, strokes in pm.mark_strokes(d).items():
+        area = sum((s.x1 - s.x0) * (s.z1 - s.z0) for s in strokes)
+        assert area == pytest.approx(_digit_area(n), rel=1e-14)
+        assert sum(pm.stroke_engraved_mm3(d, s) for s in strokes) == pytest.approx(
+            _digit_area(n) * pm.DIGIT_DEPTH_MM, rel=1e-14)
+        assert max(s.z1 for s in strokes) - min(s.z0 for s in strokes) >= 5.0
+        assert pm.DIGIT_DEPTH_MM >= 0.6
+        # strokes never touch (no shared edge: the union stays a 2-manifold)
+        for i, a in enumerate(strokes):
+            for b in strokes[i + 1:]:
+                assert a.x1 <= b.x0 or b.x1 <= a.x0 or a.z1 <= b.z0 or b.z1 <= a.z0
+                touch_x = a.x1 == b.x0 or b.x1 == a.x0
+                touch_z = a.z1 == b.z0 or b.z1 == a.z0
+                assert not (touch_x and touch_z)
+    # "1" lights b and c (the right-hand strokes, +x, as read from above)
+    one = pm.mark_strokes(d)[1]
+    assert len(one) == 2 and all(s.x0 == pytest.approx(pm.END_GAP_MM + pm.DIGIT_WIDTH_MM
+                                                       - pm.STROKE_MM) for s in one)
+
+
+@pytest.mark.parametrize("template", ["straight", "precurved"])
+def test_engraved_digits_in_cast_body_beside_ports(template):
+    d = design_from(template)
+    tol = d.fabrication.core.chordal_tolerance_mm
+    body = body_part(d)
+    plain = build_mesh(body.solid.base, tol)
+    cast = build_mesh(body.solid, tol)
+    engraved = mesh_boolean([plain, cast], "difference")
+    want = sum(_digit_area(n) for n in (1, 2)) * pm.DIGIT_DEPTH_MM
+    if template == "straight":       # flat face: the closed form is the polygons x depth
+        assert pm.marks_volume_mm3(d) == pytest.approx(want, rel=1e-12)
+    else:                            # curved face: depth x face length at mid-depth
+        assert pm.marks_volume_mm3(d) == pytest.approx(want, rel=2e-2)
+    # the mesh's faces lie within the chordal tolerance of the exact ones
+    area = sum(_digit_area(n) for n in (1, 2))
+    assert engraved.volume == pytest.approx(pm.marks_volume_mm3(d), abs=area * tol)
+    assert body.exact_volume_mm3 == pytest.approx(body_volume_mm3(d) - pm.marks_volume_mm3(d),
+                                                  rel=1e-15)
+    assert cast.volume == pytest.approx(body.exact_volume_mm3, rel=1e-4)
+    # each digit: its own pieces, in the top face, within a few mm of its network's inlet
+    paths = stage_cores.route_networks(d, make_layout(d))
+    v = engraved.vertices
+    for n, p in paths.items():
+        inlet = np.asarray(p.segments[0].p1)
+        side = np.sign(inlet[2])
+        mine = v[np.sign(v[:, 2]) == side]
+        gap = np.hypot(np.clip(mine[:, 0] - inlet[0], 0, None),
+                       np.abs(mine[:, 2] - inlet[2])).min()
+        assert gap <= 6.0                        # a few mm from the port (its axis)
+        assert np.ptp(mine[:, 2]) == pytest.approx(pm.DIGIT_HEIGHT_MM, abs=1e-6)
+        top = d.body.height_mm / 2 + np.interp(mine[:, 0], [0, 10], [0, 0]) \
+            if template == "straight" else None
+        if top is not None:
+            assert mine[:, 1].max() == pytest.approx(d.body.height_mm / 2, abs=1e-6)
+            assert mine[:, 1].min() == pytest.approx(d.body.height_mm / 2 - pm.DIGIT_DEPTH_MM,
+                                                     abs=1e-6)
+    assert pm.mark_checks(d)[0].passed
+
+
+def test_digit_check_fails_on_a_thin_body():
+    d = design_from("straight", body__height_mm=6.0, channels__face_wall_mm=2.0)
+    res = pm.mark_checks(d)[0]
+    assert not res.passed and res.name == "port_digit_fits"

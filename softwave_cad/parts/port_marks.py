@@ -56,9 +56,12 @@ def digit_strokes(digit: int, x0: float, z0: float) -> list[Stroke]:
     from outside the top face: left to right along +x, top at z0, bottom at z0 + height."""
     w, h, t, g = DIGIT_WIDTH_MM, DIGIT_HEIGHT_MM, STROKE_MM, CORNER_GAP_MM
     mid = 0.5 * h
-    hi, lo = (mid + t / 2 + g, h - t - g), (t + g, mid - t / 2 - g)
-    boxes = {"a": (t, w - t, h - t, h), "g": (t, w - t, mid - t / 2, mid + t / 2),
-             "d": (t, w - t, 0.0, t),
+    # the verticals run the full height (split at the middle), the horizontals stop g short
+    # of them: a "1" is as tall as an "8"
+    hi, lo = (mid + g / 2, h), (0.0, mid - g / 2)
+    u0, u1 = t + g, w - t - g
+    boxes = {"a": (u0, u1, h - t, h), "g": (u0, u1, mid - t / 2, mid + t / 2),
+             "d": (u0, u1, 0.0, t),
              "f": (0.0, t, *hi), "b": (w - t, w, *hi), "e": (0.0, t, *lo), "c": (w - t, w, *lo)}
     return [Stroke(x0 + u0, x0 + u1, z0 + h - v1, z0 + h - v0)
             for u0, u1, v0, v1 in (boxes[s] for s in SEGMENTS[digit])]

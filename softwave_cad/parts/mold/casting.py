@@ -11,6 +11,7 @@ import numpy as np
 from ...design.schema import Design
 from ...geometry.path import Path
 from ..description import Part
+from ..port_marks import DIGIT_DEPTH_MM, DIGIT_HEIGHT_MM, mark_strokes, port_label
 from .plan import MoldPlan, core_points
 
 SUPPORT_STEP_MM = 5.0     # spacing of the support points listed along a seat groove
@@ -41,7 +42,7 @@ def ports(design: Design, core_paths: dict[int, Path]) -> list[dict[str, Any]]:
                               ("flush", p.segments[-1], p.segments[-1].p0)):
             u = np.subtract(seg.p1, seg.p0)
             u = u / np.linalg.norm(u)
-            out.append({"network": n, "role": role, "label": f"{n}",
+            out.append({"network": n, "role": role, "label": port_label(n),
                         "position_design_mm": [float(v) for v in pt],
                         "axis": [float(v) for v in (u if role == "flush" else -u)],
                         "channel_diameter_mm": 2 * design.channels.radius_mm,
@@ -50,7 +51,22 @@ def ports(design: Design, core_paths: dict[int, Path]) -> list[dict[str, Any]]:
                         "socket_depth_mm": c.socket_depth_mm if role == "inlet" else None,
                         "after_dissolving": "tube glued in (Sil-Poxy), Luer connector"
                         if role == "inlet" else "plugged with Sil-Poxy"})
+            if role == "inlet":
+                out[-1]["mark"] = _mark(design, n, np.asarray(pt, float))
     return out
+
+
+def _mark(design: Design, network: int, inlet: np.ndarray) -> dict[str, Any]:
+    """Where a network's engraved digit is: its box on the top face (mid-curve x, z) and the
+    distance from its nearest stroke to the inlet point, mm."""
+    st = mark_strokes(design)[network]
+    x0, x1 = min(s.x0 for s in st), max(s.x1 for s in st)
+    z0, z1 = min(s.z0 for s in st), max(s.z1 for s in st)
+    dx = max(x0 - inlet[0], 0.0, inlet[0] - x1)
+    dz = max(z0 - inlet[2], 0.0, inlet[2] - z1)
+    return {"text": port_label(network), "face": "top (+y)", "x_mm": [x0, x1],
+            "z_mm": [z0, z1], "height_mm": z1 - z0, "depth_mm": DIGIT_DEPTH_MM,
+            "distance_to_inlet_mm": float(np.hypot(dx, dz))}
 
 
 def core_support(plan: MoldPlan, core_paths: dict[int, Path], length: float
@@ -129,9 +145,13 @@ def casting_steps(design: Design, plan: MoldPlan, parts: list[Part],
         "clear; dry.",
         "Glue the limited-strain layers (strain_layers.dxf) with the placement guide, "
         "alternately on the top and bottom faces as labelled.",
-        f"Ports: plug each flush end with Sil-Poxy; glue a silicone tube of "
-        f"{c.tube_outer_diameter_mm:g} mm outer diameter into each inlet with Sil-Poxy "
-        f"(about {c.socket_depth_mm:g} mm deep) and fit a Luer connector; the manifest's "
-        "ports give the position of each network's inlet and flush end.",
+        f"Ports: each inlet (x = 0 end face) is a socket {c.tube_outer_diameter_mm:g} mm "
+        f"wide and {c.socket_depth_mm:g} mm deep, left by the PVA boss on the core; its "
+        f"network's number is engraved in the body's top face beside it ({DIGIT_HEIGHT_MM:g} "
+        "mm seven-segment digits, read from above with the inlet end on the left). Glue a "
+        f"silicone tube of {c.tube_outer_diameter_mm:g} mm outer diameter into each socket "
+        "with Sil-Poxy, seated on the socket's floor, and fit a Luer connector; plug each "
+        "flush end (x = l end face, channel diameter) with Sil-Poxy. The manifest's ports "
+        "give each inlet, socket, flush end and mark.",
     ]
     return steps
