@@ -10,11 +10,11 @@ from support import TWO, design_from, hand_layout
 
 from softwave_cad.checks.run import run_checks
 from softwave_cad.foundation.errors import DesignCheckError
-from softwave_cad.layout.rules import make_layout
-from softwave_cad.parts.core_support import legs_volume_mm3
 from softwave_cad.kernels.mesh import build_mesh, mesh_boolean
+from softwave_cad.layout.rules import make_layout
 from softwave_cad.parts import port_marks as pm
 from softwave_cad.parts.body import body_part, body_volume_mm3
+from softwave_cad.parts.core_support import legs_volume_mm3
 from softwave_cad.parts.cores import core_parts, sockets_of
 from softwave_cad.parts.ports import socket_volume_mm3, tube_in_boss_area
 from softwave_cad.pipeline import stage_cores
@@ -191,7 +191,7 @@ def test_engraved_digits_in_cast_body_beside_ports(template):
     # each digit: its own pieces, in the top face, within a few mm of its network's inlet
     paths = stage_cores.route_networks(d, make_layout(d))
     v = engraved.vertices
-    for n, p in paths.items():
+    for p in paths.values():
         inlet = np.asarray(p.segments[0].p1)
         side = np.sign(inlet[2])
         mine = v[np.sign(v[:, 2]) == side]
