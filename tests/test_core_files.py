@@ -113,7 +113,9 @@ def test_bed_placement_flat_rotated_and_overhang():
     m = np.asarray(part.print_transform)
     lo, hi = exact_bbox(part.solid, m)
     assert np.allclose(m[:3, :3], [[1, 0, 0], [0, 0, -1], [0, 1, 0]])   # no rotation needed
-    assert lo[2] == pytest.approx(0.0, abs=1e-12) and hi[2] == pytest.approx(2.0, abs=1e-9)
+    # the tallest part is the inlet's socket boss (the tube OD), standing on the bed with the tube
+    od = d.fabrication.casting.tube_outer_diameter_mm
+    assert lo[2] == pytest.approx(0.0, abs=1e-12) and hi[2] == pytest.approx(od, abs=1e-9)
     assert lo[0] >= 0 and hi[0] <= 400 and lo[1] >= 0 and hi[1] <= 400
     # a long narrow bed across: fits only turned by 90 degrees
     d2 = design_from("straight", fabrication__printer__bed_x_mm=70.0,
