@@ -7,7 +7,8 @@ import zipfile
 
 import numpy as np
 import pytest
-from support import TWO, design_from, hand_layout
+from support import TWO, hand_layout
+from support import design_from as _design_from
 
 from softwave_cad.export.mesh_files import write_stl
 from softwave_cad.foundation.errors import DesignCheckError, ProofError
@@ -19,6 +20,13 @@ from softwave_cad.pipeline.context import BuildContext
 from softwave_cad.proof.mesh_proof import diagnose_file, proof_checks, require, volume_bound
 from softwave_cad.routing import route_networks
 from softwave_cad.routing.lanes import routing_frame
+
+
+def design_from(name: str = "precurved", **kw):
+    """A template design whose cores are the bare tubes under test: held by the two-pour groove
+    (no standoff legs fused to them; the legs are tested in test_core_sag / test_core_print)."""
+    kw.setdefault("fabrication__core__support", "two_pour")
+    return _design_from(name, **kw)
 
 
 def run_stage(tmp_path, design, layout=None, formats=("stl",)) -> BuildContext:

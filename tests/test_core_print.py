@@ -9,7 +9,7 @@ import subprocess
 
 import numpy as np
 import pytest
-from conftest import design_from
+from support import design_from as _design_from
 
 from softwave_cad.checks.run import run_checks
 from softwave_cad.layout.rules import make_layout
@@ -18,6 +18,13 @@ from softwave_cad.pipeline import stage_cores
 from softwave_cad.pipeline.context import BuildContext
 from softwave_cad.proof.print_pose import print_pose_figures, read_triangles
 from softwave_cad.routing import route_networks
+
+
+def design_from(name: str = "precurved", **kw):
+    """A template design; the flat-print tests are of the bare tubes (two-pour groove, no legs)
+    unless a test asks for standoffs."""
+    kw.setdefault("fabrication__core__support", "two_pour")
+    return _design_from(name, **kw)
 
 
 def run_stage(tmp_path, design) -> BuildContext:
