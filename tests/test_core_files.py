@@ -12,10 +12,11 @@ from support import design_from as _design_from
 
 from softwave_cad.export.mesh_files import write_stl
 from softwave_cad.foundation.errors import DesignCheckError, ProofError
+from softwave_cad.kernels.mesh import build_mesh
 from softwave_cad.kernels.meshdata import MeshData
 from softwave_cad.layout.rules import make_layout
 from softwave_cad.parts.core_support import legs_volume_mm3
-from softwave_cad.parts.cores import bed_fit, core_parts, exact_bbox
+from softwave_cad.parts.cores import bed_fit, core_parts, exact_bbox, sweeps_of
 from softwave_cad.parts.ports import socket_volume_mm3
 from softwave_cad.pipeline import stage_cores
 from softwave_cad.pipeline.context import BuildContext
@@ -60,10 +61,12 @@ def test_every_format_written_read_back_and_proved(tmp_path):
     solids = {s["name"]: s for s in ctx.solids}
     for part in ctx.outputs.core_parts:
         rec = solids[part.name]
-        exact = np.pi * d.channels.radius_mm ** 2 * part.solid.path.length
+        tube = sweeps_of(part.solid)[0]
+        bed = 1.0 if rec["transform_design_to_print"][2][1] < 0 else -1.0  # upside down
+        exact = np.pi * d.channels.radius_mm ** 2 * tube.path.length + socket_volume_mm3(d, bed)
         assert rec["exact_volume_mm3"] == pytest.approx(exact, rel=1e-12)
         m = np.asarray(rec["transform_design_to_print"])
-        design_mesh = ctx.outputs.core_meshes[part.name]
+        design_mesh = build_mesh(part.solid, tol)   # the core with its socket boss
         # STL: our own parse gives the design mesh moved by the recorded transform
         tris = read_binary_stl(tmp_path / f"{part.name}.stl")
         assert len(tris) == rec["triangles"] == design_mesh.triangles
@@ -106,8 +109,10 @@ def test_precurved_template_stl_proofs(tmp_path):
         lo, hi = rec["bbox_mm"]
         assert lo[2] == pytest.approx(0.0, abs=d.fabrication.core.chordal_tolerance_mm)
         # the pre-curved core is printed developed flat (core_print): one tube high, while
-        # the placed core rises and falls with y0 (design bbox: 2 (a0 + r) minus the end sag)
-        assert hi[2] - lo[2] == pytest.approx(2 * d.channels.radius_mm, abs=0.03)
+        # the placed core rises and falls with y0 (design bbox: 2 (a0 + r) minus the end sag);
+        # the inlet's socket boss (the tube OD) stands on the bed with the tube
+        assert hi[2] - lo[2] == pytest.approx(d.fabrication.casting.tube_outer_diameter_mm,
+                                              abs=0.03)
         dlo, dhi = rec["bbox_design_mm"]
         assert dhi[1] - dlo[1] > 2 * routing_frame(d).curve.a0
         assert rec["printed_developed"]
@@ -143,7 +148,6 @@ def test_bed_placement_flat_rotated_and_overhang():
     assert max(hi3[0] - lo3[0], hi3[1] - lo3[1]) - 220.0 == pytest.approx(over, abs=1e-9)
     assert ang == pytest.approx(np.pi / 4, abs=0.01)
     # the written mesh agrees with the exact footprint to the chordal tolerance
-    from softwave_cad.kernels.mesh import build_mesh
 
     printed = build_mesh(part3.solid, 0.02).transformed(np.asarray(part3.print_transform))
     (mlo, mhi) = printed.bbox
@@ -152,7 +156,6 @@ def test_bed_placement_flat_rotated_and_overhang():
 
 def test_corrupt_file_fails_its_proof(tmp_path, straight):
     part = core_parts(straight, route_networks(straight, hand_layout(TWO)))[0]
-    from softwave_cad.kernels.mesh import build_mesh
 
     mesh = build_mesh(part.solid, 0.02)
     bad = MeshData(mesh.vertices, mesh.faces[:-3])
@@ -212,7 +215,9 @@ def test_teardrop_core_prints_with_tip_up(tmp_path):
     r = d.channels.radius_mm
     for rec in ctx.solids:
         lo, hi = rec["bbox_mm"]
-        assert hi[2] - lo[2] == pytest.approx(r + np.sqrt(2) * r, abs=1e-6)
+        # the tube (r + sqrt 2 r) or the inlet's socket boss (the tube OD), whichever is taller
+        od = d.fabrication.casting.tube_outer_diameter_mm
+        assert hi[2] - lo[2] == pytest.approx(max(r + np.sqrt(2) * r, od), abs=1e-6)
         bed = 1.0 if rec["transform_design_to_print"][2][1] < 0 else -1.0  # upside down
         assert rec["exact_volume_mm3"] == pytest.approx(r * r * (0.75 * np.pi + 1)
                                                         * rec["path_length_mm"]
@@ -237,7 +242,7 @@ def test_comb_cores_both_kernels_and_steinmetz_volume(tmp_path):
         n = int(rec["name"][-1])
         assert len(fingers[n]) == n_f
         total = lanes[n].length + sum(f.length for f in fingers[n])
-        exact = np.pi * r * r * total - n_f * 8 * r**3 / 3
+        exact = np.pi * r * r * total - n_f * 8 * r**3 / 3 + socket_volume_mm3(d, -1.0)
         assert rec["exact_volume_mm3"] == pytest.approx(exact, rel=1e-12)
         assert rec["occ_volume_mm3"] == pytest.approx(exact, rel=1e-6)
         assert all(all(v.values()) for v in rec["checks"].values())
@@ -263,7 +268,8 @@ def test_precurved_teardrop_mesh_tip_up_step_refused(tmp_path, monkeypatch):
     assert all(all(v.values()) for rec in ctx.solids for v in rec["checks"].values())
     # every ring's tip points up (design +y): the stub ends stay tip-up for the mold seats
     for part in ctx.outputs.core_parts:
-        for seg in (part.solid.path.segments[0], part.solid.path.segments[-1]):
+        tube = sweeps_of(part.solid)[0]
+        for seg in (tube.path.segments[0], tube.path.segments[-1]):
             t = seg.tangent(0.5)
             from softwave_cad.geometry.sweep import tip_frames
 

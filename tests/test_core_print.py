@@ -82,7 +82,9 @@ def test_precurved_cores_print_flat_without_support(tmp_path):
         rec = ctx.solids[f"core_net{n}"] if isinstance(ctx.solids, dict) else None
         tri = read_triangles(tmp_path / f"core_net{n}.stl")
         height = np.ptp(tri[:, :, 2])
-        assert height == pytest.approx(2 * d.channels.radius_mm, abs=0.03)
+        # one tube high, or the inlet's socket boss (the tube OD) standing on the bed with it
+        od = d.fabrication.casting.tube_outer_diameter_mm
+        assert height == pytest.approx(max(2 * d.channels.radius_mm, od), abs=0.03)
         f = print_pose_figures(tri, 0.2)
         length = route_networks(d, make_layout(d))[n].length
         # the first layer lays a 0.87 mm chord (r = 1) under the whole core
