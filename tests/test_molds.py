@@ -27,6 +27,7 @@ from softwave_cad.parts.molds import (
     parts_of_plan,
     placed_bounds,
 )
+from softwave_cad.parts.port_marks import marks_volume_mm3
 from softwave_cad.pipeline import stage_molds
 from softwave_cad.pipeline.context import BuildContext
 from softwave_cad.proof.assembly_proof import assembly_proof, thickness_mm
@@ -71,12 +72,15 @@ def test_body_exact_volume_vs_mesh(name, amp):
     b = d.body
     assert body_volume_mm3(d) == pytest.approx(b.width_mm * b.height_mm * l_mid, rel=1e-10)
     part = body_part(d)
+    # the plain body prism (the engraved port digits are measured in test_ports)
+    prism = part.solid.base
+    exact = part.exact_volume_mm3 + marks_volume_mm3(d)
     errs = []
     for tol in (0.2, TOL):
-        m = build_mesh(part.solid, tol)
+        m = build_mesh(prism, tol)
         mesh_ok(m)
-        err = abs(m.volume - part.exact_volume_mm3)
-        assert err <= abs_volume_error_bound(part.solid, tol)
+        err = abs(m.volume - exact)
+        assert err <= abs_volume_error_bound(prism, tol)
         errs.append(err)
     if a0:
         assert errs[1] < errs[0]  # converges with the tolerance
