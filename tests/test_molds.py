@@ -347,6 +347,7 @@ def test_straight_mold_volumes_closed_form():
     top = lm * (h / 2 + wall) * zz - l * (h / 2) * w - np.pi * r_s**2 / 2 * seat_len
     bottom += pins
     top -= holes + openings
+    top += marks_volume_mm3(d)   # the raised port digits on the top half's cavity face
     # tessellation: inscribed polygons lose at most (pi r^2 - A_n) per unit length
     from softwave_cad.geometry.sweep import circle_segments
 
