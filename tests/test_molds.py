@@ -57,6 +57,16 @@ def mesh_ok(m) -> trimesh.Trimesh:
     return tm
 
 
+
+def _channel(part):
+    """A core's channel tubes (the assembly proves their walls; the socket boss has its own
+    check, port_socket_wall)."""
+    from softwave_cad.parts.cores import sweeps_of
+    from softwave_cad.parts.description import Union_
+    tubes = sweeps_of(part.solid)
+    return tubes[0] if len(tubes) == 1 else Union_(tuple(tubes))
+
+
 # ---------------------------------------------------------------- body
 @pytest.mark.parametrize("name,amp", [("precurved", None), ("straight", None),
                                       ("precurved", "near_cusp")])
@@ -255,7 +265,7 @@ def test_stage_precurved_files_read_back_and_assembly_figures(tmp_path):
     assert names == ["mold_bottom_1", "mold_bottom_2", "mold_insert_1", "mold_insert_2",
                      "mold_riser", "mold_top_1", "mold_top_2", "silicone_first_pour"]
     paths = paths_of(d)
-    cores = {p.name: build_mesh(p.solid, TOL) for p in core_parts(d, paths)}
+    cores = {p.name: build_mesh(_channel(p), TOL) for p in core_parts(d, paths)}
     plan = mold_plan(d, paths)
     design_meshes = {p.name: build_mesh(p.solid, TOL) for p in parts_of_plan(d, plan)}
     for rec in ctx.solids:
@@ -427,7 +437,7 @@ def test_coincident_faces_give_valid_parts_and_a_passing_proof(case):
             meshes[p.name] = m
         if p.role in ("mold_insert", "mold_bottom"):
             first[p.name] = m
-    cores = {i + 1: build_mesh(p.solid, TOL) for i, p in enumerate(core_parts(d, paths))}
+    cores = {i + 1: build_mesh(_channel(p), TOL) for i, p in enumerate(core_parts(d, paths))}
     layer = build_mesh(first_layer_part(d, plan).solid, TOL) if plan.two_pour else None
     if layer is not None:
         mesh_ok(layer)
@@ -442,7 +452,7 @@ def test_assembly_proof_fails_on_purpose_built_faults():
     plan = mold_plan(d, paths)
     meshes = {p.name: build_mesh(p.solid, TOL) for p in parts_of_plan(d, plan)
               if p.role != "mold_insert"}
-    cores = {i + 1: build_mesh(p.solid, TOL) for i, p in enumerate(core_parts(d, paths))}
+    cores = {i + 1: build_mesh(_channel(p), TOL) for i, p in enumerate(core_parts(d, paths))}
     # a top half moved down 0.5 mm overlaps the bottom half and squeezes the cavity
     bad = dict(meshes)
     bad["mold_top"] = meshes["mold_top"].transformed(np.diag([1.0, 1, 1, 1]) + np.array(
