@@ -341,8 +341,10 @@ def test_straight_mold_volumes_closed_form():
                    * (h / 2 + wall) for hh in plan.holes)
     bottom = lm * (h / 2 + wall) * zz - l * (h / 2) * w - np.pi * r_s**2 / 2 * seat_len
     top = lm * (h / 2 + wall) * zz - l * (h / 2) * w - np.pi * r_s**2 / 2 * seat_len
-    bottom += pins
-    top -= holes + openings
+    bolts = len(plan.bolts) * np.pi * d.fabrication.mold.bolt_diameter_mm**2 / 4 * (h / 2 + wall)
+    assert len(plan.bolts) >= 4 and all(b.radius == pytest.approx(2.25) for b in plan.bolts)
+    bottom += pins - bolts        # each bolt hole runs through both halves (P = 0 to the face)
+    top -= holes + openings + bolts
     # tessellation: inscribed polygons lose at most (pi r^2 - A_n) per unit length
     from softwave_cad.geometry.sweep import circle_segments
 
@@ -350,8 +352,9 @@ def test_straight_mold_volumes_closed_form():
         n = circle_segments(r, TOL)
         return (np.pi * r**2 - 0.5 * n * r**2 * np.sin(2 * np.pi / n)) * length
 
-    tol_b = deficit(r_s, seat_len) + 2 * deficit(plan.r_pin, plan.pin_height + 1)
-    tol_t = (deficit(r_s, seat_len) + 2 * deficit(plan.r_hole, plan.y_ceil)
+    tol_bolts = sum(deficit(b.radius, h / 2 + wall) for b in plan.bolts)
+    tol_b = deficit(r_s, seat_len) + 2 * deficit(plan.r_pin, plan.pin_height + 1) + tol_bolts
+    tol_t = (deficit(r_s, seat_len) + 2 * deficit(plan.r_hole, plan.y_ceil) + tol_bolts
              + sum(deficit(hh.radius, h / 2 + wall) for hh in plan.holes))
     assert abs(vol["mold_bottom"] - bottom) <= tol_b + 1e-6 * bottom
     assert abs(vol["mold_top"] - top) <= tol_t + 1e-6 * top
@@ -369,8 +372,9 @@ def test_precurved_mold_volume_within_analytic_bounds():
     openings = sum(np.pi * hh.radius**2 * (plan.y_ceil - hh.y0) for hh in plan.holes)
     pins = 2 * np.pi * plan.r_pin**2 * (plan.pin_height + 1.0)
     holes = 2 * np.pi * plan.r_hole**2 * (plan.y_ceil - plan.y_floor)
+    bolts = sum(np.pi * b.radius**2 * (plan.y_ceil - plan.y_floor) for b in plan.bolts)
     total = vol["mold_bottom"] + vol["mold_top"]
-    assert block - body - seats - openings - holes <= total <= block - body + pins
+    assert block - body - seats - openings - holes - bolts <= total <= block - body + pins - bolts
 
 
 def test_thin_walls_at_the_minimum():

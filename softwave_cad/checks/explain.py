@@ -80,6 +80,12 @@ MEANINGS: dict[str, str] = {
     "mold_print_height": "The tallest mold part fits under the printer's maximum print "
                          "height.",
     "mold_min_wall": "The thinnest mold wall is at least the configured mold wall.",
+    "bolt_holes": "At least two clamping-bolt holes fit on each side flange of the mold.",
+    "bolt_hole_wall": "Every clamping-bolt hole keeps at least the mold wall to the cavity, "
+                      "the outer faces, the pins, the section joints, the pour, the vents and "
+                      "the riser.",
+    "bolt_holes_aligned": "Each clamping-bolt hole in the bottom half is coaxial with its hole "
+                          "in the top half, so one bolt passes through both.",
     "mold_pin_engagement": "The alignment pins reach at least half their diameter into the "
                            "opposite mold half.",
     "mold_openings_inside_cavity": "The pour and vent openings are narrower than the cavity "

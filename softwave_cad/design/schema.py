@@ -150,6 +150,12 @@ class Mold(_Strict):
                                     description="pour opening diameter, mm")
     vent_diameter_mm: float = Field(ge=MIN_LENGTH_MM, le=20, description="vent diameter, mm")
     split: bool = Field(True, description="split halves along x into sections fitting the bed")
+    bolt_diameter_mm: float = Field(4.5, ge=MIN_LENGTH_MM, le=30,
+                                    description="clearance hole of the bolts clamping the "
+                                    "halves through both side flanges (4.5: M4), mm")
+    bolt_spacing_mm: float = Field(60.0, ge=5, le=1000,
+                                   description="largest spacing of the clamping bolts along "
+                                   "each side flange, mm")
 
 
 class Casting(_Strict):

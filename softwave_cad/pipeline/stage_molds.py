@@ -40,19 +40,21 @@ INSERT_LIFT_MM = 20.0     # gap above the riser top at which assembly.3mf shows 
 
 
 def expected_genus(plan: MoldPlan, part: Part) -> int:
-    """Through holes of a part: pour, vents and pin holes of the top half in its x range."""
+    """Through holes of a part in its x range: the clamping-bolt holes of every half, the pour,
+    vents and pin holes of the top half, pour 1 of two through the bottom half, pin holes of
+    the insert."""
     if part.role == "mold_riser":
         return 1
     secs = [s for s in plan.sections if part.section is None or s.index == part.section]
     x0, x1 = min(s.x0 for s in secs), max(s.x1 for s in secs)
-    if part.role == "mold_bottom":    # pour 1 of two goes through the bottom half
-        return sum(1 for h in plan.holes_first if x0 < h.x < x1)
-    if part.role == "mold_insert":    # pin holes only
-        return 2 * len(secs)
-    if part.role != "mold_top":
+    if part.role not in ("mold_bottom", "mold_top", "mold_insert"):
         return 0
-    holes = sum(1 for h in plan.holes if x0 < h.x < x1)
-    return holes + 2 * len(secs)
+    bolts = len(plan.bolts_in(x0, x1))
+    if part.role == "mold_bottom":
+        return bolts + sum(1 for h in plan.holes_first if x0 < h.x < x1)
+    if part.role == "mold_insert":
+        return bolts + 2 * len(secs)
+    return bolts + sum(1 for h in plan.holes if x0 < h.x < x1) + 2 * len(secs)
 
 
 def _step(ctx: BuildContext, part: Part, matrix, bbox, mesh_volume: float, tol: float

@@ -7,10 +7,11 @@ import numpy as np
 from ...design.schema import Design
 from ...foundation.errors import FieldError
 from ...foundation.results import CheckResult, check
+from ...foundation.tolerances import TOL
 from ...geometry.path import Path
 from ..description import Part
 from .placement import placed_bounds
-from .plan import GROUP, POUR_CORE_CLEAR_MM, MoldPlan, mold_plan
+from .plan import GROUP, OVERLAP_MM, POUR_CORE_CLEAR_MM, Bolt, MoldPlan, mold_plan
 from .solids import parts_of_plan
 
 
@@ -76,8 +77,58 @@ def mold_checks(design: Design, parts: list[Part] | None = None,
                      min(design.body.width_mm, plan.length / 2), "mm",
                      f"a pour/vent opening of {2 * widest:g} mm does not fit over the cavity",
                      GROUP))
+    out += bolt_checks(design, plan)
     if plan.seats:
         r = design.channels.radius_mm
         out.append(check("mold_seat_clearance", plan.seats[0].radius - r, ">=", 0.0, "mm",
                          "seat smaller than the stub", GROUP))
     return out
+
+
+def bolt_hole_walls(design: Design, plan: MoldPlan) -> list[float]:
+    """Per bolt hole, the thinnest PLA between it and the cavity, the outer side face, the end
+    faces, the pin holes, the section joints, the pour, the vents and the riser (mm)."""
+    w = design.body.width_mm
+    joints = [(s.x0 - OVERLAP_MM, s.x0 + plan.tongue_len + plan.tongue_clear)
+              for s in plan.sections if s.groove]
+    circles = [(o.x, o.z, o.radius) for o in plan.holes + plan.holes_first]
+    circles += [(r.x, r.z, r.r_out) for r in (plan.riser, plan.riser_first) if r is not None]
+    circles += [(x, zs * plan.z_flange, plan.r_hole) for s in plan.sections
+                for x, zs in ((s.pin_x[0], 1.0), (s.pin_x[1], -1.0))]
+    out = []
+    for b in plan.bolts:
+        walls = [abs(b.z) - b.radius - w / 2.0, plan.z_half - abs(b.z) - b.radius,
+                 b.x - b.radius - plan.x_lo, plan.x_hi - b.x - b.radius]
+        walls += [float(np.hypot(b.x - cx, b.z - cz)) - cr - b.radius for cx, cz, cr in circles]
+        walls += [max(a - b.x, b.x - c) - b.radius for a, c in joints]
+        out.append(min(walls))
+    return out
+
+
+def bolt_checks(design: Design, plan: MoldPlan) -> list[CheckResult]:
+    """``bolt_holes`` (count on each flange side), ``bolt_hole_wall`` (thinnest wall around a
+    hole, bound the mold wall) and ``bolt_holes_aligned`` (largest offset between a bolt's hole
+    axis in the bottom half and in the top half, the pose both share in the closed mold)."""
+    m = design.fabrication.mold
+    sides = [sum(1 for b in plan.bolts if np.sign(b.z) == zs) for zs in (1.0, -1.0)]
+    out = [check("bolt_holes", min(sides), ">=", 2, "holes",
+                 f"only {min(sides)} clamping-bolt hole(s) of {m.bolt_diameter_mm:g} mm fit on "
+                 f"a flange side clear of pins, joints, pour, vents and riser", GROUP)]
+    walls = bolt_hole_walls(design, plan)
+    thin = min(walls) if walls else 0.0
+    out.append(check("bolt_hole_wall", thin, ">=", m.wall_mm, "mm",
+                     f"a bolt hole keeps only {thin:.3f} mm of wall", GROUP, eps=1e-6))
+    # each half cuts every bolt hole from below its own face to above it: the two axes are the
+    # plan's one vertical line; the figure is their largest horizontal offset
+    offs = [float(np.hypot(*(np.subtract(bolt_axis(plan, b, "bottom"),
+                                         bolt_axis(plan, b, "top"))[[0, 2]])))
+            for b in plan.bolts]
+    worst = max(offs) if offs else 0.0
+    out.append(check("bolt_holes_aligned", worst, "<=", TOL.check_abs, "mm",
+                     f"bolt holes of the two halves are {worst:.3g} mm off axis", GROUP))
+    return out
+
+
+def bolt_axis(plan: MoldPlan, b: Bolt, half: str) -> np.ndarray:
+    """Design point where a bolt hole crosses the outer face of ``half`` (mm)."""
+    return np.array([b.x, plan.y_floor if half == "bottom" else plan.y_ceil, b.z])

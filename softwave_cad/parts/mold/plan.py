@@ -13,6 +13,12 @@ registration pins (vertical, in the side flanges), the top half their through ho
 A half longer than the bed is cut by planes x = c into sections joined by a tongue (on the
 section to the left of a cut) and a through groove with pin clearance (on the section to its
 right) in each side flange. Cuts keep clear of the pour and vents.
+
+Bolts (``fabrication.mold.bolt_diameter_mm`` clearance holes, at most ``bolt_spacing_mm``
+apart) clamp the halves: vertical through holes on the flange line z = +-z_flange through both
+halves (and the first-pour insert), one coaxial hole per bolt in each, each a wall clear of the
+cavity, the outer face, the pins, the joints, the pour, the vents and the riser. The flange is
+widened when a bolt hole is wider than a pin hole.
 """
 
 from __future__ import annotations
@@ -115,6 +121,19 @@ class Riser:
 
 
 @dataclass(frozen=True)
+class Bolt:
+    """Vertical clamping-bolt hole at (x, z), radius ``radius``, through every half."""
+
+    x: float
+    z: float
+    radius: float
+
+    def node(self, y0: float, y1: float) -> Cylinder:
+        """The hole from y0 to y1 (design coordinates)."""
+        return Cylinder((self.x, y0, self.z), (self.x, y1, self.z), self.radius)
+
+
+@dataclass(frozen=True)
 class Section:
     """x range [x0, x1] of one section; tongue past x1 unless last, groove at x0 unless first."""
 
@@ -161,10 +180,17 @@ class MoldPlan:
     riser_first: Riser | None = None       # the same riser, under the bottom half
     pour_first_clearance: float = float("inf")
     core_paths: tuple[tuple[int, Path], ...] = ()   # the routed cores the ridges follow
+    bolts: tuple[Bolt, ...] = ()   # clamping-bolt holes through both halves
+    flange_widened_mm: float = 0.0   # the side walls grew by this for the bolt holes
 
     @property
     def two_pour(self) -> bool:
         return self.support == "two_pour"
+
+    def bolts_in(self, x0: float, x1: float) -> list[Bolt]:
+        """The bolt holes whose axis lies in x0 < x < x1."""
+        return [b for b in self.bolts if x0 < b.x < x1]
+
     def parting_y(self, x) -> np.ndarray:
         """P(x): y0 on [0, l], tangent lines past the ends."""
         return parting_y(self.curve, self.length, x)
@@ -420,6 +446,39 @@ def _sections(x_lo: float, x_hi: float, bed_len: float, t_len: float, min_len: f
     return [], False
 
 
+def _bolts(x_lo: float, x_hi: float, z_flange: float, r: float, wall: float, spacing: float,
+           sections: list[Section], joints: list[tuple[float, float]],
+           circles: list[tuple[float, float, float]], r_pin_hole: float) -> tuple[Bolt, ...]:
+    """Bolt holes on both flange lines: targets evenly spaced at most ``spacing`` apart from
+    end to end, each moved to the nearest x a wall clear of the end faces, the pins (at
+    ``pin_x`` of each section), the joints (x ranges of tongue and groove) and the circles
+    (x, z, radius) of pour, vents and risers; none closer than a wall to another (mm)."""
+    out = []
+    lo, hi = x_lo + wall + r, x_hi - wall - r
+    if hi < lo:
+        return ()
+    for side, zs in ((0, 1.0), (1, -1.0)):
+        z = zs * z_flange
+        bad = [(a - wall - r, b + wall + r) for a, b in joints]
+        bad += [(s.pin_x[side] - r_pin_hole - wall - r, s.pin_x[side] + r_pin_hole + wall + r)
+                for s in sections]
+        for cx, cz, cr in circles:
+            need = cr + wall + r
+            dz = abs(z - cz)
+            if dz < need:
+                half = float(np.sqrt(need ** 2 - dz ** 2))
+                bad.append((cx - half, cx + half))
+        n = max(2, int(np.ceil((hi - lo) / spacing - 1e-9)) + 1)
+        chosen: list[float] = []
+        for t in np.linspace(lo, hi, n):
+            x = _nudge(float(t), bad, lo, hi)
+            if x is None or any(abs(x - c) < 2 * r + wall for c in chosen):
+                continue
+            chosen.append(x)
+        out += [Bolt(float(x), z, r) for x in sorted(chosen)]
+    return tuple(out)
+
+
 def mold_plan(design: Design, core_paths: dict[int, Path]) -> MoldPlan:
     """Decide every mold dimension (pure numpy).
 
@@ -455,8 +514,10 @@ def mold_plan(design: Design, core_paths: dict[int, Path]) -> MoldPlan:
     y_ceil = float(max(top.max(), curve.a0 + h / 2, (p_ext + r_seat).max())) + wall
     r_pin = m.pin_diameter_mm / 2.0
     r_hole = r_pin + m.pin_clearance_mm
-    z_flange = w / 2.0 + wall + r_hole
-    z_half = z_flange + r_hole + wall
+    r_bolt = m.bolt_diameter_mm / 2.0
+    r_flange = max(r_hole, r_bolt)     # the flange line carries pin holes and bolt holes
+    z_flange = w / 2.0 + wall + r_flange
+    z_half = z_flange + r_flange + wall
     t_len = 2.0 * m.pin_diameter_mm
     seats = _seats(design, core_paths, (x_lo, x_hi), curve)
 
@@ -513,12 +574,18 @@ def mold_plan(design: Design, core_paths: dict[int, Path]) -> MoldPlan:
         riser1 = Riser(p1.x, p1.z, rp, r_out, riser.r_spigot, y_floor + wall / 2.0, y_floor,
                        y_floor - tall)
         holes1 = tuple(replace(o, top=riser1.y1 if o.kind == "pour" else None) for o in holes1)
+    bolts = _bolts(x_lo, x_hi, z_flange, r_bolt, wall, m.bolt_spacing_mm, sections,
+                   [(c - OVERLAP_MM, c + t_len + m.pin_clearance_mm) for c in cuts],
+                   [(o.x, o.z, o.radius) for o in holes_t + holes1]
+                   + [(r.x, r.z, r.r_out) for r in (riser, riser1) if r is not None],
+                   r_hole)
     r_ridge = r_seat + RIDGE_LIFT_MM + RIDGE_GAP_MM if two_pour else 0.0
     y_ins = y_ceil if two_pour else 0.0   # the plate fills the cavity above P
     return MoldPlan(curve, l, x_lo, x_hi, y_floor, y_ceil, z_half, z_flange, wall, r_pin, r_hole,
                     pin_height, t_len, m.pin_clearance_mm, seats, holes_t, tuple(sections),
                     bed_len, m.split, pose, riser, clearance,
                     design.fabrication.core.support, y_ins, r_ridge, holes1, pose1, riser1,
-                    clearance1, tuple(sorted(core_paths.items())))
+                    clearance1, tuple(sorted(core_paths.items())), bolts,
+                    2.0 * (r_flange - r_hole))
 
 

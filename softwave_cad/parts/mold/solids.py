@@ -1,8 +1,8 @@
 """Mold solids: the description nodes of each half, or of each bed section of a half.
 
-Each half is a prism of its (x, y) profile along z minus the cavity, seats, pin holes, pour and
-vents; sections are the half clipped at its cuts, with tongue and groove in the side flanges, so
-every feature is a vertical prism and nothing needs support.
+Each half is a prism of its (x, y) profile along z minus the cavity, seats, pin holes, pour,
+vents and the clamping-bolt holes; sections are the half clipped at its cuts, with tongue and
+groove in the side flanges, so every feature is a vertical prism and nothing needs support.
 """
 
 from __future__ import annotations
@@ -112,20 +112,21 @@ def _half_solid(plan: MoldPlan, half: str, cavity: Node,
     first-pour insert (plate from P up to y_insert, ridges, pin holes)."""
     block = Prism(_half_profile(plan, half), -plan.z_half, plan.z_half)
     seats = [s.node() for s in plan.seats]
+    bolts = [b.node(plan.y_floor - 1.0, plan.y_ceil + 1.0) for b in plan.bolts]
     if half == "bottom":
         pins = [p for s in plan.sections for p in _pins(plan, s, 0.0, None, None)]
         base: Node = Union_((block, *pins)) if pins else block
         first = [o.node(plan.y_floor - 1.0) for o in plan.holes_first]
-        return Difference(base, (cavity, *seats, *first))
+        return Difference(base, (cavity, *seats, *first, *bolts))
     if half == "insert":
         holes = [p for s in plan.sections for p in _pins(plan, s, plan.r_hole - plan.r_pin,
                                                         plan.y_floor, plan.y_ceil + 1.0)]
         return Difference(Union_((block, *ridges(plan, core_paths or {}, cavity))),
-                          tuple(holes))
+                          (*holes, *bolts))
     holes = [p for s in plan.sections
              for p in _pins(plan, s, plan.r_hole - plan.r_pin, plan.y_floor, plan.y_ceil + 1.0)]
     openings: list[Node] = [o.node(plan.y_ceil + 1.0) for o in plan.holes]
-    return Difference(block, (cavity, *seats, *holes, *openings))
+    return Difference(block, (cavity, *seats, *holes, *openings, *bolts))
 
 
 def _joint_boxes(plan: MoldPlan, s: Section) -> tuple[list[Box], list[Box]]:
