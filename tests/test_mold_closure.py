@@ -105,3 +105,41 @@ def test_narrow_flange_is_widened_for_wide_bolts():
     assert plan.z_flange == pytest.approx(d.body.width_mm / 2 + d.fabrication.mold.wall_mm + 4.0)
     checks = {c.name: c for c in mold_checks(d, plan=plan)}
     assert checks["bolt_hole_wall"].passed and checks["mold_min_wall"].passed
+
+
+def test_joints_of_top_and_bottom_read_back_are_staggered(straight_build):
+    d, out, man = straight_build
+    off = d.fabrication.mold.joint_stagger_mm
+    cuts: dict[str, list[float]] = {"mold_bottom": [], "mold_top": []}
+    for rec in man["solids"]:
+        if rec.get("role") not in cuts or rec["section"] == 1:
+            continue
+        tm = trimesh.load(out / f"{rec['name']}.stl")
+        inv = np.linalg.inv(np.asarray(rec["transform_design_to_print"], float))
+        v = tm.vertices @ inv[:3, :3].T + inv[:3, 3]
+        # a later section starts at its cut plane (its groove opens there, its tongue is at
+        # its other end): the smallest design x of the written file
+        cuts[rec["role"]].append(float(v[:, 0].min()))
+    assert cuts["mold_bottom"] and len(cuts["mold_bottom"]) == len(cuts["mold_top"])
+    gap = min(abs(a - b) for a in cuts["mold_top"] for b in cuts["mold_bottom"])
+    assert gap >= off - 1e-6
+    recorded = {c["name"]: c for c in man["figures"]["mold_checks"]}
+    plan = mold_plan(d, route_networks(d, make_layout(d)))
+    checks = {c.name: c for c in mold_checks(d, plan=plan)}
+    assert checks["joints_staggered"].passed
+    assert checks["joints_staggered"].figure == pytest.approx(gap, abs=1e-6)
+    for name in ("joints_staggered", "bolt_hole_wall", "bolt_holes_aligned", "bolt_holes"):
+        assert recorded[name]["passed"], name   # in the manifest, as built
+    # every planned pin keeps a wall clear of the top's joints (it stands in a top pin hole)
+    wall = d.fabrication.mold.wall_mm
+    for x, _ in plan.pin_xz:
+        for a, b in plan.joints("top"):
+            assert x + plan.r_hole + wall <= a + 1e-6 or x - plan.r_hole - wall >= b - 1e-6
+
+
+def test_stagger_that_no_cut_can_keep_fails_its_check():
+    d = design("straight", fabrication__mold__joint_stagger_mm=200.0)
+    plan = mold_plan(d, route_networks(d, make_layout(d)))
+    checks = {c.name: c for c in mold_checks(d, plan=plan)}
+    assert not plan.stagger_ok and not checks["joints_staggered"].passed
+    assert checks["joints_staggered"].figure == pytest.approx(0.0)

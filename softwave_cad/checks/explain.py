@@ -80,6 +80,9 @@ MEANINGS: dict[str, str] = {
     "mold_print_height": "The tallest mold part fits under the printer's maximum print "
                          "height.",
     "mold_min_wall": "The thinnest mold wall is at least the configured mold wall.",
+    "joints_staggered": "Every section joint of the top mold half lies at least the joint "
+                        "stagger along x from every joint of the bottom half, so no joint line "
+                        "runs through both halves at one x.",
     "bolt_holes": "At least two clamping-bolt holes fit on each side flange of the mold.",
     "bolt_hole_wall": "Every clamping-bolt hole keeps at least the mold wall to the cavity, "
                       "the outer faces, the pins, the section joints, the pour, the vents and "

@@ -150,6 +150,9 @@ class Mold(_Strict):
                                     description="pour opening diameter, mm")
     vent_diameter_mm: float = Field(ge=MIN_LENGTH_MM, le=20, description="vent diameter, mm")
     split: bool = Field(True, description="split halves along x into sections fitting the bed")
+    joint_stagger_mm: float = Field(20.0, ge=0, le=500,
+                                    description="the top half's section joints lie at least "
+                                    "this far along x from every joint of the bottom half, mm")
     bolt_diameter_mm: float = Field(4.5, ge=MIN_LENGTH_MM, le=30,
                                     description="clearance hole of the bolts clamping the "
                                     "halves through both side flanges (4.5: M4), mm")

@@ -45,16 +45,18 @@ def expected_genus(plan: MoldPlan, part: Part) -> int:
     the insert."""
     if part.role == "mold_riser":
         return 1
-    secs = [s for s in plan.sections if part.section is None or s.index == part.section]
-    x0, x1 = min(s.x0 for s in secs), max(s.x1 for s in secs)
     if part.role not in ("mold_bottom", "mold_top", "mold_insert"):
         return 0
+    half = part.role.split("_", 1)[1]
+    secs = [s for s in plan.sections_of(half) if part.section is None or s.index == part.section]
+    x0, x1 = min(s.x0 for s in secs), max(s.x1 for s in secs)
     bolts = len(plan.bolts_in(x0, x1))
-    if part.role == "mold_bottom":
+    if half == "bottom":
         return bolts + sum(1 for h in plan.holes_first if x0 < h.x < x1)
-    if part.role == "mold_insert":
-        return bolts + 2 * len(secs)
-    return bolts + sum(1 for h in plan.holes if x0 < h.x < x1) + 2 * len(secs)
+    pins = sum(1 for x, _ in plan.pin_xz if x0 < x < x1)   # the top's and insert's pin holes
+    if half == "insert":
+        return bolts + pins
+    return bolts + sum(1 for h in plan.holes if x0 < h.x < x1) + pins
 
 
 def _step(ctx: BuildContext, part: Part, matrix, bbox, mesh_volume: float, tol: float

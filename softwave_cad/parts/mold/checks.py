@@ -11,7 +11,7 @@ from ...foundation.tolerances import TOL
 from ...geometry.path import Path
 from ..description import Part
 from .placement import placed_bounds
-from .plan import GROUP, OVERLAP_MM, POUR_CORE_CLEAR_MM, Bolt, MoldPlan, mold_plan
+from .plan import GROUP, POUR_CORE_CLEAR_MM, Bolt, MoldPlan, mold_plan
 from .solids import parts_of_plan
 
 
@@ -32,14 +32,14 @@ def mold_checks(design: Design, parts: list[Part] | None = None,
                                 "mm", str(exc), GROUP)]
     m, pr = design.fabrication.mold, design.fabrication.printer
     out: list[CheckResult] = []
-    longest = max(plan.section_footprint(s) for s in plan.sections)
+    halves = ("bottom", "top", "insert") if plan.two_pour else ("bottom", "top")
+    longest = max(plan.section_footprint(s) for hf in halves for s in plan.sections_of(hf))
     need = f"{longest:.2f} x {plan.footprint_width:.2f} mm"
     detail = (f"a mold half needs a bed of {need}; the bed is {pr.bed_x_mm:g} x "
               f"{pr.bed_y_mm:g} mm" + ("" if plan.split else
                                        " (fabrication.mold.split = false)"))
     out.append(check("mold_fits_bed", longest, "<=", plan.bed_len, "mm", detail, GROUP))
-    halves = ("bottom", "top", "insert") if plan.two_pour else ("bottom", "top")
-    tallest = max(plan.half_height(hf, s) for hf in halves for s in plan.sections)
+    tallest = max(plan.half_height(hf, s) for hf in halves for s in plan.sections_of(hf))
     out.append(check("mold_print_height", tallest, "<=", pr.max_height_mm, "mm",
                      f"a mold half is {tallest:.2f} mm tall", GROUP))
     h = design.body.height_mm
@@ -78,6 +78,17 @@ def mold_checks(design: Design, parts: list[Part] | None = None,
                      f"a pour/vent opening of {2 * widest:g} mm does not fit over the cavity",
                      GROUP))
     out += bolt_checks(design, plan)
+    bottom_cuts = [s.x0 for s in plan.sections if s.groove]
+    top_cuts = [s.x0 for s in plan.sections_of("top") if s.groove]
+    if bottom_cuts or top_cuts:
+        gap = min((abs(a - b) for a in top_cuts for b in bottom_cuts), default=0.0)
+        out.append(check("joints_staggered", gap, ">=", m.joint_stagger_mm, "mm",
+                         f"a joint of the top half lies {gap:.2f} mm along x from a joint of "
+                         f"the bottom half (top at x = "
+                         f"{', '.join(f'{c:.1f}' for c in top_cuts)}, bottom at x = "
+                         f"{', '.join(f'{c:.1f}' for c in bottom_cuts)} mm); no cut of the top "
+                         f"fits the bed clear of the bottom's cuts, the pour and the vents",
+                         GROUP, eps=1e-6))
     if plan.seats:
         r = design.channels.radius_mm
         out.append(check("mold_seat_clearance", plan.seats[0].radius - r, ">=", 0.0, "mm",
@@ -89,12 +100,10 @@ def bolt_hole_walls(design: Design, plan: MoldPlan) -> list[float]:
     """Per bolt hole, the thinnest PLA between it and the cavity, the outer side face, the end
     faces, the pin holes, the section joints, the pour, the vents and the riser (mm)."""
     w = design.body.width_mm
-    joints = [(s.x0 - OVERLAP_MM, s.x0 + plan.tongue_len + plan.tongue_clear)
-              for s in plan.sections if s.groove]
+    joints = plan.joints("bottom") + plan.joints("top")
     circles = [(o.x, o.z, o.radius) for o in plan.holes + plan.holes_first]
     circles += [(r.x, r.z, r.r_out) for r in (plan.riser, plan.riser_first) if r is not None]
-    circles += [(x, zs * plan.z_flange, plan.r_hole) for s in plan.sections
-                for x, zs in ((s.pin_x[0], 1.0), (s.pin_x[1], -1.0))]
+    circles += [(x, z, plan.r_hole) for x, z in plan.pin_xz]
     out = []
     for b in plan.bolts:
         walls = [abs(b.z) - b.radius - w / 2.0, plan.z_half - abs(b.z) - b.radius,

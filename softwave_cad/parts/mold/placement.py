@@ -59,7 +59,7 @@ def design_bounds(plan: MoldPlan, part: Part) -> tuple[np.ndarray, np.ndarray]:
         return (np.array([r.x - r.r_out, r.y0, r.z - r.r_out]),
                 np.array([r.x + r.r_out, r.y1, r.z + r.r_out]))
     half = half_of(part)
-    s = plan.sections[(part.section or 1) - 1]
+    s = plan.sections_of(half)[(part.section or 1) - 1]
     x1 = s.x1 + (plan.tongue_len if s.tongue else 0.0)
     pmin, pmax = plan.parting_range(s.x0, x1)
     y0, y1 = ((plan.y_floor, pmax + plan.pin_height) if half == "bottom"

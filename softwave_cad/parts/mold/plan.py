@@ -12,7 +12,10 @@ registration pins (vertical, in the side flanges), the top half their through ho
 
 A half longer than the bed is cut by planes x = c into sections joined by a tongue (on the
 section to the left of a cut) and a through groove with pin clearance (on the section to its
-right) in each side flange. Cuts keep clear of the pour and vents.
+right) in each side flange. Cuts keep clear of the pour and vents. The top half (and the
+first-pour insert) is cut at its own planes, each ``fabrication.mold.joint_stagger_mm`` or more
+from every cut of the bottom half, so no joint line runs through both halves; the bottom's pins
+keep a wall clear of the top's joints.
 
 Bolts (``fabrication.mold.bolt_diameter_mm`` clearance holes, at most ``bolt_spacing_mm``
 apart) clamp the halves: vertical through holes on the flange line z = +-z_flange through both
@@ -181,11 +184,28 @@ class MoldPlan:
     pour_first_clearance: float = float("inf")
     core_paths: tuple[tuple[int, Path], ...] = ()   # the routed cores the ridges follow
     bolts: tuple[Bolt, ...] = ()   # clamping-bolt holes through both halves
+    sections_top: tuple[Section, ...] = ()   # the top half's and insert's own sections
+    stagger_ok: bool = True   # False: the top's cuts could not keep clear of the bottom's
     flange_widened_mm: float = 0.0   # the side walls grew by this for the bolt holes
 
     @property
     def two_pour(self) -> bool:
         return self.support == "two_pour"
+
+    def sections_of(self, half: str) -> tuple[Section, ...]:
+        """Sections of ``half``: the bottom's, or the top's (also the insert's)."""
+        return self.sections if half == "bottom" or not self.sections_top else self.sections_top
+
+    @property
+    def pin_xz(self) -> list[tuple[float, float]]:
+        """(x, z) of every registration pin (in the bottom half; holes in the others)."""
+        return [(x, zs * self.z_flange) for s in self.sections
+                for x, zs in ((s.pin_x[0], 1.0), (s.pin_x[1], -1.0))]
+
+    def joints(self, half: str) -> list[tuple[float, float]]:
+        """x ranges of the tongue-and-groove joints of ``half`` (groove side to tongue end)."""
+        return [(s.x0 - OVERLAP_MM, s.x0 + self.tongue_len + self.tongue_clear)
+                for s in self.sections_of(half) if s.groove]
 
     def bolts_in(self, x0: float, x1: float) -> list[Bolt]:
         """The bolt holes whose axis lies in x0 < x < x1."""
@@ -446,6 +466,49 @@ def _sections(x_lo: float, x_hi: float, bed_len: float, t_len: float, min_len: f
     return [], False
 
 
+def _staggered(cuts: list[float], x_lo: float, x_hi: float, bed_len: float, t_len: float,
+               min_len: float, bad: list[tuple[float, float]], off: float) -> list[float] | None:
+    """Cuts of the top half: each the x nearest to a bottom cut + ``off`` (then - ``off``)
+    that keeps ``off`` from every bottom cut and clear of the pour and vents (``bad``), with
+    every top section between min_len and the bed; None if no such cuts exist (mm)."""
+    if not cuts:
+        return []
+    away = [(c - off, c + off) for c in cuts]
+    for sign in (1.0, -1.0):
+        out, prev = [], x_lo
+        for c in cuts:
+            x = _nudge(c + sign * off, bad + away, prev + min_len, prev + bed_len - t_len)
+            if x is None:
+                break
+            out.append(x)
+            prev = x
+        else:
+            if min_len - 1e-9 <= x_hi - prev <= bed_len + 1e-9:
+                return out
+    return None
+
+
+def _make_sections(edges: list[float], t_len: float, clear: float, wall: float, r_hole: float,
+                   pin_bad: list[tuple[float, float]]) -> list[Section]:
+    """Sections between consecutive edges, the pins of each (at +z near its left end, at -z
+    near its right end, clear of its groove) moved out of ``pin_bad`` (the other half's
+    joints); ``pin_room`` < 0 when they do not fit (mm)."""
+    out = []
+    n = len(edges) - 1
+    for i in range(n):
+        x0, x1 = edges[i], edges[i + 1]
+        lo = x0 + (t_len + clear if i > 0 else 0.0) + wall + r_hole
+        hi = x1 - wall - r_hole
+        room = hi - lo
+        if hi < lo:
+            hi = lo = 0.5 * (lo + hi)
+        p_lo, p_hi = _nudge(lo, pin_bad, lo, hi), _nudge(hi, pin_bad, lo, hi)
+        if p_lo is None or p_hi is None:
+            p_lo, p_hi, room = lo, hi, min(room, -1.0)
+        out.append(Section(i + 1, x0, x1, i < n - 1, i > 0, (p_lo, p_hi), room))
+    return out
+
+
 def _bolts(x_lo: float, x_hi: float, z_flange: float, r: float, wall: float, spacing: float,
            sections: list[Section], joints: list[tuple[float, float]],
            circles: list[tuple[float, float, float]], r_pin_hole: float) -> tuple[Bolt, ...]:
@@ -540,17 +603,16 @@ def mold_plan(design: Design, core_paths: dict[int, Path]) -> MoldPlan:
                          f"must be >= {need:.2f} mm: the shortest mold sections (tongue, groove, "
                          f"pins and walls, cuts clear of pour and vents) need "
                          f"{need:.2f} x {2 * z_half:.2f} mm")
-    edges = [x_lo] + cuts + [x_hi]
-    sections = []
-    n = len(edges) - 1
-    for i in range(n):
-        x0, x1 = edges[i], edges[i + 1]
-        lo = x0 + (t_len + m.pin_clearance_mm if i > 0 else 0.0) + wall + r_hole
-        hi = x1 - wall - r_hole
-        room = hi - lo
-        if hi < lo:
-            hi = lo = 0.5 * (lo + hi)
-        sections.append(Section(i + 1, x0, x1, i < n - 1, i > 0, (lo, hi), room))
+    bad = _forbidden(holes_t + holes1, wall)
+    top_cuts = _staggered(cuts, x_lo, x_hi, bed_len, t_len, min_len, bad, m.joint_stagger_mm)
+    stagger_ok = top_cuts is not None
+    top_cuts = cuts if top_cuts is None else top_cuts
+    t_joint = [(c - OVERLAP_MM, c + t_len + m.pin_clearance_mm) for c in top_cuts]
+    pin_bad = [(a - wall - r_hole, b + wall + r_hole) for a, b in t_joint]
+    sections = _make_sections([x_lo] + cuts + [x_hi], t_len, m.pin_clearance_mm, wall, r_hole,
+                              pin_bad)
+    sections_top = _make_sections([x_lo] + top_cuts + [x_hi], t_len, m.pin_clearance_mm, wall,
+                                  r_hole, [])
     pour = next(o for o in holes_t if o.kind == "pour")
     rp = m.pour_diameter_mm / 2.0
     r_out = pour.radius + max(1.2, wall / 2.0)
@@ -575,7 +637,8 @@ def mold_plan(design: Design, core_paths: dict[int, Path]) -> MoldPlan:
                        y_floor - tall)
         holes1 = tuple(replace(o, top=riser1.y1 if o.kind == "pour" else None) for o in holes1)
     bolts = _bolts(x_lo, x_hi, z_flange, r_bolt, wall, m.bolt_spacing_mm, sections,
-                   [(c - OVERLAP_MM, c + t_len + m.pin_clearance_mm) for c in cuts],
+                   [(c - OVERLAP_MM, c + t_len + m.pin_clearance_mm) for c in cuts]
+                   + t_joint,
                    [(o.x, o.z, o.radius) for o in holes_t + holes1]
                    + [(r.x, r.z, r.r_out) for r in (riser, riser1) if r is not None],
                    r_hole)
@@ -585,7 +648,8 @@ def mold_plan(design: Design, core_paths: dict[int, Path]) -> MoldPlan:
                     pin_height, t_len, m.pin_clearance_mm, seats, holes_t, tuple(sections),
                     bed_len, m.split, pose, riser, clearance,
                     design.fabrication.core.support, y_ins, r_ridge, holes1, pose1, riser1,
-                    clearance1, tuple(sorted(core_paths.items())), bolts,
-                    2.0 * (r_flange - r_hole))
+                    clearance1, tuple(sorted(core_paths.items())), bolts=bolts,
+                    flange_widened_mm=2.0 * (r_flange - r_hole),
+                    sections_top=tuple(sections_top), stagger_ok=stagger_ok)
 
 

@@ -181,8 +181,9 @@ def parts_of_plan(design: Design, plan: MoldPlan) -> list[Part]:
     halves = ("bottom", "top", "insert") if plan.two_pour else ("bottom", "top")
     for half in halves:
         whole = _half_solid(plan, half, cavity, core_paths)
-        n = len(plan.sections)
-        for s in plan.sections:
+        secs = plan.sections_of(half)
+        n = len(secs)
+        for s in secs:
             if n == 1:
                 solid, name = whole, f"mold_{half}"
             else:
