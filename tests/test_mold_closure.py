@@ -103,6 +103,8 @@ def test_narrow_flange_is_widened_for_wide_bolts():
     r_hole = d.fabrication.mold.pin_diameter_mm / 2 + d.fabrication.mold.pin_clearance_mm
     assert plan.flange_widened_mm == pytest.approx(2 * (4.0 - r_hole))
     assert plan.z_flange == pytest.approx(d.body.width_mm / 2 + d.fabrication.mold.wall_mm + 4.0)
+    base = mold_plan(design("straight"), route_networks(d, make_layout(d)))
+    assert plan.z_half - base.z_half == pytest.approx(plan.flange_widened_mm)
     checks = {c.name: c for c in mold_checks(d, plan=plan)}
     assert checks["bolt_hole_wall"].passed and checks["mold_min_wall"].passed
 
@@ -122,14 +124,17 @@ def test_joints_of_top_and_bottom_read_back_are_staggered(straight_build):
         cuts[rec["role"]].append(float(v[:, 0].min()))
     assert cuts["mold_bottom"] and len(cuts["mold_bottom"]) == len(cuts["mold_top"])
     gap = min(abs(a - b) for a in cuts["mold_top"] for b in cuts["mold_bottom"])
-    assert gap >= off - 1e-6
+    assert gap >= off - 1e-4   # float32 STL vertices
     recorded = {c["name"]: c for c in man["figures"]["mold_checks"]}
     plan = mold_plan(d, route_networks(d, make_layout(d)))
     checks = {c.name: c for c in mold_checks(d, plan=plan)}
     assert checks["joints_staggered"].passed
-    assert checks["joints_staggered"].figure == pytest.approx(gap, abs=1e-6)
+    assert checks["joints_staggered"].figure == pytest.approx(gap, abs=1e-4)
     for name in ("joints_staggered", "bolt_hole_wall", "bolt_holes_aligned", "bolt_holes"):
         assert recorded[name]["passed"], name   # in the manifest, as built
+    closure = man["figures"]["mold_closure"]
+    assert closure["joints_top_x_mm"] == pytest.approx(sorted(cuts["mold_top"]), abs=1e-4)
+    assert closure["joints_bottom_x_mm"] == pytest.approx(sorted(cuts["mold_bottom"]), abs=1e-4)
     # every planned pin keeps a wall clear of the top's joints (it stands in a top pin hole)
     wall = d.fabrication.mold.wall_mm
     for x, _ in plan.pin_xz:

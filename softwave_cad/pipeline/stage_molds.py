@@ -59,6 +59,16 @@ def expected_genus(plan: MoldPlan, part: Part) -> int:
     return bolts + sum(1 for h in plan.holes if x0 < h.x < x1) + pins
 
 
+def mold_closure(design, plan: MoldPlan) -> dict[str, Any]:
+    """Bolt holes (design x, z and diameter, mm), the joint x of each half and the flange
+    widening, for the manifest."""
+    return {"bolt_diameter_mm": design.fabrication.mold.bolt_diameter_mm,
+            "bolts_design_xz_mm": [[b.x, b.z] for b in plan.bolts],
+            "joints_bottom_x_mm": [s.x0 for s in plan.sections_of("bottom") if s.groove],
+            "joints_top_x_mm": [s.x0 for s in plan.sections_of("top") if s.groove],
+            "flange_widened_mm": plan.flange_widened_mm}
+
+
 def _step(ctx: BuildContext, part: Part, matrix, bbox, mesh_volume: float, tol: float
           ) -> ProofResult:
     shape = build_occ(part.solid)
@@ -263,6 +273,14 @@ def run(ctx: BuildContext) -> None:
     ctx.figures["silicone_volume_mm3"] = f["silicone_volume_mm3"]
     ctx.figures["silicone_mass_g"] = f["silicone_mass_g"]
     ctx.figures["mold_parts"] = sizes
+    ctx.figures["mold_closure"] = closure = mold_closure(d, plan)
+    ctx.messages.append(
+        f"molds: {len(plan.bolts)} clamping-bolt holes of {closure['bolt_diameter_mm']:g} mm "
+        f"through both halves; joints at x = "
+        f"{', '.join(f'{x:.1f}' for x in closure['joints_bottom_x_mm']) or 'none'} (bottom), "
+        f"{', '.join(f'{x:.1f}' for x in closure['joints_top_x_mm']) or 'none'} (top) mm"
+        + (f"; side walls widened by {plan.flange_widened_mm:.2f} mm each for the bolt "
+           f"holes" if plan.flange_widened_mm > 0 else ""))
     ctx.messages.append("molds: " + "; ".join(sizes))
     ctx.messages.append(
         f"molds: cavity {f['cavity_volume_mm3']:.0f} mm3 vs exact "

@@ -186,7 +186,7 @@ class MoldPlan:
     bolts: tuple[Bolt, ...] = ()   # clamping-bolt holes through both halves
     sections_top: tuple[Section, ...] = ()   # the top half's and insert's own sections
     stagger_ok: bool = True   # False: the top's cuts could not keep clear of the bottom's
-    flange_widened_mm: float = 0.0   # the side walls grew by this for the bolt holes
+    flange_widened_mm: float = 0.0   # each side flange grew by this for the bolt holes
 
     @property
     def two_pour(self) -> bool:
