@@ -40,19 +40,33 @@ INSERT_LIFT_MM = 20.0     # gap above the riser top at which assembly.3mf shows 
 
 
 def expected_genus(plan: MoldPlan, part: Part) -> int:
-    """Through holes of a part: pour, vents and pin holes of the top half in its x range."""
+    """Through holes of a part in its x range: the clamping-bolt holes of every half, the pour,
+    vents and pin holes of the top half, pour 1 of two through the bottom half, pin holes of
+    the insert."""
     if part.role == "mold_riser":
         return 1
-    secs = [s for s in plan.sections if part.section is None or s.index == part.section]
-    x0, x1 = min(s.x0 for s in secs), max(s.x1 for s in secs)
-    if part.role == "mold_bottom":    # pour 1 of two goes through the bottom half
-        return sum(1 for h in plan.holes_first if x0 < h.x < x1)
-    if part.role == "mold_insert":    # pin holes only
-        return 2 * len(secs)
-    if part.role != "mold_top":
+    if part.role not in ("mold_bottom", "mold_top", "mold_insert"):
         return 0
-    holes = sum(1 for h in plan.holes if x0 < h.x < x1)
-    return holes + 2 * len(secs)
+    half = part.role.split("_", 1)[1]
+    secs = [s for s in plan.sections_of(half) if part.section is None or s.index == part.section]
+    x0, x1 = min(s.x0 for s in secs), max(s.x1 for s in secs)
+    bolts = len(plan.bolts_in(x0, x1))
+    if half == "bottom":
+        return bolts + sum(1 for h in plan.holes_first if x0 < h.x < x1)
+    pins = sum(1 for x, _ in plan.pin_xz if x0 < x < x1)   # the top's and insert's pin holes
+    if half == "insert":
+        return bolts + pins
+    return bolts + sum(1 for h in plan.holes if x0 < h.x < x1) + pins
+
+
+def mold_closure(design, plan: MoldPlan) -> dict[str, Any]:
+    """Bolt holes (design x, z and diameter, mm), the joint x of each half and the flange
+    widening, for the manifest."""
+    return {"bolt_diameter_mm": design.fabrication.mold.bolt_diameter_mm,
+            "bolts_design_xz_mm": [[b.x, b.z] for b in plan.bolts],
+            "joints_bottom_x_mm": [s.x0 for s in plan.sections_of("bottom") if s.groove],
+            "joints_top_x_mm": [s.x0 for s in plan.sections_of("top") if s.groove],
+            "flange_widened_mm": plan.flange_widened_mm}
 
 
 def _step(ctx: BuildContext, part: Part, matrix, bbox, mesh_volume: float, tol: float
@@ -259,6 +273,14 @@ def run(ctx: BuildContext) -> None:
     ctx.figures["silicone_volume_mm3"] = f["silicone_volume_mm3"]
     ctx.figures["silicone_mass_g"] = f["silicone_mass_g"]
     ctx.figures["mold_parts"] = sizes
+    ctx.figures["mold_closure"] = closure = mold_closure(d, plan)
+    ctx.messages.append(
+        f"molds: {len(plan.bolts)} clamping-bolt holes of {closure['bolt_diameter_mm']:g} mm "
+        f"through both halves; joints at x = "
+        f"{', '.join(f'{x:.1f}' for x in closure['joints_bottom_x_mm']) or 'none'} (bottom), "
+        f"{', '.join(f'{x:.1f}' for x in closure['joints_top_x_mm']) or 'none'} (top) mm"
+        + (f"; side walls widened by {plan.flange_widened_mm:.2f} mm each for the bolt "
+           f"holes" if plan.flange_widened_mm > 0 else ""))
     ctx.messages.append("molds: " + "; ".join(sizes))
     ctx.messages.append(
         f"molds: cavity {f['cavity_volume_mm3']:.0f} mm3 vs exact "

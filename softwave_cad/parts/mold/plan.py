@@ -12,7 +12,16 @@ registration pins (vertical, in the side flanges), the top half their through ho
 
 A half longer than the bed is cut by planes x = c into sections joined by a tongue (on the
 section to the left of a cut) and a through groove with pin clearance (on the section to its
-right) in each side flange. Cuts keep clear of the pour and vents.
+right) in each side flange. Cuts keep clear of the pour and vents. The top half (and the
+first-pour insert) is cut at its own planes, each ``fabrication.mold.joint_stagger_mm`` or more
+from every cut of the bottom half, so no joint line runs through both halves; the bottom's pins
+keep a wall clear of the top's joints.
+
+Bolts (``fabrication.mold.bolt_diameter_mm`` clearance holes, at most ``bolt_spacing_mm``
+apart) clamp the halves: vertical through holes on the flange line z = +-z_flange through both
+halves (and the first-pour insert), one coaxial hole per bolt in each, each a wall clear of the
+cavity, the outer face, the pins, the joints, the pour, the vents and the riser. The flange is
+widened when a bolt hole is wider than a pin hole.
 """
 
 from __future__ import annotations
@@ -115,6 +124,19 @@ class Riser:
 
 
 @dataclass(frozen=True)
+class Bolt:
+    """Vertical clamping-bolt hole at (x, z), radius ``radius``, through every half."""
+
+    x: float
+    z: float
+    radius: float
+
+    def node(self, y0: float, y1: float) -> Cylinder:
+        """The hole from y0 to y1 (design coordinates)."""
+        return Cylinder((self.x, y0, self.z), (self.x, y1, self.z), self.radius)
+
+
+@dataclass(frozen=True)
 class Section:
     """x range [x0, x1] of one section; tongue past x1 unless last, groove at x0 unless first."""
 
@@ -161,10 +183,34 @@ class MoldPlan:
     riser_first: Riser | None = None       # the same riser, under the bottom half
     pour_first_clearance: float = float("inf")
     core_paths: tuple[tuple[int, Path], ...] = ()   # the routed cores the ridges follow
+    bolts: tuple[Bolt, ...] = ()   # clamping-bolt holes through both halves
+    sections_top: tuple[Section, ...] = ()   # the top half's and insert's own sections
+    stagger_ok: bool = True   # False: the top's cuts could not keep clear of the bottom's
+    flange_widened_mm: float = 0.0   # each side flange grew by this for the bolt holes
 
     @property
     def two_pour(self) -> bool:
         return self.support == "two_pour"
+
+    def sections_of(self, half: str) -> tuple[Section, ...]:
+        """Sections of ``half``: the bottom's, or the top's (also the insert's)."""
+        return self.sections if half == "bottom" or not self.sections_top else self.sections_top
+
+    @property
+    def pin_xz(self) -> list[tuple[float, float]]:
+        """(x, z) of every registration pin (in the bottom half; holes in the others)."""
+        return [(x, zs * self.z_flange) for s in self.sections
+                for x, zs in ((s.pin_x[0], 1.0), (s.pin_x[1], -1.0))]
+
+    def joints(self, half: str) -> list[tuple[float, float]]:
+        """x ranges of the tongue-and-groove joints of ``half`` (groove side to tongue end)."""
+        return [(s.x0 - OVERLAP_MM, s.x0 + self.tongue_len + self.tongue_clear)
+                for s in self.sections_of(half) if s.groove]
+
+    def bolts_in(self, x0: float, x1: float) -> list[Bolt]:
+        """The bolt holes whose axis lies in x0 < x < x1."""
+        return [b for b in self.bolts if x0 < b.x < x1]
+
     def parting_y(self, x) -> np.ndarray:
         """P(x): y0 on [0, l], tangent lines past the ends."""
         return parting_y(self.curve, self.length, x)
@@ -420,6 +466,82 @@ def _sections(x_lo: float, x_hi: float, bed_len: float, t_len: float, min_len: f
     return [], False
 
 
+def _staggered(cuts: list[float], x_lo: float, x_hi: float, bed_len: float, t_len: float,
+               min_len: float, bad: list[tuple[float, float]], off: float) -> list[float] | None:
+    """Cuts of the top half: each the x nearest to a bottom cut + ``off`` (then - ``off``)
+    that keeps ``off`` from every bottom cut and clear of the pour and vents (``bad``), with
+    every top section between min_len and the bed; None if no such cuts exist (mm)."""
+    if not cuts:
+        return []
+    away = [(c - off, c + off) for c in cuts]
+    for sign in (1.0, -1.0):
+        out, prev = [], x_lo
+        for c in cuts:
+            x = _nudge(c + sign * off, bad + away, prev + min_len, prev + bed_len - t_len)
+            if x is None:
+                break
+            out.append(x)
+            prev = x
+        else:
+            if min_len - 1e-9 <= x_hi - prev <= bed_len + 1e-9:
+                return out
+    return None
+
+
+def _make_sections(edges: list[float], t_len: float, clear: float, wall: float, r_hole: float,
+                   pin_bad: list[tuple[float, float]]) -> list[Section]:
+    """Sections between consecutive edges, the pins of each (at +z near its left end, at -z
+    near its right end, clear of its groove) moved out of ``pin_bad`` (the other half's
+    joints); ``pin_room`` < 0 when they do not fit (mm)."""
+    out = []
+    n = len(edges) - 1
+    for i in range(n):
+        x0, x1 = edges[i], edges[i + 1]
+        lo = x0 + (t_len + clear if i > 0 else 0.0) + wall + r_hole
+        hi = x1 - wall - r_hole
+        room = hi - lo
+        if hi < lo:
+            hi = lo = 0.5 * (lo + hi)
+        p_lo, p_hi = _nudge(lo, pin_bad, lo, hi), _nudge(hi, pin_bad, lo, hi)
+        if p_lo is None or p_hi is None:
+            p_lo, p_hi, room = lo, hi, min(room, -1.0)
+        out.append(Section(i + 1, x0, x1, i < n - 1, i > 0, (p_lo, p_hi), room))
+    return out
+
+
+def _bolts(x_lo: float, x_hi: float, z_flange: float, r: float, wall: float, spacing: float,
+           sections: list[Section], joints: list[tuple[float, float]],
+           circles: list[tuple[float, float, float]], r_pin_hole: float) -> tuple[Bolt, ...]:
+    """Bolt holes on both flange lines: targets evenly spaced at most ``spacing`` apart from
+    end to end, each moved to the nearest x a wall clear of the end faces, the pins (at
+    ``pin_x`` of each section), the joints (x ranges of tongue and groove) and the circles
+    (x, z, radius) of pour, vents and risers; none closer than a wall to another (mm)."""
+    out = []
+    lo, hi = x_lo + wall + r, x_hi - wall - r
+    if hi < lo:
+        return ()
+    for side, zs in ((0, 1.0), (1, -1.0)):
+        z = zs * z_flange
+        bad = [(a - wall - r, b + wall + r) for a, b in joints]
+        bad += [(s.pin_x[side] - r_pin_hole - wall - r, s.pin_x[side] + r_pin_hole + wall + r)
+                for s in sections]
+        for cx, cz, cr in circles:
+            need = cr + wall + r
+            dz = abs(z - cz)
+            if dz < need:
+                half = float(np.sqrt(need ** 2 - dz ** 2))
+                bad.append((cx - half, cx + half))
+        n = max(2, int(np.ceil((hi - lo) / spacing - 1e-9)) + 1)
+        chosen: list[float] = []
+        for t in np.linspace(lo, hi, n):
+            x = _nudge(float(t), bad, lo, hi)
+            if x is None or any(abs(x - c) < 2 * r + wall for c in chosen):
+                continue
+            chosen.append(x)
+        out += [Bolt(float(x), z, r) for x in sorted(chosen)]
+    return tuple(out)
+
+
 def mold_plan(design: Design, core_paths: dict[int, Path]) -> MoldPlan:
     """Decide every mold dimension (pure numpy).
 
@@ -455,8 +577,10 @@ def mold_plan(design: Design, core_paths: dict[int, Path]) -> MoldPlan:
     y_ceil = float(max(top.max(), curve.a0 + h / 2, (p_ext + r_seat).max())) + wall
     r_pin = m.pin_diameter_mm / 2.0
     r_hole = r_pin + m.pin_clearance_mm
-    z_flange = w / 2.0 + wall + r_hole
-    z_half = z_flange + r_hole + wall
+    r_bolt = m.bolt_diameter_mm / 2.0
+    r_flange = max(r_hole, r_bolt)     # the flange line carries pin holes and bolt holes
+    z_flange = w / 2.0 + wall + r_flange
+    z_half = z_flange + r_flange + wall
     t_len = 2.0 * m.pin_diameter_mm
     seats = _seats(design, core_paths, (x_lo, x_hi), curve)
 
@@ -479,17 +603,16 @@ def mold_plan(design: Design, core_paths: dict[int, Path]) -> MoldPlan:
                          f"must be >= {need:.2f} mm: the shortest mold sections (tongue, groove, "
                          f"pins and walls, cuts clear of pour and vents) need "
                          f"{need:.2f} x {2 * z_half:.2f} mm")
-    edges = [x_lo] + cuts + [x_hi]
-    sections = []
-    n = len(edges) - 1
-    for i in range(n):
-        x0, x1 = edges[i], edges[i + 1]
-        lo = x0 + (t_len + m.pin_clearance_mm if i > 0 else 0.0) + wall + r_hole
-        hi = x1 - wall - r_hole
-        room = hi - lo
-        if hi < lo:
-            hi = lo = 0.5 * (lo + hi)
-        sections.append(Section(i + 1, x0, x1, i < n - 1, i > 0, (lo, hi), room))
+    bad = _forbidden(holes_t + holes1, wall)
+    top_cuts = _staggered(cuts, x_lo, x_hi, bed_len, t_len, min_len, bad, m.joint_stagger_mm)
+    stagger_ok = top_cuts is not None
+    top_cuts = cuts if top_cuts is None else top_cuts
+    t_joint = [(c - OVERLAP_MM, c + t_len + m.pin_clearance_mm) for c in top_cuts]
+    pin_bad = [(a - wall - r_hole, b + wall + r_hole) for a, b in t_joint]
+    sections = _make_sections([x_lo] + cuts + [x_hi], t_len, m.pin_clearance_mm, wall, r_hole,
+                              pin_bad)
+    sections_top = _make_sections([x_lo] + top_cuts + [x_hi], t_len, m.pin_clearance_mm, wall,
+                                  r_hole, [])
     pour = next(o for o in holes_t if o.kind == "pour")
     rp = m.pour_diameter_mm / 2.0
     r_out = pour.radius + max(1.2, wall / 2.0)
@@ -513,12 +636,20 @@ def mold_plan(design: Design, core_paths: dict[int, Path]) -> MoldPlan:
         riser1 = Riser(p1.x, p1.z, rp, r_out, riser.r_spigot, y_floor + wall / 2.0, y_floor,
                        y_floor - tall)
         holes1 = tuple(replace(o, top=riser1.y1 if o.kind == "pour" else None) for o in holes1)
+    bolts = _bolts(x_lo, x_hi, z_flange, r_bolt, wall, m.bolt_spacing_mm, sections,
+                   [(c - OVERLAP_MM, c + t_len + m.pin_clearance_mm) for c in cuts]
+                   + t_joint,
+                   [(o.x, o.z, o.radius) for o in holes_t + holes1]
+                   + [(r.x, r.z, r.r_out) for r in (riser, riser1) if r is not None],
+                   r_hole)
     r_ridge = r_seat + RIDGE_LIFT_MM + RIDGE_GAP_MM if two_pour else 0.0
     y_ins = y_ceil if two_pour else 0.0   # the plate fills the cavity above P
     return MoldPlan(curve, l, x_lo, x_hi, y_floor, y_ceil, z_half, z_flange, wall, r_pin, r_hole,
                     pin_height, t_len, m.pin_clearance_mm, seats, holes_t, tuple(sections),
                     bed_len, m.split, pose, riser, clearance,
                     design.fabrication.core.support, y_ins, r_ridge, holes1, pose1, riser1,
-                    clearance1, tuple(sorted(core_paths.items())))
+                    clearance1, tuple(sorted(core_paths.items())), bolts=bolts,
+                    flange_widened_mm=2.0 * (r_flange - r_hole),
+                    sections_top=tuple(sections_top), stagger_ok=stagger_ok)
 
 
