@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from ..export.mesh_files import Y_UP_TO_Z_UP, write_3mf, write_stl
-from ..foundation.errors import DesignCheckError, ProofError
+from ..foundation.errors import DesignCheckError, InternalError, ProofError
 from ..foundation.results import ProofResult, check
 from ..kernels.mesh import build_mesh
 from ..kernels.meshdata import MeshData
@@ -90,6 +90,8 @@ def air_trap_checks(design, plan: MoldPlan, meshes: dict[str, MeshData], roles: 
     and the largest pocket (mm^2), each a check with bound 0 (suffix ``_pour_N`` for two
     pours)."""
     body = build_mesh(body_part(design).solid, tol)
+    if plan.pose is None:
+        raise InternalError("air trap: the mold plan has no casting pose")
     pours = []
     if plan.two_pour:   # pour 1: bottom half upside down on the insert; pour 2: the rest
         assert plan.pose_first is not None
@@ -250,7 +252,7 @@ def run(ctx: BuildContext) -> None:
                                    net, last["fill_space_mm3"] - body_mesh_v))
     ctx.sections["casting"] = {
         "support": d.fabrication.core.support,
-        "pose": plan.pose.as_dict(),
+        "pose": plan.pose.as_dict() if plan.pose is not None else None,
         "pours": [{"pour": p["pour"], "air_trap": {k: v for k, v in trap[f"pour_{i + 1}"].items()
                                                    if k != "pose"},
                    "pose": trap[f"pour_{i + 1}"]["pose"],

@@ -9,7 +9,8 @@ from typing import Any
 import numpy as np
 
 from ...design.schema import Design
-from ...geometry.path import Path
+from ...foundation.errors import InternalError
+from ...geometry.path import Line, Path
 from ..description import Part
 from .plan import MoldPlan, core_points
 
@@ -37,8 +38,10 @@ def ports(design: Design, core_paths: dict[int, Path]) -> list[dict[str, Any]]:
     c = design.fabrication.casting
     out = []
     for n, p in sorted(core_paths.items()):
-        for role, seg, pt in (("inlet", p.segments[0], p.segments[0].p1),
-                              ("flush", p.segments[-1], p.segments[-1].p0)):
+        first, last = p.segments[0], p.segments[-1]
+        if not (isinstance(first, Line) and isinstance(last, Line)):
+            raise InternalError(f"core path {n}: the end stubs must be straight lines")
+        for role, seg, pt in (("inlet", first, first.p1), ("flush", last, last.p0)):
             u = np.subtract(seg.p1, seg.p0)
             u = u / np.linalg.norm(u)
             out.append({"network": n, "role": role, "label": f"{n}",
@@ -88,6 +91,8 @@ def casting_steps(design: Design, plan: MoldPlan, parts: list[Part],
         by_role.setdefault(p.role, []).append(p.name)
     prints = "; ".join(f"{len(v)} x {k.replace('_', ' ')} ({', '.join(v)})"
                        for k, v in by_role.items())
+    if plan.pose is None:
+        raise InternalError("casting steps: the mold plan has no casting pose")
     up = plan.pose.as_dict()
     steps = [
         f"Print in PLA on the {pr.bed_x_mm:g} x {pr.bed_y_mm:g} mm bed, each part as placed in "

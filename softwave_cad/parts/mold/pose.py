@@ -54,6 +54,11 @@ class CastingPose:
                          "z across (the frame of assembly.3mf's objects)"}
 
 
+def _rows(r: np.ndarray) -> tuple[tuple[float, float, float], ...]:
+    """A 3x3 rotation as a tuple of float rows."""
+    return tuple((float(a), float(b), float(c)) for a, b, c in np.asarray(r, float))
+
+
 def casting_pose(design: Design, tilt_x_deg: float | None = None,
                  tilt_z_deg: float | None = None) -> CastingPose:
     """The design's casting pose (tilts from ``fabrication.casting`` unless given)."""
@@ -63,14 +68,14 @@ def casting_pose(design: Design, tilt_x_deg: float | None = None,
     base = np.array([[1.0, 0, 0], [0, 0, -1.0], [0, 1.0, 0]])   # (x, y, z) -> (x, -z, y)
     # about casting Y (= -z) by +az raises +X; about casting X by -ax raises -Y (= +z)
     r = _rot(1, np.radians(az)) @ _rot(0, -np.radians(ax)) @ base
-    return CastingPose(tuple(tuple(float(v) for v in row) for row in r), float(ax), float(az))
+    return CastingPose(_rows(r), float(ax), float(az))
 
 
 def flipped(pose: CastingPose) -> CastingPose:
     """The pose turned upside down about the body axis x (design y and z reversed): the pose
     of the first pour of the two-pour method, the bottom half on top of the insert."""
     r = np.asarray(pose.rotation, float) @ np.diag([1.0, -1.0, -1.0])
-    return CastingPose(tuple(tuple(float(v) for v in row) for row in r), pose.tilt_x_deg,
+    return CastingPose(_rows(r), pose.tilt_x_deg,
                        pose.tilt_z_deg)
 
 

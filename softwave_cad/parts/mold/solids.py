@@ -12,7 +12,7 @@ from dataclasses import replace
 import numpy as np
 
 from ...design.schema import Design
-from ...geometry.path import Arc, Line, Path
+from ...geometry.path import Arc, Line, Path, Segment
 from ...geometry.profile import OffsetCurve2D, Polyline2D, Profile2D
 from ..body import body_part
 from ..description import Box, Cylinder, Difference, Intersection, Node, Part, Prism, Sweep, Union_
@@ -59,7 +59,7 @@ RIDGE_END_INSET_MM = 0.25   # the lifted ridge stops this short of the end faces
 
 def lifted(path: Path, dy: float) -> Path:
     """The path moved by ``dy`` along design y (mm)."""
-    out = []
+    out: list[Segment] = []
     for seg in path.segments:
         if isinstance(seg, Line):
             out.append(Line(tuple(np.add(seg.p0, (0, dy, 0))), tuple(np.add(seg.p1, (0, dy, 0)))))
@@ -99,8 +99,9 @@ def ridges(plan: MoldPlan, core_paths: dict[int, Path], cavity: Node) -> list[No
             at(p0, a0, hi0), at(p0, a0, lo0), (at(p0, a0, lo0)[0], y_bot)]
     slab = Prism(Profile2D((Polyline2D(tuple(quad)),)),
                  -plan.z_half - 1.0, plan.z_half + 1.0)
-    inside = [Intersection((Sweep(lifted(p, RIDGE_LIFT_MM), plan.ridge_radius, "circle"),
-                            cavity, slab)) for _, p in sorted(core_paths.items())]
+    inside: list[Node] = [
+        Intersection((Sweep(lifted(p, RIDGE_LIFT_MM), plan.ridge_radius, "circle"), cavity, slab))
+        for _, p in sorted(core_paths.items())]
     clip = Box((plan.x_lo, plan.y_floor - 1.0, -plan.z_half - 1.0),
                (plan.x_hi, plan.y_ceil + 1.0, plan.z_half + 1.0))
     return inside + [Intersection((s.node(), clip)) for s in plan.seats]
