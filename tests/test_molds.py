@@ -293,8 +293,16 @@ def test_stage_precurved_files_read_back_and_assembly_figures(tmp_path):
         assert tm3.volume == pytest.approx(moved.volume, rel=1e-5)
     # assembly.3mf: every part in design coordinates, named
     scene = trimesh.load(tmp_path / "assembly.3mf", force="scene")
-    assert set(scene.geometry) == set(names) | set(cores)
+    socks = {"port_inlet_net1", "port_inlet_net2"}    # each core's inlet boss, named
+    assert set(scene.geometry) == set(names) | set(cores) | socks
     asm_rec = next(f for f in ctx.files if f["path"] == "assembly.3mf")
+    od, depth = (d.fabrication.casting.tube_outer_diameter_mm,
+                 d.fabrication.casting.socket_depth_mm)
+    for s in socks:     # the boss: a cylinder tube-OD wide and socket-depth long, at the inlet
+        g = scene.geometry[s]
+        assert asm_rec["materials"][s] == "PVA"
+        assert g.volume == pytest.approx(np.pi * od**2 / 4 * depth, rel=2e-2)
+        assert g.bounds[0][0] == pytest.approx(0.0, abs=od)      # at the x = 0 end face
     for n, m in {**design_meshes, **cores}.items():
         g = scene.geometry[n]
         shift = np.asarray(asm_rec["shown_moved_mm"].get(n, [0.0, 0.0, 0.0]))
@@ -306,9 +314,10 @@ def test_stage_precurved_files_read_back_and_assembly_figures(tmp_path):
     assert asm_rec["materials"]["silicone_first_pour"] == "silicone"
     # halves of one section sum to the closed block minus the cavity, within the openings
     f = ctx.figures
-    exact = body_volume_mm3(d)
+    exact = body_volume_mm3(d) - marks_volume_mm3(d)     # the port digits engraved in the body
     assert f["body_exact_volume_mm3"] == pytest.approx(exact)
-    assert abs(f["cavity_volume_mm3"] - exact) <= abs_volume_error_bound(body_part(d).solid, TOL)
+    assert abs(f["cavity_volume_mm3"] - exact) <= abs_volume_error_bound(body_part(d).solid.base,
+                                                                         TOL)
     # silicone: body minus the cores inside it (Pappus volume minus both stubs outside)
     r, stub = d.channels.radius_mm, d.fabrication.core.stub_length_mm
     cores_in = sum(p.exact_volume_mm3 - 2 * np.pi * r**2 * stub for p in core_parts(d, paths))
@@ -355,8 +364,10 @@ def test_straight_mold_volumes_closed_form():
                    * (h / 2 + wall) for hh in plan.holes)
     bottom = lm * (h / 2 + wall) * zz - l * (h / 2) * w - np.pi * r_s**2 / 2 * seat_len
     top = lm * (h / 2 + wall) * zz - l * (h / 2) * w - np.pi * r_s**2 / 2 * seat_len
-    bottom += pins
-    top -= holes + openings
+    bolts = len(plan.bolts) * np.pi * d.fabrication.mold.bolt_diameter_mm**2 / 4 * (h / 2 + wall)
+    assert len(plan.bolts) >= 4 and all(b.radius == pytest.approx(2.25) for b in plan.bolts)
+    bottom += pins - bolts        # each bolt hole runs through both halves (P = 0 to the face)
+    top -= holes + openings + bolts
     top += marks_volume_mm3(d)   # the raised port digits on the top half's cavity face
     # tessellation: inscribed polygons lose at most (pi r^2 - A_n) per unit length
     from softwave_cad.geometry.sweep import circle_segments
@@ -365,8 +376,9 @@ def test_straight_mold_volumes_closed_form():
         n = circle_segments(r, TOL)
         return (np.pi * r**2 - 0.5 * n * r**2 * np.sin(2 * np.pi / n)) * length
 
-    tol_b = deficit(r_s, seat_len) + 2 * deficit(plan.r_pin, plan.pin_height + 1)
-    tol_t = (deficit(r_s, seat_len) + 2 * deficit(plan.r_hole, plan.y_ceil)
+    tol_bolts = sum(deficit(b.radius, h / 2 + wall) for b in plan.bolts)
+    tol_b = deficit(r_s, seat_len) + 2 * deficit(plan.r_pin, plan.pin_height + 1) + tol_bolts
+    tol_t = (deficit(r_s, seat_len) + 2 * deficit(plan.r_hole, plan.y_ceil) + tol_bolts
              + sum(deficit(hh.radius, h / 2 + wall) for hh in plan.holes))
     assert abs(vol["mold_bottom"] - bottom) <= tol_b + 1e-6 * bottom
     assert abs(vol["mold_top"] - top) <= tol_t + 1e-6 * top
@@ -384,8 +396,9 @@ def test_precurved_mold_volume_within_analytic_bounds():
     openings = sum(np.pi * hh.radius**2 * (plan.y_ceil - hh.y0) for hh in plan.holes)
     pins = 2 * np.pi * plan.r_pin**2 * (plan.pin_height + 1.0)
     holes = 2 * np.pi * plan.r_hole**2 * (plan.y_ceil - plan.y_floor)
+    bolts = sum(np.pi * b.radius**2 * (plan.y_ceil - plan.y_floor) for b in plan.bolts)
     total = vol["mold_bottom"] + vol["mold_top"]
-    assert block - body - seats - openings - holes <= total <= block - body + pins
+    assert block - body - seats - openings - holes - bolts <= total <= block - body + pins - bolts
 
 
 def test_thin_walls_at_the_minimum():
@@ -583,6 +596,8 @@ BUG1 = {
                  "pin_clearance_mm": 0.2, "pour_diameter_mm": 8.0, "vent_diameter_mm": 3.0,
                  "split": True},
         "printer": {"bed_x_mm": 400, "bed_y_mm": 256, "max_height_mm": 256.0},
+        # a 6 mm body: 1/16" tubing, and no room for engraved digits over the channels
+        "casting": {"tube_outer_diameter_mm": 1.6, "port_digits": False},
         "strain_layer": {"sheet_x_mm": 600, "sheet_y_mm": 210.0, "kerf_mm": 2.0,
                          "margin_mm": 5.0}}}
 

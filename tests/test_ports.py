@@ -212,3 +212,27 @@ def test_digit_check_fails_on_a_thin_body():
     d = design_from("straight", body__height_mm=6.0, channels__face_wall_mm=2.0)
     res = pm.mark_checks(d)[0]
     assert not res.passed and res.name == "port_digit_fits"
+    # the fix the message names: no engraved digits, the plain prism, hand-marked ports
+    off = design_from("straight", body__height_mm=6.0, channels__face_wall_mm=2.0,
+                      fabrication__casting__port_digits=False)
+    assert pm.mark_checks(off) == [] and pm.marks_volume_mm3(off) == 0.0
+    body = body_part(off)
+    assert body.exact_volume_mm3 == pytest.approx(body_volume_mm3(off), rel=1e-15)
+    b = off.body
+    assert build_mesh(body.solid, 0.05).volume == pytest.approx(
+        b.length_mm * b.height_mm * b.width_mm, rel=1e-12)
+
+
+@pytest.mark.parametrize("digits", [True, False])
+def test_port_marks_in_the_manifest_ports(digits):
+    from softwave_cad.parts.mold.casting import ports
+
+    d = design_from("straight", fabrication__casting__port_digits=digits)
+    paths = stage_cores.route_networks(d, make_layout(d))
+    inlets = [p for p in ports(d, paths) if p["role"] == "inlet"]
+    assert sorted(p["network"] for p in inlets) == [1, 2]
+    for p in inlets:
+        assert p["mark"]["engraved"] is digits
+        if digits:
+            assert p["mark"]["depth_mm"] == pm.DIGIT_DEPTH_MM
+            assert p["mark"]["distance_to_inlet_mm"] <= 6.0

@@ -105,6 +105,14 @@ def test_html_shows_everything_and_links_only_existing_files(built):
     assert f"{man['figures']['silicone_mass_g']:.4g}" in text
     for s in man["solids"]:
         assert f"<td>{s['name']}.stl</td>" in text
+    # the ports by name, each with its position and, for an inlet, its socket and mark
+    assert "<h3>Ports</h3>" in text and len(man["ports"]) == 4
+    for p in man["ports"]:
+        where = ", ".join(f"{v:.2f}" for v in p["position_design_mm"])
+        assert f"<td>{p['label']}</td><td>{where}</td>" in text
+        if p["role"] == "inlet":
+            assert (f"<td>{p['socket_diameter_mm']:g} x {p['socket_depth_mm']:g}</td>"
+                    f"<td>{p['mark']['text']} engraved") in text
     # one picture per sheet at true scale
     sheets = [r for r in man["files"] if r["path"].startswith("strain_sheet_")]
     assert len(sheets) == man["figures"]["strain_sheets"] + man["figures"]["strain_guide_sheets"]

@@ -35,7 +35,9 @@ class OffsetCurve2D:
         if not np.isfinite(r):
             xs = np.array([self.x0, self.x1])
         else:
-            r_face = max(r - abs(self.d), TOL.length_mm)
+            # past the radius of curvature the offset folds over itself: sample it no finer
+            # than the tolerance itself (a bounded count on any accepted input)
+            r_face = max(r - abs(self.d), tol)
             ds = np.sqrt(8.0 * tol * r_face)
             n = max(1, int(np.ceil(abs(self.x1 - self.x0) / ds)))
             xs = np.linspace(self.x0, self.x1, n + 1)

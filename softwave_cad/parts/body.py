@@ -71,5 +71,5 @@ def body_part(design: Design) -> Part:
                   -b.width_mm / 2.0, b.width_mm / 2.0)
     marks = tuple(stroke_prism(design, s) for v in mark_strokes(design).values() for s in v)
     return Part(name="body", role="cast body", material="silicone",
-                solid=Difference(prism, marks),
+                solid=Difference(prism, marks) if marks else prism,
                 exact_volume_mm3=body_volume_mm3(design) - marks_volume_mm3(design))

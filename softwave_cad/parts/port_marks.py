@@ -18,7 +18,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
 from ..design.schema import Design
+from ..foundation.errors import InternalError
 from ..foundation.results import CheckResult, check
 from ..geometry.path import vec2
 from ..geometry.profile import OffsetCurve2D, Polyline2D, Profile2D
@@ -85,15 +88,24 @@ def network_strokes(design: Design, network: int) -> list[Stroke]:
 
 
 def mark_strokes(design: Design) -> dict[int, list[Stroke]]:
-    """The strokes of both networks' digits."""
-    return {n: network_strokes(design, n) for n in (1, 2)}
+    """The strokes of both networks' digits (none when ``casting.port_digits`` is off)."""
+    on = design.fabrication.casting.port_digits
+    return {n: network_strokes(design, n) if on else [] for n in (1, 2)}
 
 
 def stroke_prism(design: Design, s: Stroke) -> Prism:
     """A stroke as a prism: from the top face offset h/2 - depth to h/2 + MOLD_EMBED_MM."""
     c = body_curve(design)
-    lo = design.body.height_mm / 2.0 - DIGIT_DEPTH_MM
-    hi = design.body.height_mm / 2.0 + MOLD_EMBED_MM
+    half = design.body.height_mm / 2.0
+    lo = half - DIGIT_DEPTH_MM
+    # the embedded part stays inside the mold wall and within the face's radius of curvature
+    # (past it the offset curve folds over itself): at most half the room, near a cusp
+    r = c.min_radius_mm()
+    embed = MOLD_EMBED_MM if not np.isfinite(r) else min(MOLD_EMBED_MM, 0.5 * (r - half))
+    if embed <= 0.0:
+        raise InternalError(f"Argument `design.wave` curves the body faces tighter ({r:.4g} mm) "
+                            f"than half the height ({half:.4g} mm): no face to mark.")
+    hi = half + embed
     a0, a1 = c.offset_points([s.x0, s.x1], lo)
     b0, b1 = c.offset_points([s.x0, s.x1], hi)
     return Prism(Profile2D((OffsetCurve2D(c, s.x0, s.x1, lo), Polyline2D((vec2(a1), vec2(b1))),
@@ -120,6 +132,8 @@ def mark_checks(design: Design) -> list[CheckResult]:
     leaves the face wall of silicone to the mid-plane channels above it (mm)."""
     b, ch = design.body, design.channels
     strokes = [s for v in mark_strokes(design).values() for s in v]
+    if not strokes:       # casting.port_digits off: nothing engraved, nothing to fit
+        return []
     room = min(min(s.z0 + b.width_mm / 2.0, b.width_mm / 2.0 - s.z1, b.length_mm - s.x1)
                for s in strokes)
     wall = b.height_mm / 2.0 - ch.radius_mm - DIGIT_DEPTH_MM - ch.face_wall_mm
@@ -127,4 +141,5 @@ def mark_checks(design: Design) -> list[CheckResult]:
     return [check("port_digit_fits", fig, ">=", 0.0, "mm", group="ports",
                   detail=f"the {DIGIT_HEIGHT_MM:g} mm port digits engraved {DIGIT_DEPTH_MM:g} "
                   f"mm deep beside the inlets miss the bottom face or the face wall to the "
-                  f"channels by {-fig:.2f} mm")]
+                  f"channels by {-fig:.2f} mm: use a thicker body or set "
+                  "fabrication.casting.port_digits = false and mark the ports by hand")]

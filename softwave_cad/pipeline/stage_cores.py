@@ -150,8 +150,7 @@ def run(ctx: BuildContext) -> None:
         # (nor the inlet socket bosses: check port_socket_wall holds their walls)
         tubes = sweeps_of(placed.solid)
         channel = tubes[0] if len(tubes) == 1 else Union_(tuple(tubes))
-        same = False              # the printed core carries its socket boss
-        meshes[part.name] = mesh if same else build_mesh(channel, tol)
+        meshes[part.name] = build_mesh(channel, tol)
         bound = volume_bound(part, tol)
         bbox_print = exact_bbox(part.solid, m)
         printed = mesh.transformed(m)

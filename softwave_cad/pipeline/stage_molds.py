@@ -17,12 +17,13 @@ from typing import Any
 import numpy as np
 
 from ..export.mesh_files import Y_UP_TO_Z_UP, write_3mf, write_stl
-from ..foundation.errors import DesignCheckError, ProofError
+from ..foundation.errors import DesignCheckError, InternalError, ProofError
 from ..foundation.results import ProofResult, check
 from ..kernels.mesh import build_mesh
 from ..kernels.meshdata import MeshData
 from ..occ import build_occ, diagnose_step, transformed, write_step
 from ..parts.body import body_part
+from ..parts.cores import sockets_of
 from ..parts.description import Part
 from ..parts.mold.casting import casting_steps, core_support, ports, silicone_per_pour
 from ..parts.molds import MoldPlan, first_layer_part, mold_checks, mold_plan, parts_of_plan
@@ -40,19 +41,33 @@ INSERT_LIFT_MM = 20.0     # gap above the riser top at which assembly.3mf shows 
 
 
 def expected_genus(plan: MoldPlan, part: Part) -> int:
-    """Through holes of a part: pour, vents and pin holes of the top half in its x range."""
+    """Through holes of a part in its x range: the clamping-bolt holes of every half, the pour,
+    vents and pin holes of the top half, pour 1 of two through the bottom half, pin holes of
+    the insert."""
     if part.role == "mold_riser":
         return 1
-    secs = [s for s in plan.sections if part.section is None or s.index == part.section]
-    x0, x1 = min(s.x0 for s in secs), max(s.x1 for s in secs)
-    if part.role == "mold_bottom":    # pour 1 of two goes through the bottom half
-        return sum(1 for h in plan.holes_first if x0 < h.x < x1)
-    if part.role == "mold_insert":    # pin holes only
-        return 2 * len(secs)
-    if part.role != "mold_top":
+    if part.role not in ("mold_bottom", "mold_top", "mold_insert"):
         return 0
-    holes = sum(1 for h in plan.holes if x0 < h.x < x1)
-    return holes + 2 * len(secs)
+    half = part.role.split("_", 1)[1]
+    secs = [s for s in plan.sections_of(half) if part.section is None or s.index == part.section]
+    x0, x1 = min(s.x0 for s in secs), max(s.x1 for s in secs)
+    bolts = len(plan.bolts_in(x0, x1))
+    if half == "bottom":
+        return bolts + sum(1 for h in plan.holes_first if x0 < h.x < x1)
+    pins = sum(1 for x, _ in plan.pin_xz if x0 < x < x1)   # the top's and insert's pin holes
+    if half == "insert":
+        return bolts + pins
+    return bolts + sum(1 for h in plan.holes if x0 < h.x < x1) + pins
+
+
+def mold_closure(design, plan: MoldPlan) -> dict[str, Any]:
+    """Bolt holes (design x, z and diameter, mm), the joint x of each half and the flange
+    widening, for the manifest."""
+    return {"bolt_diameter_mm": design.fabrication.mold.bolt_diameter_mm,
+            "bolts_design_xz_mm": [[b.x, b.z] for b in plan.bolts],
+            "joints_bottom_x_mm": [s.x0 for s in plan.sections_of("bottom") if s.groove],
+            "joints_top_x_mm": [s.x0 for s in plan.sections_of("top") if s.groove],
+            "flange_widened_mm": plan.flange_widened_mm}
 
 
 def _step(ctx: BuildContext, part: Part, matrix, bbox, mesh_volume: float, tol: float
@@ -76,6 +91,8 @@ def air_trap_checks(design, plan: MoldPlan, meshes: dict[str, MeshData], roles: 
     and the largest pocket (mm^2), each a check with bound 0 (suffix ``_pour_N`` for two
     pours)."""
     body = build_mesh(body_part(design).solid, tol)
+    if plan.pose is None:
+        raise InternalError("air trap: the mold plan has no casting pose")
     pours = []
     if plan.two_pour:   # pour 1: bottom half upside down on the insert; pour 2: the rest
         assert plan.pose_first is not None
@@ -201,13 +218,18 @@ def run(ctx: BuildContext) -> None:
     if legs:   # standoffs: their feet touch the cavity faces, never run into the mold
         ctx.figures["assembly"]["standoffs"] = standoff_mold_overlap(
             legs, meshes, required(ctx.outputs.core_supports, "core_supports"), tol)
-    objects = {**{k: core_meshes[k] for k in sorted(core_meshes)}, **legs, **shown}
+    cores = required(ctx.outputs.core_parts, "core_parts")
+    # each core's inlet socket boss as its own named object (the port it leaves, ``ports``)
+    sockets = {f"port_inlet_{p.name.removeprefix('core_')}": build_mesh(sockets_of(p.solid)[0],
+                                                                         tol)
+               for p in sorted(cores, key=lambda c: c.name) if sockets_of(p.solid)}
+    objects = {**{k: core_meshes[k] for k in sorted(core_meshes)}, **sockets, **legs, **shown}
     if layer is not None:
         objects["silicone_first_pour"] = layer
-    cores = required(ctx.outputs.core_parts, "core_parts")
     mat_roles = {p.name: (p.material, p.role) for p in [*cores, *parts]}
     mat_roles["silicone_first_pour"] = ("silicone", "silicone_first_pour")
     mat_roles.update({k: ("PVA", "core standoffs") for k in legs})
+    mat_roles.update({k: ("PVA", "inlet socket boss (part of the core)") for k in sockets})
     asm = write_3mf(ctx.out_dir / ASSEMBLY,
                     [(k, v, None, *mat_roles.get(k, (None, None))) for k, v in objects.items()],
                     orientation=Y_UP_TO_Z_UP)
@@ -236,7 +258,7 @@ def run(ctx: BuildContext) -> None:
                                    net, last["fill_space_mm3"] - body_mesh_v))
     ctx.sections["casting"] = {
         "support": d.fabrication.core.support,
-        "pose": plan.pose.as_dict(),
+        "pose": plan.pose.as_dict() if plan.pose is not None else None,
         "pours": [{"pour": p["pour"], "air_trap": {k: v for k, v in trap[f"pour_{i + 1}"].items()
                                                    if k != "pose"},
                    "pose": trap[f"pour_{i + 1}"]["pose"],
@@ -259,6 +281,14 @@ def run(ctx: BuildContext) -> None:
     ctx.figures["silicone_volume_mm3"] = f["silicone_volume_mm3"]
     ctx.figures["silicone_mass_g"] = f["silicone_mass_g"]
     ctx.figures["mold_parts"] = sizes
+    ctx.figures["mold_closure"] = closure = mold_closure(d, plan)
+    ctx.messages.append(
+        f"molds: {len(plan.bolts)} clamping-bolt holes of {closure['bolt_diameter_mm']:g} mm "
+        f"through both halves; joints at x = "
+        f"{', '.join(f'{x:.1f}' for x in closure['joints_bottom_x_mm']) or 'none'} (bottom), "
+        f"{', '.join(f'{x:.1f}' for x in closure['joints_top_x_mm']) or 'none'} (top) mm"
+        + (f"; side walls widened by {plan.flange_widened_mm:.2f} mm each for the bolt "
+           f"holes" if plan.flange_widened_mm > 0 else ""))
     ctx.messages.append("molds: " + "; ".join(sizes))
     ctx.messages.append(
         f"molds: cavity {f['cavity_volume_mm3']:.0f} mm3 vs exact "

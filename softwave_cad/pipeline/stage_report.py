@@ -198,7 +198,8 @@ def run(ctx: BuildContext) -> None:
         else None
     meanings = {c.name: meaning(c.name) for c in checks}
     content = ReportContent(d, lay, figures, checks, meanings, list(ctx.files),
-                            ctx.solids, part_pics, sections, sheet_pics, plot_pics, casting)
+                            ctx.solids, part_pics, sections, sheet_pics, plot_pics, casting,
+                            ports=list(ctx.sections.get("ports") or []))
     html_path = write_report(ctx.out_dir / "report.html", content)
     refs = check_html(html_path)
     want = {p.src for p in (*part_pics, *sheet_pics, *plot_pics)}

@@ -9,7 +9,8 @@ from typing import Any
 import numpy as np
 
 from ...design.schema import Design
-from ...geometry.path import Path
+from ...foundation.errors import InternalError
+from ...geometry.path import Line, Path
 from ..description import Part
 from ..port_marks import DIGIT_DEPTH_MM, DIGIT_HEIGHT_MM, mark_strokes, port_label
 from .plan import MoldPlan, core_points
@@ -38,8 +39,10 @@ def ports(design: Design, core_paths: dict[int, Path]) -> list[dict[str, Any]]:
     c = design.fabrication.casting
     out = []
     for n, p in sorted(core_paths.items()):
-        for role, seg, pt in (("inlet", p.segments[0], p.segments[0].p1),
-                              ("flush", p.segments[-1], p.segments[-1].p0)):
+        first, last = p.segments[0], p.segments[-1]
+        if not (isinstance(first, Line) and isinstance(last, Line)):
+            raise InternalError(f"core path {n}: the end stubs must be straight lines")
+        for role, seg, pt in (("inlet", first, first.p1), ("flush", last, last.p0)):
             u = np.subtract(seg.p1, seg.p0)
             u = u / np.linalg.norm(u)
             out.append({"network": n, "role": role, "label": port_label(n),
@@ -60,12 +63,15 @@ def _mark(design: Design, network: int, inlet: np.ndarray) -> dict[str, Any]:
     """Where a network's engraved digit is: its box on the top face (mid-curve x, z) and the
     distance from its nearest stroke to the inlet point, mm."""
     st = mark_strokes(design)[network]
+    if not st:            # casting.port_digits off
+        return {"text": port_label(network), "face": None, "engraved": False,
+                "by_hand": "mark the port by hand after demolding"}
     x0, x1 = min(s.x0 for s in st), max(s.x1 for s in st)
     z0, z1 = min(s.z0 for s in st), max(s.z1 for s in st)
     dx = max(x0 - inlet[0], 0.0, inlet[0] - x1)
     dz = max(z0 - inlet[2], 0.0, inlet[2] - z1)
     return {"text": port_label(network), "face": "top (+y)", "x_mm": [x0, x1],
-            "z_mm": [z0, z1], "height_mm": z1 - z0, "depth_mm": DIGIT_DEPTH_MM,
+            "z_mm": [z0, z1], "height_mm": z1 - z0, "depth_mm": DIGIT_DEPTH_MM, "engraved": True,
             "distance_to_inlet_mm": float(np.hypot(dx, dz))}
 
 
@@ -104,6 +110,8 @@ def casting_steps(design: Design, plan: MoldPlan, parts: list[Part],
         by_role.setdefault(p.role, []).append(p.name)
     prints = "; ".join(f"{len(v)} x {k.replace('_', ' ')} ({', '.join(v)})"
                        for k, v in by_role.items())
+    if plan.pose is None:
+        raise InternalError("casting steps: the mold plan has no casting pose")
     up = plan.pose.as_dict()
     steps = [
         f"Print in PLA on the {pr.bed_x_mm:g} x {pr.bed_y_mm:g} mm bed, each part as placed in "
@@ -146,9 +154,12 @@ def casting_steps(design: Design, plan: MoldPlan, parts: list[Part],
         "Glue the limited-strain layers (strain_layers.dxf) with the placement guide, "
         "alternately on the top and bottom faces as labelled.",
         f"Ports: each inlet (x = 0 end face) is a socket {c.tube_outer_diameter_mm:g} mm "
-        f"wide and {c.socket_depth_mm:g} mm deep, left by the PVA boss on the core; its "
-        f"network's number is engraved in the body's top face beside it ({DIGIT_HEIGHT_MM:g} "
-        "mm seven-segment digits, read from above with the inlet end on the left). Glue a "
+        f"wide and {c.socket_depth_mm:g} mm deep, left by the PVA boss on the core; "
+        + (f"its network's number is engraved in the body's top face beside it "
+           f"({DIGIT_HEIGHT_MM:g} mm seven-segment digits, read from above with the inlet end "
+           "on the left)." if c.port_digits else "mark each inlet's network number by hand "
+           "(casting.port_digits is off; the manifest's ports say which is which).")
+        + " Glue a "
         f"silicone tube of {c.tube_outer_diameter_mm:g} mm outer diameter into each socket "
         "with Sil-Poxy, seated on the socket's floor, and fit a Luer connector; plug each "
         "flush end (x = l end face, channel diameter) with Sil-Poxy. The manifest's ports "

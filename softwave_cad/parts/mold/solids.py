@@ -1,8 +1,8 @@
 """Mold solids: the description nodes of each half, or of each bed section of a half.
 
-Each half is a prism of its (x, y) profile along z minus the cavity, seats, pin holes, pour and
-vents; sections are the half clipped at its cuts, with tongue and groove in the side flanges, so
-every feature is a vertical prism and nothing needs support.
+Each half is a prism of its (x, y) profile along z minus the cavity, seats, pin holes, pour,
+vents and the clamping-bolt holes; sections are the half clipped at its cuts, with tongue and
+groove in the side flanges, so every feature is a vertical prism and nothing needs support.
 """
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ from dataclasses import replace
 import numpy as np
 
 from ...design.schema import Design
-from ...geometry.path import Arc, Line, Path
+from ...geometry.path import Arc, Line, Path, Segment
 from ...geometry.profile import OffsetCurve2D, Polyline2D, Profile2D
 from ..body import body_part
 from ..description import Box, Cylinder, Difference, Intersection, Node, Part, Prism, Sweep, Union_
@@ -59,7 +59,7 @@ RIDGE_END_INSET_MM = 0.25   # the lifted ridge stops this short of the end faces
 
 def lifted(path: Path, dy: float) -> Path:
     """The path moved by ``dy`` along design y (mm)."""
-    out = []
+    out: list[Segment] = []
     for seg in path.segments:
         if isinstance(seg, Line):
             out.append(Line(tuple(np.add(seg.p0, (0, dy, 0))), tuple(np.add(seg.p1, (0, dy, 0)))))
@@ -99,8 +99,9 @@ def ridges(plan: MoldPlan, core_paths: dict[int, Path], cavity: Node) -> list[No
             at(p0, a0, hi0), at(p0, a0, lo0), (at(p0, a0, lo0)[0], y_bot)]
     slab = Prism(Profile2D((Polyline2D(tuple(quad)),)),
                  -plan.z_half - 1.0, plan.z_half + 1.0)
-    inside = [Intersection((Sweep(lifted(p, RIDGE_LIFT_MM), plan.ridge_radius, "circle"),
-                            cavity, slab)) for _, p in sorted(core_paths.items())]
+    inside: list[Node] = [
+        Intersection((Sweep(lifted(p, RIDGE_LIFT_MM), plan.ridge_radius, "circle"), cavity, slab))
+        for _, p in sorted(core_paths.items())]
     clip = Box((plan.x_lo, plan.y_floor - 1.0, -plan.z_half - 1.0),
                (plan.x_hi, plan.y_ceil + 1.0, plan.z_half + 1.0))
     return inside + [Intersection((s.node(), clip)) for s in plan.seats]
@@ -112,20 +113,21 @@ def _half_solid(plan: MoldPlan, half: str, cavity: Node,
     first-pour insert (plate from P up to y_insert, ridges, pin holes)."""
     block = Prism(_half_profile(plan, half), -plan.z_half, plan.z_half)
     seats = [s.node() for s in plan.seats]
+    bolts = [b.node(plan.y_floor - 1.0, plan.y_ceil + 1.0) for b in plan.bolts]
     if half == "bottom":
         pins = [p for s in plan.sections for p in _pins(plan, s, 0.0, None, None)]
         base: Node = Union_((block, *pins)) if pins else block
         first = [o.node(plan.y_floor - 1.0) for o in plan.holes_first]
-        return Difference(base, (cavity, *seats, *first))
+        return Difference(base, (cavity, *seats, *first, *bolts))
     if half == "insert":
         holes = [p for s in plan.sections for p in _pins(plan, s, plan.r_hole - plan.r_pin,
                                                         plan.y_floor, plan.y_ceil + 1.0)]
         return Difference(Union_((block, *ridges(plan, core_paths or {}, cavity))),
-                          tuple(holes))
+                          (*holes, *bolts))
     holes = [p for s in plan.sections
              for p in _pins(plan, s, plan.r_hole - plan.r_pin, plan.y_floor, plan.y_ceil + 1.0)]
     openings: list[Node] = [o.node(plan.y_ceil + 1.0) for o in plan.holes]
-    return Difference(block, (cavity, *seats, *holes, *openings))
+    return Difference(block, (cavity, *seats, *holes, *openings, *bolts))
 
 
 def _joint_boxes(plan: MoldPlan, s: Section) -> tuple[list[Box], list[Box]]:
@@ -180,8 +182,9 @@ def parts_of_plan(design: Design, plan: MoldPlan) -> list[Part]:
     halves = ("bottom", "top", "insert") if plan.two_pour else ("bottom", "top")
     for half in halves:
         whole = _half_solid(plan, half, cavity, core_paths)
-        n = len(plan.sections)
-        for s in plan.sections:
+        secs = plan.sections_of(half)
+        n = len(secs)
+        for s in secs:
             if n == 1:
                 solid, name = whole, f"mold_{half}"
             else:
