@@ -27,7 +27,7 @@ from ..geometry.path import Path as GPath
 from ..kernels.mesh import build_mesh
 from ..kernels.meshdata import MeshData
 from ..layout.rules import make_layout
-from ..parts.cores import core_parts, sweep_exact_volume
+from ..parts.cores import core_parts, sweep_exact_volume, sweeps_of
 from ..parts.description import Part, Sweep
 from ..routing.networks import route_networks
 from .chart import save_chart
@@ -137,10 +137,9 @@ def angular_tol(tol: float, node: Any, radius: float | None = None) -> float:
 def core_piece(part: Part, segments: int = 9) -> Part:
     """The first ``segments`` segments of a core's path (stub, lane, fillet, crossings and
     U-turns of the first group) as a part with its exact Pappus volume; a small, fast object
-    with every segment kind."""
+    with every segment kind (the channel tube alone: no socket boss, no legs)."""
 
-    sw = part.solid
-    assert isinstance(sw, Sweep)
+    sw = sweeps_of(part.solid)[0]
     piece = Sweep(GPath(sw.path.segments[:segments]), sw.radius, sw.profile, sw.tip)
     return Part(f"{part.name}[:{segments}]", part.role, part.material, piece,
                 exact_volume_mm3=sweep_exact_volume(piece))
