@@ -170,8 +170,10 @@ def test_failing_check_shows_failures_first_and_exits_1():
     res = run("check", PRE, "--set", "body.height_mm=3.5")
     assert res.exit_code == 1
     first = res.stdout.splitlines()[0]
-    assert first.startswith("precurved: 3 of ") and "FAIL: body_thickness, face_wall, " \
-        "midsurface_deviation" in first
+    assert first.startswith("precurved: 5 of ") and "FAIL: body_thickness, face_wall, " \
+        "midsurface_deviation," in first
+    # the 3.2 mm tube socket and the engraved digits no longer fit either
+    assert "port_socket_wall, port_digit_fits" in res.stdout.splitlines()[1]
     # (3.5 - 2)/2 = 0.75 mm of wall where 2.0 are needed
     assert "1.25 mm short of 2.0 mm" in res.stdout
     assert res.stdout.index("failed checks") < res.stdout.index("closest to their bounds")

@@ -29,7 +29,7 @@ from softwave_cad.kernels.mesh import build_mesh, to_manifold
 from softwave_cad.kernels.meshdata import MeshData
 from softwave_cad.kernels.tube import sweep_mesh
 from softwave_cad.layout.rules import make_layout
-from softwave_cad.parts.cores import core_parts, sweep_exact_volume
+from softwave_cad.parts.cores import core_parts, sweep_exact_volume, sweeps_of
 from softwave_cad.parts.description import (
     Box,
     Cylinder,
@@ -239,7 +239,10 @@ def test_occ_core_volume_is_pappus(name):
     part = core_parts(d, route_networks(d, make_layout(d)))[0]
     shape = build_occ(part.solid)
     assert shape.isValid() and occ_solids(shape) == 1
-    assert occ_volume(shape) == pytest.approx(np.pi * part.solid.path.length, rel=1e-6)
+    # the channel tube (Pappus) fused with its inlet socket boss (closed form, test_ports)
+    tube = sweeps_of(part.solid)[0]
+    assert part.exact_volume_mm3 > np.pi * tube.path.length
+    assert occ_volume(shape) == pytest.approx(part.exact_volume_mm3, rel=1e-6)
 
 
 @pytest.mark.occ
