@@ -18,6 +18,11 @@ def _v(a) -> Vec:
     return np.asarray(a, dtype=float).reshape(3)
 
 
+def _col(s) -> NDArray[np.float64]:
+    """Parameters as a column (n, 1), to broadcast against 3-vectors."""
+    return np.asarray(s, dtype=float).reshape(-1, 1)
+
+
 def arc_steps(radius: float, angle: float, tol: float) -> int:
     """Segments for an arc so that the chord error R (1 - cos(d/2)) <= tol."""
     if radius <= tol:
@@ -51,6 +56,10 @@ class Line:
         """Point at parameter s in [0, 1]."""
         return _v(self.p0) + s * (_v(self.p1) - _v(self.p0))
 
+    def points(self, s: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Points (n, 3) at the parameters ``s`` (n,): ``point`` of each, in one expression."""
+        return _v(self.p0) + _col(s) * (_v(self.p1) - _v(self.p0))
+
     def tangent(self, s: float) -> Vec:
         d = _v(self.p1) - _v(self.p0)
         return d / np.linalg.norm(d)
@@ -79,6 +88,11 @@ class Arc:
 
     def point(self, s: float) -> Vec:
         a = s * self.angle
+        return _v(self.center) + self.radius * (np.cos(a) * _v(self.u) + np.sin(a) * _v(self.v))
+
+    def points(self, s: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Points (n, 3) at the parameters ``s`` (n,): ``point`` of each, in one expression."""
+        a = _col(s) * self.angle
         return _v(self.center) + self.radius * (np.cos(a) * _v(self.u) + np.sin(a) * _v(self.v))
 
     def tangent(self, s: float) -> Vec:
@@ -114,6 +128,11 @@ class PrecurveRun:
     def point(self, s: float) -> Vec:
         x = self.x0 + s * (self.x1 - self.x0)
         return np.array([x, float(self.curve.y(x)) + self.dy, self.z])
+
+    def points(self, s: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Points (n, 3) at the parameters ``s`` (n,): ``point`` of each, in one expression."""
+        x = self.x0 + np.asarray(s, dtype=float) * (self.x1 - self.x0)
+        return np.stack([x, self.curve.y(x) + self.dy, np.full_like(x, self.z)], axis=1)
 
     def tangent(self, s: float) -> Vec:
         x = self.x0 + s * (self.x1 - self.x0)

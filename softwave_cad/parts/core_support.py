@@ -34,7 +34,7 @@ from ..layout.types import Layout
 from ..wave.body_curve import body_curve
 from ..wave.precurve import PreCurve
 from .description import Cylinder, Node
-from .frame_fem import FrameSolution, Section, solve_frame
+from .frame_fem import FrameModel, FrameSolution, Section
 
 G_MM_S2 = 9806.65          # standard gravity, mm/s^2
 GRAVITY_DESIGN = (0.0, -1.0, 0.0)   # default casting pose: gravity along -y (design)
@@ -205,8 +205,19 @@ def _shear_mpa(design: Design) -> float:
     return c.pva_shear_modulus_mpa or c.pva_youngs_modulus_mpa / 2.7
 
 
-def _solve(design: Design, fr: CoreFrame, gravity: NDArray[np.float64], legs: list[Leg],
-           method: str) -> FrameSolution:
+def _model(design: Design, fr: CoreFrame) -> FrameModel:
+    """The core's frame assembled once (PVA moduli, the channel's circular section)."""
+    c = design.fabrication.core
+    try:
+        return FrameModel.of(fr.nodes, fr.elements, c.pva_youngs_modulus_mpa,
+                             _shear_mpa(design), Section.circle(design.channels.radius_mm))
+    except InputError as exc:
+        raise DesignCheckError(f"Check `core_sag` failed: the core's frame model cannot be "
+                               f"solved ({exc})", ["core_sag"]) from None
+
+
+def _solve(design: Design, fr: CoreFrame, model: FrameModel, gravity: NDArray[np.float64],
+           legs: list[Leg], method: str) -> FrameSolution:
     """Frame solution under the full (dry) PVA weight."""
     c = design.fabrication.core
     q = weight_per_mm(design, c.pva_density_kg_m3) * gravity
@@ -221,9 +232,7 @@ def _solve(design: Design, fr: CoreFrame, gravity: NDArray[np.float64], legs: li
         ln = float(np.linalg.norm(d))
         springs.append((lg.node, d / ln, c.pva_youngs_modulus_mpa * np.pi * lg.radius**2 / ln))
     try:
-        return solve_frame(fr.nodes, fr.elements, c.pva_youngs_modulus_mpa, _shear_mpa(design),
-                           Section.circle(design.channels.radius_mm), q, fixed,
-                           springs=springs)
+        return model.solve(q, fixed, springs=springs)
     except InputError as exc:
         raise DesignCheckError(f"Check `core_sag` failed: the core's frame model cannot be "
                                f"solved ({exc})", ["core_sag"]) from None
@@ -274,8 +283,10 @@ def core_support(design: Design, paths: list[Path], layout: Layout | None = None
     legs: list[Leg] = []
     wet = max(c.pva_density_kg_m3 - design.body.density_kg_m3, 0.0) / c.pva_density_kg_m3
     scale = 1.0 if c.sag_load == "dry" else wet
-    sol = _solve(design, fr, g, legs, method)
-    stubs = (sol if method in ("stubs", "standoffs") else _solve(design, fr, g, [], "stubs")
+    model = _model(design, fr)
+    sol = _solve(design, fr, model, g, legs, method)
+    stubs = (sol if method in ("stubs", "standoffs") else _solve(design, fr, model, g, [],
+                                                                 "stubs")
              ).max_deflection_mm * scale
     if method == "standoffs":
         if c.standoff_diameter_mm > 2.0 * design.channels.radius_mm:
@@ -298,7 +309,7 @@ def core_support(design: Design, paths: list[Path], layout: Layout | None = None
             best = int(np.argmax(score))
             legs.append(cand[best])
             weight[np.linalg.norm(fr.nodes - fr.nodes[best], axis=1) < spacing] = 0.0
-            sol = _solve(design, fr, g, legs, method)
+            sol = _solve(design, fr, model, g, legs, method)
     dry = sol.max_deflection_mm
     return CoreSupport(method, _with_reactions(legs, sol), dry * scale, dry, dry * wet,
                        (float(g[0]), float(g[1]), float(g[2])), stubs, c.sag_load, sol)

@@ -110,6 +110,127 @@ def _local_stiffness(length: NDArray[np.float64], e: float, g: float, s: Section
     return k
 
 
+def _global_stiffness(r: NDArray[np.float64], k_local: NDArray[np.float64]
+                      ) -> NDArray[np.float64]:
+    """(m, 12, 12) element stiffness in global axes, T^T k T with T = diag(R, R, R, R).
+
+    Only the 3 x 3 blocks of T are non-zero, so each entry is a sum of 9 products
+    (R[j, i] k[j, k]) R[k, l]; they are accumulated in the order j, k that the dense
+    ``einsum("mji,mjk,mkl->mil")`` uses, so the result equals it to the last bit while
+    skipping its 12^4 multiplications by zero."""
+    m = len(r)
+    k5 = k_local.reshape(m, 4, 3, 4, 3)
+    out = np.zeros((m, 4, 3, 4, 3))
+    for jj in range(3):
+        for kk in range(3):
+            out += (r[:, None, jj, :, None, None] * k5[:, :, jj, :, kk][:, :, None, :, None]) \
+                * r[:, None, None, None, kk, :]
+    return out.reshape(m, 12, 12)
+
+
+@dataclass(frozen=True)
+class FrameModel:
+    """A frame assembled once (geometry, material, section): element axes, lengths, the
+    stiffness triplets and the DOF map; :meth:`solve` adds loads, supports and springs.
+
+    Build with :meth:`of`; solving the same frame under other supports or springs reuses the
+    assembly (the greedy standoff search re-solves one core many times)."""
+
+    nodes: NDArray[np.float64]
+    elements: NDArray[np.int64]
+    youngs_mpa: float
+    section: Section
+    lengths: NDArray[np.float64]            # (m,) mm
+    axes: NDArray[np.float64]               # (m, 3, 3) rows e1, e2, e3
+    dof: NDArray[np.int64]                  # (m, 12) global DOF of each element DOF
+    k_rows: NDArray[np.int64]
+    k_cols: NDArray[np.int64]
+    k_vals: NDArray[np.float64]
+
+    @staticmethod
+    def of(nodes: NDArray[np.float64], elements: NDArray[np.int64], youngs_mpa: float,
+           shear_mpa: float, section: Section) -> FrameModel:
+        """Assemble the frame. Raises InputError without elements or with a zero-length one."""
+        x = np.asarray(nodes, float)
+        el = np.asarray(elements, int)
+        if len(el) == 0:
+            raise InputError("Argument `elements` has to hold at least one element.")
+        d = x[el[:, 1]] - x[el[:, 0]]
+        lens = np.linalg.norm(d, axis=1)
+        if lens.min() <= TOL.length_mm:
+            raise InputError("Argument `elements` has to join distinct nodes.")
+        r = _local_axes(d)                                          # (m, 3, 3)
+        kg = _global_stiffness(r, _local_stiffness(lens, youngs_mpa, shear_mpa, section))
+        dof = np.concatenate([6 * el[:, :1] + np.arange(6), 6 * el[:, 1:] + np.arange(6)],
+                             axis=1)
+        return FrameModel(x, el, youngs_mpa, section, lens, r, dof,
+                          np.repeat(dof, 12, axis=1).ravel(), np.tile(dof, (1, 12)).ravel(),
+                          kg.reshape(len(el), -1).ravel())
+
+    def solve(self, load_per_mm: NDArray[np.float64], fixed: dict[int, tuple[int, ...]],
+              point_loads: dict[int, NDArray[np.float64]] | None = None,
+              springs: list[tuple[int, NDArray[np.float64], float]] | None = None
+              ) -> FrameSolution:
+        """The static solution (see :func:`solve_frame`)."""
+        n = len(self.nodes)
+        el, lens, dof = self.elements, self.lengths, self.dof
+        q = np.asarray(load_per_mm, float)
+        rows, cols, vals = [self.k_rows], [self.k_cols], [self.k_vals]
+        e1 = self.axes[:, 0]
+        qt = q[None, :] - (e1 @ q)[:, None] * e1                    # transverse load (m, 3)
+        mom = lens[:, None] ** 2 / 12.0 * np.cross(e1, qt)
+        fe = np.concatenate([np.outer(lens / 2, q), mom, np.outer(lens / 2, q), -mom], axis=1)
+        f = np.bincount(dof.ravel(), fe.ravel(), minlength=6 * n)
+        for i, p in (point_loads or {}).items():
+            f[6 * i:6 * i + 3] += np.asarray(p, float)
+        for i, dvec, ks in springs or ():
+            dv = np.asarray(dvec, float) / np.linalg.norm(dvec)
+            sd = np.arange(6 * i, 6 * i + 3)
+            rows.append(np.repeat(sd, 3))
+            cols.append(np.tile(sd, 3))
+            vals.append((ks * np.outer(dv, dv)).ravel())
+        k = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                          shape=(6 * n, 6 * n))
+        fixed_dofs = np.array(sorted({6 * i + j for i, js in fixed.items() for j in js}), int)
+        free = np.setdiff1d(np.arange(6 * n), fixed_dofs)
+        u = np.zeros(6 * n)
+        if free.size:   # (every DOF fixed: nothing moves)
+            kff = k[free][:, free].tocsc()
+            try:
+                with _signals_held():
+                    lu = spla.splu(kff)
+                    u[free] = lu.solve(f[free])
+            except RuntimeError as exc:
+                raise InputError("Argument `fixed` has to hold the frame (the stiffness is "
+                                 "singular: a mechanism).") from exc
+            # backward error of the solve (a near-mechanism shows as a large one; a long
+            # slender frame is merely ill-conditioned: its forward residual may be large, its
+            # backward error is not)
+            knorm = float(spla.norm(kff, 1))
+            back = float(np.linalg.norm(kff @ u[free] - f[free], 1)) / max(
+                knorm * float(np.linalg.norm(u[free], 1)) + float(np.linalg.norm(f[free], 1)),
+                TOL.zero)
+            if not np.all(np.isfinite(u)) or back > BACKWARD_ERROR_MAX:
+                raise InputError("Argument `fixed` has to hold the frame (the stiffness is "
+                                 "singular: a mechanism).")
+        react = np.zeros(6 * n)
+        react[fixed_dofs] = (k @ u - f)[fixed_dofs]
+        for i, dvec, ks in springs or ():
+            dv = np.asarray(dvec, float) / np.linalg.norm(dvec)
+            react[6 * i:6 * i + 3] -= ks * (dv @ u[6 * i:6 * i + 3]) * dv
+        ei = self.youngs_mpa * self.section.inertia
+        ut = u.reshape(n, 6)
+        # transverse displacement at each element's midpoint: Hermite cubic of the nodal values
+        # plus the particular solution of the element's own load (clamped-clamped,
+        # q L^4 / 384 EI); d(u)/ds of the centreline at a node is (rotation x e1)
+        ua, ub = ut[el[:, 0], :3], ut[el[:, 1], :3]
+        slope_a = np.cross(ut[el[:, 0], 3:], e1)
+        slope_b = np.cross(ut[el[:, 1], 3:], e1)
+        mid = 0.5 * (ua + ub) + lens[:, None] / 8.0 * (slope_a - slope_b) \
+            + qt * lens[:, None] ** 4 / (384.0 * ei)
+        return FrameSolution(ut[:, :3].copy(), ut[:, 3:].copy(), react.reshape(n, 6), mid)
+
+
 def solve_frame(nodes: NDArray[np.float64], elements: NDArray[np.int64], youngs_mpa: float,
                 shear_mpa: float, section: Section, load_per_mm: NDArray[np.float64],
                 fixed: dict[int, tuple[int, ...]],
@@ -121,75 +242,7 @@ def solve_frame(nodes: NDArray[np.float64], elements: NDArray[np.int64], youngs_
     constrained DOFs (0-2 translations x, y, z, 3-5 rotations); ``springs`` are point supports
     (node, unit direction, stiffness N/mm) resisting translation along their direction (their
     reaction is in ``reaction`` as -k (u . d) d). Raises InputError when the
-    supports leave a mechanism (singular K)."""
-    x = np.asarray(nodes, float)
-    el = np.asarray(elements, int)
-    q = np.asarray(load_per_mm, float)
-    n = len(x)
-    if len(el) == 0:
-        raise InputError("Argument `elements` has to hold at least one element.")
-    d = x[el[:, 1]] - x[el[:, 0]]
-    lens = np.linalg.norm(d, axis=1)
-    if lens.min() <= TOL.length_mm:
-        raise InputError("Argument `elements` has to join distinct nodes.")
-    r = _local_axes(d)                                          # (m, 3, 3)
-    t = np.zeros((len(el), 12, 12))
-    for blk in range(4):
-        t[:, 3 * blk:3 * blk + 3, 3 * blk:3 * blk + 3] = r
-    kg = np.einsum("mji,mjk,mkl->mil", t, _local_stiffness(lens, youngs_mpa, shear_mpa,
-                                                             section), t)
-    dof = np.concatenate([6 * el[:, :1] + np.arange(6), 6 * el[:, 1:] + np.arange(6)], axis=1)
-    rows = [np.repeat(dof, 12, axis=1).ravel()]
-    cols = [np.tile(dof, (1, 12)).ravel()]
-    vals = [kg.reshape(len(el), -1).ravel()]
-    e1 = r[:, 0]
-    qt = q[None, :] - (e1 @ q)[:, None] * e1                    # transverse load (m, 3)
-    mom = lens[:, None] ** 2 / 12.0 * np.cross(e1, qt)
-    fe = np.concatenate([np.outer(lens / 2, q), mom, np.outer(lens / 2, q), -mom], axis=1)
-    f = np.bincount(dof.ravel(), fe.ravel(), minlength=6 * n)
-    for i, p in (point_loads or {}).items():
-        f[6 * i:6 * i + 3] += np.asarray(p, float)
-    for i, dvec, ks in springs or ():
-        dv = np.asarray(dvec, float) / np.linalg.norm(dvec)
-        dof = np.arange(6 * i, 6 * i + 3)
-        rows.append(np.repeat(dof, 3))
-        cols.append(np.tile(dof, 3))
-        vals.append((ks * np.outer(dv, dv)).ravel())
-    k = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
-                      shape=(6 * n, 6 * n))
-    fixed_dofs = np.array(sorted({6 * i + j for i, js in fixed.items() for j in js}), int)
-    free = np.setdiff1d(np.arange(6 * n), fixed_dofs)
-    u = np.zeros(6 * n)
-    if free.size:   # (every DOF fixed: nothing moves)
-        kff = k[free][:, free].tocsc()
-        try:
-            with _signals_held():
-                lu = spla.splu(kff)
-                u[free] = lu.solve(f[free])
-        except RuntimeError as exc:
-            raise InputError("Argument `fixed` has to hold the frame (the stiffness is singular: "
-                             "a mechanism).") from exc
-        # backward error of the solve (a near-mechanism shows as a large one; a long slender frame
-        # is merely ill-conditioned: its forward residual may be large, its backward error is not)
-        knorm = float(spla.norm(kff, 1))
-        back = float(np.linalg.norm(kff @ u[free] - f[free], 1)) / max(
-            knorm * float(np.linalg.norm(u[free], 1)) + float(np.linalg.norm(f[free], 1)), TOL.zero)
-        if not np.all(np.isfinite(u)) or back > BACKWARD_ERROR_MAX:
-            raise InputError("Argument `fixed` has to hold the frame (the stiffness is singular: "
-                             "a mechanism).")
-    react = np.zeros(6 * n)
-    react[fixed_dofs] = (k @ u - f)[fixed_dofs]
-    for i, dvec, ks in springs or ():
-        dv = np.asarray(dvec, float) / np.linalg.norm(dvec)
-        react[6 * i:6 * i + 3] -= ks * (dv @ u[6 * i:6 * i + 3]) * dv
-    ei = youngs_mpa * section.inertia
-    ut = u.reshape(n, 6)
-    # transverse displacement at each element's midpoint: Hermite cubic of the nodal values
-    # plus the particular solution of the element's own load (clamped-clamped, q L^4 / 384 EI);
-    # d(u)/ds of the centreline at a node is (rotation x e1)
-    ua, ub = ut[el[:, 0], :3], ut[el[:, 1], :3]
-    slope_a = np.cross(ut[el[:, 0], 3:], e1)
-    slope_b = np.cross(ut[el[:, 1], 3:], e1)
-    mid = 0.5 * (ua + ub) + lens[:, None] / 8.0 * (slope_a - slope_b) \
-        + qt * lens[:, None] ** 4 / (384.0 * ei)
-    return FrameSolution(ut[:, :3].copy(), ut[:, 3:].copy(), react.reshape(n, 6), mid)
+    supports leave a mechanism (singular K). (:class:`FrameModel` assembles once for many
+    solves.)"""
+    return FrameModel.of(nodes, elements, youngs_mpa, shear_mpa, section).solve(
+        load_per_mm, fixed, point_loads, springs)

@@ -15,6 +15,15 @@ from ..description import Part
 from .plan import MoldPlan, core_points
 
 SUPPORT_STEP_MM = 5.0     # spacing of the support points listed along a seat groove
+SEAT_MATCH_MM = 1.0       # a seat belongs to a core whose centreline passes this close to it
+
+
+def near_any(p, pts: np.ndarray, atol: float) -> bool:
+    """Whether some row q of ``pts`` (n, 3) is ``np.allclose(p, q, atol=atol)`` (default
+    rtol): every coordinate within atol + rtol |q| (one vectorised comparison)."""
+    if len(pts) == 0:
+        return False
+    return bool(np.isclose(np.asarray(p, float)[None, :], pts, atol=atol).all(axis=1).any())
 
 
 def silicone_per_pour(design: Design, label: str, cavity_mm3: float, sprue_mm3: float
@@ -73,11 +82,9 @@ def core_support(plan: MoldPlan, core_paths: dict[int, Path], length: float
                       "support_points_design_mm": inside[::step].tolist(),
                       "seats": "both stubs in half-round seats"}
         else:
-            ends = [s for s in plan.seats]
             out[n] = {"method": "stub_seats_only", "continuous": False,
-                      "support_points_design_mm": [list(s.p0) for s in ends
-                                                   if any(np.allclose(s.p0, q, atol=1.0)
-                                                          for q in pts)],
+                      "support_points_design_mm": [list(s.p0) for s in plan.seats
+                                                   if near_any(s.p0, pts, SEAT_MATCH_MM)],
                       "seats": "both stubs in half-round seats"}
     return out
 

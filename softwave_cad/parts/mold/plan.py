@@ -326,9 +326,9 @@ def core_points(core_paths: dict[int, Path], step: float = CORE_STEP_MM
     """Centreline points (n, 3) of each core, at most ``step`` apart (mm)."""
     out = {}
     for n, p in core_paths.items():
-        pts = [np.asarray(seg.point(t)) for seg in p.segments
-               for t in np.linspace(0.0, 1.0, max(2, int(np.ceil(seg.length / step)) + 1))]
-        out[n] = np.array(pts)
+        out[n] = np.concatenate([
+            seg.points(np.linspace(0.0, 1.0, max(2, int(np.ceil(seg.length / step)) + 1)))
+            for seg in p.segments])
     return out
 
 
@@ -336,9 +336,15 @@ def fall_clearance(pose: CastingPose, centre: np.ndarray, radius: float,
                    core_paths: dict[int, Path], r_core: float) -> float:
     """Distance (mm) from the column a stream of ``radius`` falls down from ``centre`` (design
     point, along -up) to the nearest core surface below it; inf without cores."""
+    return fall_clearance_of(pose, centre, radius, core_points(core_paths), r_core)
+
+
+def fall_clearance_of(pose: CastingPose, centre: np.ndarray, radius: float,
+                      points: dict[int, np.ndarray], r_core: float) -> float:
+    """``fall_clearance`` for cores given by their centreline ``points`` (``core_points``)."""
     up = pose.up
     best = float("inf")
-    for pts in core_points(core_paths).values():
+    for pts in points.values():
         w = pts - centre
         below = w @ up < 0.0
         if not below.any():
@@ -387,9 +393,10 @@ def _openings(design: Design, curve: PreCurve, pose: CastingPose,
     zmax = max(0.0, w / 2.0 - rp)
     best = None
     r = design.channels.radius_mm + (0.0 if face > 0 else m.seat_clearance_mm)
+    centreline = core_points(core_paths)
+    ty = float(curve.offset_points([xp], face * h / 2)[0, 1])
     for zp in np.linspace(-sign * zmax, sign * zmax, max(2, int(2 * zmax / 0.5) + 1)):
-        ty = float(curve.offset_points([xp], face * h / 2)[0, 1])
-        c = fall_clearance(pose, np.array([xp, ty, zp]), rp, core_paths, r)
+        c = fall_clearance_of(pose, np.array([xp, ty, zp]), rp, centreline, r)
         if c >= POUR_CORE_CLEAR_MM:
             best = (float(zp), c)
             break
