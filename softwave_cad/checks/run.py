@@ -12,7 +12,7 @@ from ..layout.types import Layout
 from ..predict.checks import prediction_checks
 from .budget import budget_checks
 from .design_checks import layout_checks
-from .fabrication import fabrication_checks
+from .fabrication import CheckedCores, fabrication_checks
 
 
 @dataclass
@@ -21,6 +21,7 @@ class CheckReport:
 
     results: list[CheckResult] = field(default_factory=list)
     layout: Layout | None = None
+    cores: CheckedCores = field(default_factory=CheckedCores)   # built by the core checks
 
     @property
     def passed(self) -> bool:
@@ -31,10 +32,11 @@ class CheckReport:
         return [r for r in self.results if not r.passed]
 
 
-def _extra_checks(design: Design, layout: Layout) -> list[CheckResult]:
+def _extra_checks(design: Design, layout: Layout, kept: CheckedCores | None = None
+                  ) -> list[CheckResult]:
     """Checks contributed by the routing, fabrication and prediction modules."""
     out: list[CheckResult] = []
-    out += fabrication_checks(design, layout)
+    out += fabrication_checks(design, layout, kept)
     out += prediction_checks(design, layout)
     return out
 
@@ -57,5 +59,5 @@ def run_checks(design: Design, with_extras: bool = True) -> CheckReport:
     rep.layout = layout
     rep.results += layout_checks(design, layout)
     if with_extras:
-        rep.results += _extra_checks(design, layout)
+        rep.results += _extra_checks(design, layout, rep.cores)
     return rep

@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, TypeVar
 
+from ..checks.fabrication import CheckedCores
 from ..design.schema import Design
 from ..foundation.errors import InternalError
 from ..foundation.results import CheckResult
@@ -30,6 +31,8 @@ class StageOutputs:
 
     Attributes:
         check_results: every check result of the design (the pipeline's ``run_checks``).
+        checked_cores: the paths, supports and core parts those checks built (reused by the
+            cores stage).
         core_paths: routed centreline of each network (cores stage), design coordinates.
         core_fingers: comb fingers of each network, or None for a serpentine (cores stage).
         core_parts: the core part descriptions (cores stage).
@@ -47,6 +50,7 @@ class StageOutputs:
     """
 
     check_results: list[CheckResult] | None = None
+    checked_cores: CheckedCores | None = None
     core_paths: dict[int, CorePath] | None = None
     core_fingers: dict[int, list[CorePath]] | None = None
     core_parts: list[Part] | None = None

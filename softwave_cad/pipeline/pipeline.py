@@ -95,6 +95,7 @@ def build(design: Design, out_root: Path, formats: tuple[str, ...] | None = None
         tmp = output_folder.make_temp(out_root, design.name)
         ctx = BuildContext(design=design, layout=rep.layout, out_dir=tmp, formats=fmts)
         ctx.outputs.check_results = rep.results  # stages reuse them instead of re-checking
+        ctx.outputs.checked_cores = rep.cores    # and what the core checks built
         ctx.timings_s["checks_and_layout"] = time.perf_counter() - t0
         for name, mod in (stages if stages is not None else STAGES):
             if progress:

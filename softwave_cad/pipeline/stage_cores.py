@@ -8,6 +8,7 @@ import time
 
 import numpy as np
 
+from ..checks.fabrication import CheckedCores
 from ..export.mesh_files import write_3mf, write_stl
 from ..foundation.errors import DesignCheckError, ProofError
 from ..foundation.results import ProofResult
@@ -101,7 +102,8 @@ def run(ctx: BuildContext) -> None:
     d = ctx.design
     tol = d.fabrication.core.chordal_tolerance_mm
     t0 = time.perf_counter()
-    paths = route_networks(d, ctx.layout)
+    kept = ctx.outputs.checked_cores or CheckedCores()
+    paths = kept.paths if kept.paths is not None else route_networks(d, ctx.layout)
     done = [c for c in ctx.outputs.check_results or () if c.group == "routing"]
     checks = done or routing_checks(d, ctx.layout, paths)  # run_checks already measured them
     ctx.figures["routing_checks"] = [c.as_dict() for c in checks]
@@ -111,19 +113,21 @@ def run(ctx: BuildContext) -> None:
             "routing check failed: " + "; ".join(f"{c.name} = {c.figure} (bound {c.relation} "
                                                  f"{c.bound}): {c.detail}" for c in failed),
             [c.name for c in failed])
-    fingers = None
     refuse_step(d, paths, ctx.formats)
-    if d.channels.topology == "comb":
-        fingers = comb_fingers(d, ctx.layout)
-    supports = core_supports(d, paths, fingers, ctx.layout)
-    sag = sag_checks(d, supports)
+    if kept.paths is not paths or kept.supports is None or kept.sag is None:
+        # not built by the checks (a stage run on its own): build them here
+        kept = CheckedCores(paths, comb_fingers(d, ctx.layout)
+                            if d.channels.topology == "comb" else None)
+        kept.supports = core_supports(d, paths, kept.fingers, ctx.layout)
+        kept.sag = sag_checks(d, kept.supports)
+    fingers, supports, sag = kept.fingers, kept.supports, kept.sag
     ctx.figures["core_sag_checks"] = [c.as_dict() for c in sag]
     bad = [c for c in sag if not c.passed]
     if bad:
         raise DesignCheckError("; ".join(f"Check `{c.name}` failed: {c.detail}" for c in bad),
                                [c.name for c in bad])
-    parts = core_parts(d, paths, fingers, supports)
-    fit = core_fit_checks(d, parts)
+    parts = kept.parts if kept.parts is not None else core_parts(d, paths, fingers, supports)
+    fit = kept.fit if kept.fit is not None else core_fit_checks(d, parts)
     ctx.figures["core_fit_checks"] = [c.as_dict() for c in fit]
     for c in fit:
         if not c.passed:
