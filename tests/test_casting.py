@@ -179,3 +179,60 @@ def test_first_pour_vents_are_needed_and_the_core_support_is_the_whole_groove():
         # points every 5 mm along the whole centreline inside the body
         assert len(pts) >= 0.9 * (p.length - 2 * d.fabrication.core.stub_length_mm) / 5.0
         assert pts[:, 0].min() < 10 and pts[:, 0].max() > d.body.length_mm - 10
+
+
+def test_seat_match_equals_allclose_over_every_row():
+    """``near_any`` (one broadcast comparison) answers as ``any(np.allclose(p, q, atol))``
+    over the rows q, on seeded random clouds with points placed at, just inside and just
+    outside the tolerance (also relative to large coordinates)."""
+    from softwave_cad.parts.mold.casting import near_any
+    rng = np.random.default_rng(3)
+    hits = 0
+    for trial in range(300):
+        scale = 10.0 ** rng.uniform(-1, 5)
+        pts = rng.uniform(-scale, scale, size=(int(rng.integers(0, 40)), 3))
+        p = rng.uniform(-scale, scale, size=3)
+        if len(pts) and trial % 2:
+            p = pts[rng.integers(len(pts))] + rng.choice([-1, 1], 3) * rng.uniform(0.9, 1.1, 3)
+        want = any(np.allclose(p, q, atol=1.0) for q in pts)
+        assert near_any(tuple(p), pts, 1.0) == want
+        hits += want
+    assert 20 < hits < 280        # both answers were exercised
+
+
+def test_segment_points_equal_point_of_each_parameter():
+    """``seg.points(s)`` equals ``seg.point(t)`` for each t, bit for bit, for the lines, arcs
+    and pre-curve runs of the routed cores (so the sampled centrelines are unchanged)."""
+    for name in ("straight", "precurved"):
+        d = design(name)
+        kinds = set()
+        for p in paths_of(d).values():
+            for seg in p.segments:
+                t = np.linspace(0.0, 1.0, 17)
+                assert np.array_equal(seg.points(t), np.array([seg.point(v) for v in t]))
+                kinds.add(type(seg).__name__)
+        assert kinds == {"Line", "Arc", "PrecurveRun"}
+
+
+def test_fall_clearance_equals_brute_force_distance():
+    """Fall clearance of the pour column: min over core points below the centre of the
+    distance to the column axis, minus both radii; here against a plain loop."""
+    from softwave_cad.parts.mold.plan import core_points, fall_clearance_of
+    d = design("precurved")
+    paths = paths_of(d)
+    pose = casting_pose(d)
+    pts = core_points(paths)
+    up = np.asarray(pose.up)
+    rng = np.random.default_rng(8)
+    for _ in range(5):
+        c = np.array([rng.uniform(0, d.body.length_mm), d.body.height_mm / 2,
+                      rng.uniform(-5, 5)])
+        best = np.inf
+        for arr in pts.values():
+            for q in arr:
+                w = q - c
+                if w @ up < 0.0:
+                    best = min(best, float(np.linalg.norm(w - (w @ up) * up)) - 2.0 - 1.0)
+        assert fall_clearance_of(pose, c, 2.0, pts, 1.0) == pytest.approx(best, abs=1e-12)
+        assert fall_clearance(pose, c, 2.0, paths, 1.0) == fall_clearance_of(pose, c, 2.0,
+                                                                             pts, 1.0)

@@ -209,3 +209,46 @@ def test_standoffs_wider_than_the_core_are_refused():
     lay = make_layout(d)
     with pytest.raises(DesignCheckError, match="standoff_diameter"):
         core_support(d, [route_networks(d, lay)[1]], lay)
+
+
+def test_blocked_global_stiffness_equals_the_dense_triple_product_bit_for_bit():
+    """T^T k T from the 3 x 3 blocks equals the dense einsum over the 12 x 12 transform, to
+    the last bit (random element directions, seeded), and the symmetric stiffness stays so."""
+    from softwave_cad.parts.frame_fem import _global_stiffness, _local_axes, _local_stiffness
+    rng = np.random.default_rng(11)
+    d = rng.normal(size=(200, 3)) * rng.uniform(0.1, 5.0, size=(200, 1))
+    d[:20] = [[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -2.0, 0.0], [0.3, 0.0, 0.0]] * 5
+    r = _local_axes(d)
+    k = _local_stiffness(np.linalg.norm(d, axis=1), E, G, SEC)
+    t = np.zeros((len(d), 12, 12))
+    for blk in range(4):
+        t[:, 3 * blk:3 * blk + 3, 3 * blk:3 * blk + 3] = r
+    dense = np.einsum("mji,mjk,mkl->mil", t, k, t)
+    blocked = _global_stiffness(r, k)
+    assert np.array_equal(blocked, dense)
+    assert np.allclose(blocked, blocked.transpose(0, 2, 1), rtol=1e-12, atol=1e-12 * abs(
+        blocked).max())
+
+
+def test_frame_model_reused_equals_a_fresh_solve_per_support_set():
+    """One assembled frame solved under several spring sets gives exactly what assembling
+    it again for each does (a random bent chain, seeded), and the springs change the answer."""
+    from softwave_cad.parts.frame_fem import FrameModel
+    rng = np.random.default_rng(5)
+    x = np.cumsum(rng.normal(size=(41, 3)) * [3.0, 0.3, 1.0] + [2.0, 0.0, 0.0], axis=0)
+    el = np.c_[np.arange(40), np.arange(1, 41)]
+    q = np.array([0.0, -2e-3, 0.0])
+    model = FrameModel.of(x, el, E, G, SEC)
+    fixed = {0: CLAMP, 40: CLAMP}
+    seen = []
+    for k in range(4):
+        springs = [(int(i), rng.normal(size=3), 50.0 * (k + 1)) for i in
+                   rng.choice(np.arange(1, 40), size=k, replace=False)]
+        got = model.solve(q, fixed, springs=springs)
+        want = solve_frame(x, el, E, G, SEC, q, fixed, springs=springs)
+        for a, b in ((got.displacement, want.displacement), (got.rotation, want.rotation),
+                     (got.reaction, want.reaction),
+                     (got.midpoint_displacement, want.midpoint_displacement)):
+            assert np.array_equal(a, b)
+        seen.append(got.max_deflection_mm)
+    assert len(set(seen)) == 4
