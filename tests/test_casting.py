@@ -201,8 +201,9 @@ def test_seat_match_equals_allclose_over_every_row():
 
 
 def test_segment_points_equal_point_of_each_parameter():
-    """``seg.points(s)`` equals ``seg.point(t)`` for each t, bit for bit, for the lines, arcs
-    and pre-curve runs of the routed cores (so the sampled centrelines are unchanged)."""
+    """``seg.points(s)`` / ``seg.tangents(s)`` equal ``seg.point(t)`` / ``seg.tangent(t)`` for
+    each t, bit for bit, for the lines, arcs and pre-curve runs of the routed cores (so the
+    sampled centrelines and the sweeps' rings are unchanged)."""
     for name in ("straight", "precurved"):
         d = design(name)
         kinds = set()
@@ -210,6 +211,7 @@ def test_segment_points_equal_point_of_each_parameter():
             for seg in p.segments:
                 t = np.linspace(0.0, 1.0, 17)
                 assert np.array_equal(seg.points(t), np.array([seg.point(v) for v in t]))
+                assert np.array_equal(seg.tangents(t), np.array([seg.tangent(v) for v in t]))
                 kinds.add(type(seg).__name__)
         assert kinds == {"Line", "Arc", "PrecurveRun"}
 
@@ -236,3 +238,12 @@ def test_fall_clearance_equals_brute_force_distance():
         assert fall_clearance_of(pose, c, 2.0, pts, 1.0) == pytest.approx(best, abs=1e-12)
         assert fall_clearance(pose, c, 2.0, paths, 1.0) == fall_clearance_of(pose, c, 2.0,
                                                                              pts, 1.0)
+
+
+def test_row_norms_equal_the_norm_of_each_row():
+    """``row_norms`` (one batched product) equals ``np.linalg.norm`` of each row alone, on a
+    seeded random set spanning six decades."""
+    from softwave_cad.geometry.path import row_norms
+    rng = np.random.default_rng(21)
+    v = rng.normal(size=(5000, 3)) * 10.0 ** rng.uniform(-3, 3, size=(5000, 1))
+    assert np.array_equal(row_norms(v), np.array([np.linalg.norm(r) for r in v]))

@@ -18,6 +18,13 @@ def _v(a) -> Vec:
     return np.asarray(a, dtype=float).reshape(3)
 
 
+def row_norms(v: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Euclidean length of each row of ``v`` (n, 3), each a dot product of the row with itself
+    like ``np.linalg.norm`` of the row alone (so the two agree to the last bit)."""
+    v = np.ascontiguousarray(v, dtype=float)
+    return np.sqrt((v[:, None, :] @ v[:, :, None]).reshape(-1))
+
+
 def _col(s) -> NDArray[np.float64]:
     """Parameters as a column (n, 1), to broadcast against 3-vectors."""
     return np.asarray(s, dtype=float).reshape(-1, 1)
@@ -64,6 +71,10 @@ class Line:
         d = _v(self.p1) - _v(self.p0)
         return d / np.linalg.norm(d)
 
+    def tangents(self, s: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Unit tangents (n, 3) at the parameters ``s`` (n,): ``tangent`` of each."""
+        return np.tile(self.tangent(0.0), (len(np.atleast_1d(s)), 1))
+
     def min_bend_radius(self) -> float:
         return np.inf
 
@@ -97,6 +108,11 @@ class Arc:
 
     def tangent(self, s: float) -> Vec:
         a = s * self.angle
+        return -np.sin(a) * _v(self.u) + np.cos(a) * _v(self.v)
+
+    def tangents(self, s: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Unit tangents (n, 3) at the parameters ``s`` (n,): ``tangent`` of each."""
+        a = _col(s) * self.angle
         return -np.sin(a) * _v(self.u) + np.cos(a) * _v(self.v)
 
     @property
@@ -138,6 +154,13 @@ class PrecurveRun:
         x = self.x0 + s * (self.x1 - self.x0)
         d = np.array([1.0, float(self.curve.dy(x)), 0.0]) * np.sign(self.x1 - self.x0)
         return d / np.linalg.norm(d)
+
+    def tangents(self, s: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Unit tangents (n, 3) at the parameters ``s`` (n,): ``tangent`` of each."""
+        x = self.x0 + np.asarray(s, dtype=float) * (self.x1 - self.x0)
+        d = np.stack([np.ones_like(x), self.curve.dy(x), np.zeros_like(x)], axis=1) \
+            * np.sign(self.x1 - self.x0)
+        return d / row_norms(d)[:, None]
 
     def min_bend_radius(self) -> float:
         return float(self.curve.min_radius_mm())
@@ -193,6 +216,6 @@ class Path:
             ss = seg.sample(tol)
             if i > 0:
                 ss = ss[1:]
-            pts.extend(seg.point(s) for s in ss)
-            tans.extend(seg.tangent(s) for s in ss)
-        return np.array(pts), np.array(tans)
+            pts.append(seg.points(ss))
+            tans.append(seg.tangents(ss))
+        return np.concatenate(pts), np.concatenate(tans)

@@ -110,10 +110,10 @@ def path_samples(path: Path, tube_radius: float, tol: float
             info.append((len(ss) - 1, 0.0))
         if i > 0:
             ss = ss[1:]
-        pts.extend(seg.point(s) for s in ss)
-        tans.extend(seg.tangent(s) for s in ss)
-    p = np.array(pts, dtype=np.float64)
-    t = np.array(tans, dtype=np.float64)
+        pts.append(seg.points(ss))
+        tans.append(seg.tangents(ss))
+    p = np.concatenate(pts).astype(np.float64)
+    t = np.concatenate(tans).astype(np.float64)
     t /= np.linalg.norm(t, axis=1, keepdims=True)
     return p, t, info
 

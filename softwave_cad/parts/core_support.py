@@ -135,7 +135,7 @@ def core_frame(paths: list[Path], ds: float, leg_radius: float, body_length: flo
     ok: list[bool] = []
     for k, seg in enumerate(main.segments):
         t = _segment_params(seg, ds, roots)
-        p = np.array([seg.point(float(v)) for v in t])
+        p = seg.points(t)
         along = t * seg.length
         good = isinstance(seg, (Line, PrecurveRun)) and 0 < k < len(main.segments) - 1
         leg = good & (along >= leg_radius) & (along <= seg.length - leg_radius)
@@ -167,7 +167,7 @@ def core_frame(paths: list[Path], ds: float, leg_radius: float, body_length: flo
         prev = root
         for seg in f.segments:
             t = _segment_params(seg, ds, np.array([]))[1:]
-            p = np.array([seg.point(float(v)) for v in t])
+            p = seg.points(t)
             base = len(nodes)
             nodes = np.vstack([nodes, p])
             elems += [(prev, base)] + [(base + i, base + i + 1) for i in range(len(p) - 1)]

@@ -15,7 +15,7 @@ from ..design.schema import Design
 from ..foundation.errors import InternalError
 from ..foundation.results import CheckResult, check
 from ..foundation.tolerances import TOL
-from ..geometry.path import Arc, Line, Path
+from ..geometry.path import Arc, Line, Path, row_norms
 from ..layout.types import Layout
 from .comb import comb_fingers
 from .lanes import Frame, routing_frame
@@ -75,16 +75,17 @@ def sample_path(path: Path, tol: float, spacing: float, fr: Frame) -> PathSample
     for i, seg in enumerate(path.segments):
         ss = seg.sample(tol)
         dense = [ss[:1]]
-        for a, b in zip(ss[:-1], ss[1:]):
-            n = max(1, int(np.ceil(np.linalg.norm(seg.point(b) - seg.point(a)) / spacing)))
+        chord = row_norms(np.diff(seg.points(ss), axis=0))
+        for a, b, ln in zip(ss[:-1], ss[1:], chord):
+            n = max(1, int(np.ceil(ln / spacing)))
             dense.append(np.linspace(a, b, n + 1)[1:])
         ss = np.concatenate(dense)
         if i > 0:
             ss = ss[1:]
-        pts.extend(seg.point(s) for s in ss)
+        pts.append(seg.points(ss))
         seg_id.extend([i] * len(ss))
         chan.extend([_is_channel_piece(seg, fr)] * len(ss))
-    p = np.asarray(pts)
+    p = np.concatenate(pts)
     s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))])
     return PathSamples(p, s, np.asarray(seg_id), np.asarray(chan))
 
