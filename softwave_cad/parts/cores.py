@@ -4,6 +4,8 @@ volume (Pappus), exact bounding box and its placement on the print bed. Pure num
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -173,6 +175,7 @@ def _footprint(solid: Node) -> NDArray[np.float64]:
     return (p @ TO_BED[:3, :3].T)[:, :2]
 
 
+@functools.lru_cache(maxsize=16)   # the print transform and the fit check ask for each core
 def bed_fit(sweep: Node, bed_x: float, bed_y: float) -> tuple[float, float, float, float]:
     """Best in-plane rotation on the bed: (angle rad, footprint x, footprint y, overhang mm).
     overhang = how much the best orientation exceeds the bed (<= 0: fits, by -overhang mm).

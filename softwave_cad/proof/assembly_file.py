@@ -32,7 +32,8 @@ def prove_assembly_file(path: FsPath, objects: dict[str, MeshData],
     """Read assembly.3mf back with trimesh: the same named objects, each watertight with the
     volume and bounding box of its mesh turned by ``orientation`` (design -> file, 4x4), to
     float32 rounding. Raises ProofError."""
-    scene = cast(trimesh.Scene, trimesh.load(str(path), force="scene"))
+    # unprocessed: each object's vertices are merged once below, after its placement
+    scene = cast(trimesh.Scene, trimesh.load(str(path), force="scene", process=False))
     got = set(scene.geometry)
     if got != set(objects):
         raise ProofError(f"{path.name}: objects {sorted(got)} read back, expected "

@@ -61,7 +61,8 @@ def diagnose_file(path: str | FsPath) -> MeshDiagnosis:
     """Load an STL or 3MF file with trimesh and measure it."""
     p = FsPath(path)
     try:
-        loaded = trimesh.load(str(p), force=None)
+        # unprocessed: the one merge_vertices below is the only processing the figures need
+        loaded = trimesh.load(str(p), force=None, process=False)
     except Exception as exc:  # noqa: BLE001 - any reader failure is a failed proof
         raise ProofError(f"{p.name}: cannot be read back ({exc}).") from None
     names: tuple[str, ...] = ()
