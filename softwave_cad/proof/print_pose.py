@@ -28,7 +28,7 @@ def read_triangles(path: Path) -> NDArray[np.float64]:
     import trimesh  # noqa: PLC0415
 
     try:
-        mesh = trimesh.load(str(path), force="mesh")
+        mesh = trimesh.load(str(path), force="mesh", process=False)   # the file's own triangles
     except Exception as exc:  # noqa: BLE001 - any reader failure is a failed proof
         raise ProofError(f"{Path(path).name}: cannot be read back ({exc}).") from None
     return np.asarray(mesh.triangles, dtype=np.float64)  # type: ignore[attr-defined]
