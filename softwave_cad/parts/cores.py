@@ -175,8 +175,21 @@ def _footprint(solid: Node) -> NDArray[np.float64]:
     return (p @ TO_BED[:3, :3].T)[:, :2]
 
 
-@functools.lru_cache(maxsize=16)   # the print transform and the fit check ask for each core
 def bed_fit(sweep: Node, bed_x: float, bed_y: float) -> tuple[float, float, float, float]:
+    """``_bed_fit``, remembered per (solid, bed): the print transform and the fit check ask
+    it for the same core (a solid holding unhashable values is fitted again)."""
+    try:
+        return _bed_fit_once(sweep, bed_x, bed_y)
+    except TypeError:   # unhashable: not remembered
+        return _bed_fit(sweep, bed_x, bed_y)
+
+
+@functools.lru_cache(maxsize=16)
+def _bed_fit_once(sweep: Node, bed_x: float, bed_y: float) -> tuple[float, float, float, float]:
+    return _bed_fit(sweep, bed_x, bed_y)
+
+
+def _bed_fit(sweep: Node, bed_x: float, bed_y: float) -> tuple[float, float, float, float]:
     """Best in-plane rotation on the bed: (angle rad, footprint x, footprint y, overhang mm).
     overhang = how much the best orientation exceeds the bed (<= 0: fits, by -overhang mm).
     Along the bed axes (0, then 90 deg) when that fits, else the rotation (0.25 deg grid) with
