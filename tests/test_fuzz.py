@@ -72,6 +72,10 @@ def _diff(a: dict[str, str], b: dict[str, str]) -> list[str]:
     return sorted(k for k in a.keys() | b.keys() if a.get(k) != b.get(k))
 
 
+#: the design's boolean fields: a bool is a fine value there, a number is not
+BOOL_FIELDS = ("fabrication.mold.split", "fabrication.casting.port_digits")
+
+
 def _write(path: Path, data: dict) -> bool:
     try:
         path.write_text(tomlkit.dumps(data))
@@ -122,9 +126,9 @@ def test_every_field_mutated(name, value_picks, tmp_path):
                 continue   # "1.0" is a fine name
             if mname in ("str_number", "str_padded", "str_underscore", "nan", "inf",
                          "table", "nested", "long_str") or (
-                    mname in ("bool_true", "bool_false") and key != "fabrication.mold.split"):
+                    mname in ("bool_true", "bool_false") and key not in BOOL_FIELDS):
                 assert run.code == 2, f"{key}:{mname} accepted: {run.text[-500:]}"
-            if mname in ("int_one", "int_zero") and key == "fabrication.mold.split":
+            if mname in ("int_one", "int_zero") and key in BOOL_FIELDS:
                 assert run.code == 2, f"{key}:{mname} accepted as a bool"
     assert codes[2] > codes[0] > 0   # most mutations are refused, some are fine designs
 
