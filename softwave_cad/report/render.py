@@ -11,6 +11,7 @@ clustering first. :func:`section_loops` cuts meshes with a plane x = const.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -105,21 +106,39 @@ def projected(parts: list[Part], rot: np.ndarray, cull: bool = True
     return np.concatenate(tris), np.concatenate(depth), np.concatenate(colors)
 
 
+def _triangle_collection(tris: np.ndarray, colors: np.ndarray) -> Any:
+    """One collection of the (k, 3, 2) triangles ``tris`` (data coordinates) with RGBA
+    ``colors`` (k, 4), edges in the face colour (closing the hairline seams between
+    neighbours). Every triangle is the affine image of one unit-triangle path, so matplotlib
+    builds no Path per triangle and Agg draws them in one call, in array order."""
+    from matplotlib.collections import Collection  # noqa: PLC0415  (matplotlib: heavy, on demand)
+    from matplotlib.path import Path as MplPath  # noqa: PLC0415
+
+    class Triangles(Collection):
+        def __init__(self) -> None:
+            super().__init__(facecolors=colors, edgecolors=colors, linewidths=0.15,
+                             antialiased=True)
+            a = tris[:, 0]
+            m = np.zeros((len(tris), 3, 3))
+            m[:, :2, 0], m[:, :2, 1], m[:, :2, 2] = tris[:, 1] - a, tris[:, 2] - a, a
+            m[:, 2, 2] = 1.0
+            self._transforms = m  # unit triangle -> data; the backend applies transData
+            self._paths = [MplPath(np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [0.0, 0.0]]),
+                                   closed=True)]
+            self.set_offsets(np.zeros((len(tris), 2)))  # one drawn item per triangle
+
+    return Triangles()
+
+
 def draw_parts(ax, parts: list[Part], rot: np.ndarray, px_per_mm: float | None = None) -> None:
     """Fill the parts' triangles into ``ax`` (painter's order, equal aspect, no axes frame).
 
     ``px_per_mm``: the picture's scale; meshes are clustered to cells of ~2 px first."""
-    from matplotlib.collections import PolyCollection  # noqa: PLC0415  (matplotlib: heavy, on demand)
-
     if px_per_mm:
         parts = [cluster(p, 2.0 / px_per_mm) if len(p.faces) > 4000 else p for p in parts]
     tris, depth, colors = projected(parts, rot)
     order = np.argsort(depth, kind="stable")
-    # an (n, 3, 2) array takes matplotlib's fast path (one Path template for all)
-    ax.add_collection(PolyCollection(tris[order],  # type: ignore[arg-type]
-                                     facecolors=colors[order],
-                                     edgecolors=colors[order], linewidths=0.15,
-                                     antialiased=True))
+    ax.add_collection(_triangle_collection(tris[order], colors[order]), autolim=False)
     lo, hi = tris.reshape(-1, 2).min(axis=0), tris.reshape(-1, 2).max(axis=0)
     pad = 0.03 * float(max(hi - lo))
     ax.set_xlim(lo[0] - pad, hi[0] + pad)
@@ -130,7 +149,7 @@ def draw_parts(ax, parts: list[Part], rot: np.ndarray, px_per_mm: float | None =
 
 def extent_mm(parts: list[Part], rot: np.ndarray) -> tuple[float, float]:
     """Width and height of the parts' picture, mm."""
-    pts = np.vstack([p.vertices for p in parts]) @ rot.T
+    pts = np.vstack([p.vertices for p in parts]) @ np.ascontiguousarray(rot[:2].T)
     return float(np.ptp(pts[:, 0])), float(np.ptp(pts[:, 1]))
 
 

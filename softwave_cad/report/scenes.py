@@ -23,7 +23,8 @@ from matplotlib.path import Path as MplPath
 
 from .render import Part, camera, cluster, draw_parts, extent_mm, section_loops
 
-DPI = 150
+#: 9 in wide pictures at 120 dpi are 1080 px: shown 1:1 in the report's 1100 px column
+DPI = 120
 COLOR = {"PLA": (0.62, 0.71, 0.86), "PVA": (0.96, 0.62, 0.22)}
 SILICONE = (0.80, 0.92, 0.80)
 #: triangles of a part picture are merged to cells of about this many pixels
@@ -142,7 +143,7 @@ def picture_beds(parts: list[LoadedPart], printer) -> Figure:
         ax.set_ylim(lo[1] - 5, hi[1] + 5)
         (x0, y0, z0), (x1, y1, z1) = part.vertices.min(axis=0), part.vertices.max(axis=0)
         ax.set_title(f"{p.path} ({p.material})\n{x1 - x0:.0f} x {y1 - y0:.0f} mm, "
-                     f"{z1 - z0:.1f} mm tall", fontsize=8)
+                     f"{z1 - z0:.1f} mm tall", fontsize=8, y=1.0)  # y given: no tick-box search
     fig.suptitle(f"Print beds ({bx:g} x {by:g} mm): one part per bed, as placed in its file",
                  fontsize=11)
     fig.subplots_adjust(left=0.01, right=0.99, bottom=0.01, top=0.9, wspace=0.05,
