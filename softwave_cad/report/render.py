@@ -114,9 +114,11 @@ def _triangle_collection(tris: np.ndarray, colors: np.ndarray) -> Any:
     from matplotlib.collections import Collection  # noqa: PLC0415  (matplotlib: heavy, on demand)
     from matplotlib.path import Path as MplPath  # noqa: PLC0415
 
+    rgba: Any = colors  # an (k, 4) array: matplotlib's stubs ask for a sequence
+
     class Triangles(Collection):
         def __init__(self) -> None:
-            super().__init__(facecolors=colors, edgecolors=colors, linewidths=0.15,
+            super().__init__(facecolors=rgba, edgecolors=rgba, linewidths=0.15,
                              antialiased=True)
             a = tris[:, 0]
             m = np.zeros((len(tris), 3, 3))
