@@ -45,6 +45,9 @@ def encode(fig: Figure) -> tuple[bytes, bytes]:
     """(PNG bytes at DPI, SVG bytes) of a figure."""
     png, svg = io.BytesIO(), io.BytesIO()
     fig.savefig(png, dpi=DPI, format="png", pil_kwargs=PNG_OPTIONS)
+    # the SVG keeps the layout just made for the PNG (the same in figure units) instead of
+    # solving the constrained layout a second time
+    fig.set_layout_engine("none")
     with rc_context({"svg.hashsalt": "softwave-cad"}):  # the same figure, the same SVG ids
         fig.savefig(svg, format="svg", metadata={"Date": None})
     return png.getvalue(), svg.getvalue()
