@@ -10,6 +10,7 @@ from ..foundation.results import CheckResult
 from ..layout.rules import make_layout
 from ..layout.types import Layout
 from ..predict.checks import prediction_checks
+from ..predict.discrete import Prediction
 from .budget import budget_checks
 from .design_checks import layout_checks
 from .fabrication import fabrication_checks
@@ -31,11 +32,13 @@ class CheckReport:
         return [r for r in self.results if not r.passed]
 
 
-def _extra_checks(design: Design, layout: Layout) -> list[CheckResult]:
-    """Checks contributed by the routing, fabrication and prediction modules."""
+def extra_checks(design: Design, layout: Layout, prediction: Prediction | None = None
+                 ) -> list[CheckResult]:
+    """Checks contributed by the routing, fabrication and prediction modules (the prediction
+    checks judge ``prediction`` when given, else predict the layout)."""
     out: list[CheckResult] = []
     out += fabrication_checks(design, layout)
-    out += prediction_checks(design, layout)
+    out += prediction_checks(design, layout, prediction)
     return out
 
 
@@ -57,5 +60,5 @@ def run_checks(design: Design, with_extras: bool = True) -> CheckReport:
     rep.layout = layout
     rep.results += layout_checks(design, layout)
     if with_extras:
-        rep.results += _extra_checks(design, layout)
+        rep.results += extra_checks(design, layout)
     return rep

@@ -39,6 +39,8 @@ class StageOutputs:
         core_leg_meshes: the standoff legs of each core (``core_net<n>_standoffs``), design
             coordinates, when the cores stand on legs (cores stage).
         prediction, pressure_map, phase_sweep: the predicted wave and its maps (prediction
+            stage, or the pipeline before the last checks);
+        prediction_figures: their manifest figures (added to ``figures`` by the prediction
             stage).
         strain_plan: what the strain-layer DXF holds (strain stage); the report proves the
             sheet SVGs against it.
@@ -56,6 +58,7 @@ class StageOutputs:
     prediction: Prediction | None = None
     pressure_map: PressureMap | None = None
     phase_sweep: PhaseSweep | None = None
+    prediction_figures: dict[str, Any] | None = None
     strain_plan: StrainDxfPlan | None = None
     figure_job: FigureJob | None = None
 

@@ -10,6 +10,7 @@ import json
 import shutil
 import time
 from collections.abc import Callable, Mapping
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -17,7 +18,7 @@ import numpy as np
 
 from .. import __version__
 from ..checks.budget import budget_checks
-from ..checks.run import run_checks
+from ..checks.run import extra_checks, run_checks
 from ..design.schema import Design
 from ..foundation.errors import (
     DesignCheckError,
@@ -28,7 +29,11 @@ from ..foundation.errors import (
 from ..foundation.files import os_reason
 from ..kernels.availability import require_occ
 from ..layout.summary import layout_summary
-from . import output_folder
+from ..layout.types import Layout
+from ..predict.discrete import Prediction
+from ..predict.maps import PhaseSweep, PressureMap
+from ..report.figure_job import FigureJob
+from . import output_folder, stage_figures, stage_prediction
 from .context import BuildContext
 
 # stage name -> module under softwave_cad.pipeline exposing run(ctx); run in this order
@@ -74,20 +79,32 @@ def build(design: Design, out_root: Path, formats: tuple[str, ...] | None = None
     src = str(Path(source).resolve()) if source is not None else None
     final = out_root / design.name
     output_folder.check_replaceable(final, src, force)   # before any work
-    rep = run_checks(design)
-    if rep.passed and set(fmts) != set(("stl",) + tuple(design.fabrication.formats)):
-        # formats given to build (--formats) cost what the design's would: budget them too
-        fab = design.fabrication.model_copy(update={"formats": fmts})
-        rep.results += budget_checks(design.model_copy(update={"fabrication": fab}))
-    if not rep.passed:
-        names = list(dict.fromkeys(r.name for r in rep.failed))
-        first = rep.failed[0]
-        raise DesignCheckError(
-            f"design check failed: {', '.join(names)} "
-            f"({first.name}: {first.detail or first.figure})", names)
-    if rep.layout is None:
-        raise InternalError("run_checks passed without a layout")
-    created = output_folder.make_root(out_root)
+    stage_list = stages if stages is not None else STAGES
+    rep = run_checks(design, with_extras=False)
+    early: _Early | None = None
+    try:
+        if rep.layout is not None:
+            if rep.passed and any(mod == "stage_figures" for _, mod in stage_list):
+                early = _start_figures(design, rep.layout)  # drawn while the cores are checked
+            rep.results += extra_checks(design, rep.layout,
+                                        early.prediction if early is not None else None)
+        if rep.passed and set(fmts) != set(("stl",) + tuple(design.fabrication.formats)):
+            # formats given to build (--formats) cost what the design's would: budget them too
+            fab = design.fabrication.model_copy(update={"formats": fmts})
+            rep.results += budget_checks(design.model_copy(update={"fabrication": fab}))
+        if not rep.passed:
+            names = list(dict.fromkeys(r.name for r in rep.failed))
+            first = rep.failed[0]
+            raise DesignCheckError(
+                f"design check failed: {', '.join(names)} "
+                f"({first.name}: {first.detail or first.figure})", names)
+        if rep.layout is None:
+            raise InternalError("run_checks passed without a layout")
+        created = output_folder.make_root(out_root)
+    except BaseException:
+        if early is not None and early.job is not None:
+            early.job.cancel()
+        raise
     tmp: Path | None = None
     ctx: BuildContext | None = None
     try:
@@ -95,8 +112,10 @@ def build(design: Design, out_root: Path, formats: tuple[str, ...] | None = None
         tmp = output_folder.make_temp(out_root, design.name)
         ctx = BuildContext(design=design, layout=rep.layout, out_dir=tmp, formats=fmts)
         ctx.outputs.check_results = rep.results  # stages reuse them instead of re-checking
+        if early is not None:
+            early.hand_to(ctx)
         ctx.timings_s["checks_and_layout"] = time.perf_counter() - t0
-        for name, mod in (stages if stages is not None else STAGES):
+        for name, mod in stage_list:
             if progress:
                 progress(name)
             ts = time.perf_counter()
@@ -107,7 +126,8 @@ def build(design: Design, out_root: Path, formats: tuple[str, ...] | None = None
         output_folder.swap_in(tmp, final, src, force)
         return final
     except BaseException as exc:
-        for stop in ctx.cleanups if ctx is not None else ():
+        job = early.job if early is not None else None
+        for stop in ctx.cleanups if ctx is not None else ([job.cancel] if job else []):
             stop()
         if tmp is not None:
             shutil.rmtree(tmp, ignore_errors=True)
@@ -117,6 +137,40 @@ def build(design: Design, out_root: Path, formats: tuple[str, ...] | None = None
             raise InputError(f"-o {out_root}: cannot write the build ({why}); nothing was "
                              "left behind") from None
         raise
+
+
+@dataclass
+class _Early:
+    """The prediction made between the layout checks and the fabrication checks, and the
+    figure worker started with it (None when no process could be had), so the figures are
+    drawn while the cores are routed and checked."""
+
+    prediction: Prediction
+    pressure_map: PressureMap
+    phase_sweep: PhaseSweep
+    figures: dict[str, Any]
+    job: FigureJob | None
+
+    def hand_to(self, ctx: BuildContext) -> None:
+        """Give the prediction and the worker to the stages (they make neither again)."""
+        o = ctx.outputs
+        o.prediction, o.pressure_map, o.phase_sweep = (self.prediction, self.pressure_map,
+                                                       self.phase_sweep)
+        o.prediction_figures = self.figures
+        if self.job is not None:
+            o.figure_job = self.job
+            ctx.cleanups.append(self.job.cancel)
+
+
+def _start_figures(design: Design, layout: Layout) -> _Early | None:
+    """Predict and start the figure worker; None when the wave cannot be predicted (the
+    prediction checks then say why)."""
+    try:
+        pr, pmap, sweep, figures = stage_prediction.predicted(design, layout)
+    except InputError:
+        return None
+    job = stage_figures.start(design, layout, pr, pmap, sweep, figures)
+    return _Early(pr, pmap, sweep, figures, None if isinstance(job, OSError) else job)
 
 
 def _write_failure(exc: BaseException, out_root: Path) -> str | None:

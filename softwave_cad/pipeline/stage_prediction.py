@@ -3,31 +3,51 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from ..analysis.data_io import read_csv, write_csv
+from ..design.schema import Design
 from ..foundation.errors import ProofError
-from ..predict.discrete import predict
-from ..predict.maps import phase_sweep, pressure_map, working_point
+from ..layout.types import Layout
+from ..predict.discrete import Prediction, predict
+from ..predict.maps import PhaseSweep, PressureMap, phase_sweep, pressure_map, working_point
 from .context import BuildContext
 
 
-def run(ctx: BuildContext) -> None:
-    """Predict; figures predicted_twr, amplitude_mm, speed_mm_per_cycle, deviation_mm, ...;
-    outputs prediction, pressure_map, phase_sweep for the report stage."""
-    d, lay = ctx.design, ctx.layout
-    pr = predict(d, lay)
-    pmap = pressure_map(d, lay)
-    sweep = phase_sweep(d, lay)
-    ctx.figures.update(pr.figures())
+def predicted(design: Design, layout: Layout) -> tuple[Prediction, PressureMap, PhaseSweep,
+                                                      dict[str, Any]]:
+    """The prediction, its pressure map and phase sweep, and their manifest figures
+    (predicted_twr, amplitude_mm, map_best_*, p_hat_min_deviation_mbar, ...).
+
+    Raises:
+        InputError: the predicted wave cannot be identified (a failed ``predicted_twr`` check
+            of the same design says so first)."""
+    pr = predict(design, layout)
+    pmap = pressure_map(design, layout)
+    sweep = phase_sweep(design, layout)
+    figures: dict[str, Any] = dict(pr.figures())
     b1, b2, btwr = pmap.best()
-    ctx.figures.update(map_best_p1_hat_mbar=b1, map_best_p2_hat_mbar=b2, map_best_twr=btwr,
-                       predicted_twr_theta_max_error=float(np.max(np.abs(
-                           sweep.twr - sweep.twr_analytic))))
-    wp = working_point(d, lay)
+    figures.update(map_best_p1_hat_mbar=b1, map_best_p2_hat_mbar=b2, map_best_twr=btwr,
+                   predicted_twr_theta_max_error=float(np.max(np.abs(
+                       sweep.twr - sweep.twr_analytic))))
+    wp = working_point(design, layout)
     if wp is not None:
-        ctx.figures.update(p_hat_min_deviation_mbar=wp[0], min_deviation_mm=wp[1])
-    ctx.outputs.prediction, ctx.outputs.pressure_map, ctx.outputs.phase_sweep = pr, pmap, sweep
+        figures.update(p_hat_min_deviation_mbar=wp[0], min_deviation_mm=wp[1])
+    return pr, pmap, sweep, figures
+
+
+def run(ctx: BuildContext) -> None:
+    """Predict (or take what the pipeline predicted before its last checks); figures
+    predicted_twr, amplitude_mm, speed_mm_per_cycle, deviation_mm, ...; outputs prediction,
+    pressure_map, phase_sweep for the report stage."""
+    d, lay, o = ctx.design, ctx.layout, ctx.outputs
+    if o.prediction is None or o.pressure_map is None or o.phase_sweep is None \
+            or o.prediction_figures is None:
+        o.prediction, o.pressure_map, o.phase_sweep, o.prediction_figures = predicted(d, lay)
+    pr = o.prediction
+    ctx.figures.update(o.prediction_figures)
 
     path = ctx.out_dir / "predicted_wave.csv"
     write_csv(path, pr.t_s, pr.x_mm, pr.y_mm)

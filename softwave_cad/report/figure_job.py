@@ -9,6 +9,7 @@ nothing of it behind. Lengths mm, pressures mbar, time s.
 from __future__ import annotations
 
 import multiprocessing
+import signal
 import sys
 import tempfile
 import time
@@ -132,9 +133,28 @@ class FigureJob:
         self._pool.shutdown(wait=False)
 
     def cancel(self) -> None:
-        """Stop waiting (a failed build): the worker ends after its current figure."""
+        """Stop the worker (a failed build): it is ended, not waited for (the process would
+        otherwise finish its figures before the program can exit)."""
+        # the pool has no public way to end its processes before Python 3.14
+        procs = list((getattr(self._pool, "_processes", None) or {}).values())
         self._future.cancel()
         self._pool.shutdown(wait=False, cancel_futures=True)
+        for proc in procs:
+            proc.terminate()
+        for proc in procs:  # gone before the caller removes the files it may be reading
+            proc.join(_END_WAIT_S)
+
+
+#: how long a cancelled worker may take to end after SIGTERM, s
+_END_WAIT_S = 2.0
+
+
+def _worker_signals() -> None:
+    """In the worker: Ctrl-C is the main process's to handle (it ends the worker), SIGTERM
+    ends the worker quietly (the handlers a forked worker inherits would unwind it with a
+    traceback instead)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
 def start(design: Design, layout: Layout, pred: Prediction, pmap: PressureMap,
@@ -142,6 +162,7 @@ def start(design: Design, layout: Layout, pred: Prediction, pmap: PressureMap,
     """Start drawing the paper's figures in one worker process (fork on Linux: the parent's
     imports are reused; spawn elsewhere)."""
     method = "fork" if sys.platform.startswith("linux") else "spawn"
-    pool = ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context(method))
+    pool = ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context(method),
+                               initializer=_worker_signals)
     fut = pool.submit(_work, design, layout, pred, pmap, sweep, dict(figures))
     return FigureJob(fut, pool)
