@@ -56,6 +56,36 @@ def test_figures_for_the_manifest(built):
         d.body.height_mm * k * np.sin(th)
 
 
+def test_dxf_proof_made_in_the_worker_is_the_proof_of_the_file(built):
+    """The worker proves the strain DXF while the kernels run; the manifest holds what the
+    proof of the written file gives when made here."""
+    from softwave_cad.proof.cut_sheets import prove_strain_dxf
+    from softwave_cad.strain.dxf_writer import write_strain_dxf
+    from softwave_cad.strain.strips import strain_strips
+
+    d, out, man = built
+    rec = next(r for r in man["files"] if r["path"] == "strain_layers.dxf")
+    plan = write_strain_dxf(out.parent / "again.dxf", d, strain_strips(d, make_layout(d)))
+    here = prove_strain_dxf(out / "strain_layers.dxf", plan.expected())
+    assert rec["proof"] == {"insunits": 4, "audit_clean": True, "outlines_closed": True,
+                            **here}
+    assert man["figures"]["strain_length_max_error_mm"] == here["strip_length_max_error_mm"]
+    assert here["strip_length_max_error_mm"] < 1e-6
+
+
+def test_a_dxf_failing_its_proof_in_the_worker_fails_the_build(tmp_path, monkeypatch):
+    """The forked worker runs the patched proof: its ProofError ends the build, nothing left."""
+    from pathlib import Path
+
+    def refuse(path, want, tol_mm=0.01, doc=None):
+        raise ProofError(f"{Path(path).name}: refused by the test")
+
+    monkeypatch.setattr(figure_job, "prove_strain_dxf", refuse)
+    with pytest.raises(ProofError, match="strain_layers.dxf: refused by the test"):
+        build(design_from("straight"), tmp_path / "o")
+    assert not (tmp_path / "o").exists()
+
+
 def test_every_file_recorded_with_its_hash(built):
     _, out, man = built
     for rec in man["files"]:

@@ -44,6 +44,8 @@ class StageOutputs:
             stage).
         strain_plan: what the strain-layer DXF holds (strain stage); the report proves the
             sheet SVGs against it.
+        strain_file: the manifest record of the strain-layer DXF while its read-back proof
+            runs in the figure worker (strain stage; completed by the report stage).
         figure_job: the worker drawing the report's figures (figures stage, collected and
             closed by the report stage).
     """
@@ -60,6 +62,7 @@ class StageOutputs:
     phase_sweep: PhaseSweep | None = None
     prediction_figures: dict[str, Any] | None = None
     strain_plan: StrainDxfPlan | None = None
+    strain_file: dict[str, Any] | None = None
     figure_job: FigureJob | None = None
 
 

@@ -28,6 +28,7 @@ from ..report import figure_job, plots, scenes
 from ..report.html import Picture, ReportContent, referenced_files, write_report
 from .context import BuildContext, required
 from .stage_strain_layers import FILE_NAME as STRAIN_DXF
+from .stage_strain_layers import complete_proof
 
 
 def check_png(path: Path, size_px: tuple[int, int] | None = None) -> None:
@@ -137,15 +138,22 @@ def _write_pictures(ctx: BuildContext, out: Path, job: figure_job.FigureJob | No
 
 def _collect(ctx: BuildContext, job: figure_job.FigureJob | None, pr: Any, pmap: Any,
              sweep: Any) -> figure_job.FigureWork:
+    """The figures and sheets from the worker (or drawn here without one); the strain DXF's
+    proof made with them completes its manifest record."""
+    work = None
     if job is not None:
         try:
-            return job.result()
+            work = job.result()
         except BrokenProcessPool:  # the worker died (killed, out of memory): draw them here
             ctx.messages.append("figure worker ended early; figures drawn in the main process")
-    plan = ctx.outputs.strain_plan
-    dxf = ctx.out_dir / STRAIN_DXF
-    return figure_job._work(ctx.design, ctx.layout, pr, pmap, sweep, ctx.figures,
-                            dxf if plan is not None and dxf.is_file() else None, plan)
+    if work is None:
+        plan = ctx.outputs.strain_plan
+        dxf = ctx.out_dir / STRAIN_DXF
+        work = figure_job._work(ctx.design, ctx.layout, pr, pmap, sweep, ctx.figures,
+                                dxf if plan is not None and dxf.is_file() else None, plan)
+    if work.sheet_proof is not None:
+        complete_proof(ctx, work.sheet_proof)
+    return work
 
 
 def run(ctx: BuildContext) -> None:

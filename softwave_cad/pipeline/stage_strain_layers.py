@@ -5,6 +5,7 @@ reading it back; strip lengths and sheet counts go to ``ctx.figures``, the plan 
 from __future__ import annotations
 
 import time
+from typing import Any
 
 from ..proof.cut_sheets import prove_strain_dxf
 from ..strain.dxf_writer import write_strain_dxf
@@ -25,14 +26,18 @@ def run(ctx: BuildContext) -> None:
     strips = strain_strips(ctx.design, ctx.layout)
     path = ctx.out_dir / FILE_NAME
     plan = write_strain_dxf(path, ctx.design, strips)
-    proof = prove_strain_dxf(path, plan.expected())
-    ctx.add_file(path, role="strain layers (cut + engrave + placement guides)",
-                 material="limited-strain sheet", units="mm", sheets=plan.sheets,
-                 proof={"insunits": 4, "audit_clean": True, "outlines_closed": True, **proof})
-    ctx.outputs.strain_plan = plan  # the report shows one SVG per sheet of the DXF
     job = ctx.outputs.figure_job
-    if job is not None:  # the figure worker renders the sheets from the file just proved
+    # with a worker, it proves the file and renders the sheets from one reading of it while
+    # the kernels run; the report stage completes the proof figures (:func:`complete_proof`)
+    proof = prove_strain_dxf(path, plan.expected()) if job is None else {}
+    rec = ctx.add_file(path, role="strain layers (cut + engrave + placement guides)",
+                       material="limited-strain sheet", units="mm", sheets=plan.sheets,
+                       proof={"insunits": 4, "audit_clean": True, "outlines_closed": True,
+                              **proof})
+    ctx.outputs.strain_plan = plan  # the report shows one SVG per sheet of the DXF
+    if job is not None:
         job.add_sheets(path, plan)
+        ctx.outputs.strain_file = rec
     ctx.figures["strain_strips"] = [
         {"segment": s.segment, "side": s.side, "x0_mm": s.x0_mm, "x1_mm": s.x1_mm,
          "length_mm": round(s.length_mm, 4), "width_mm": s.width_mm,
@@ -42,10 +47,21 @@ def run(ctx: BuildContext) -> None:
         for s in strips]
     ctx.figures["strain_sheets"] = plan.strip_sheets
     ctx.figures["strain_guide_sheets"] = plan.guide_sheets
-    ctx.figures["strain_length_max_error_mm"] = proof["strip_length_max_error_mm"]
+    ctx.figures["strain_length_max_error_mm"] = proof.get("strip_length_max_error_mm")
     ctx.messages.append(
         f"strain layers: {len(strips)} strips on {plan.strip_sheets} sheet(s) + "
         f"{plan.guide_sheets} guide sheet(s); lengths "
         + ", ".join(f"{s.side[0].upper()}{s.segment} {s.length_mm:.2f}" for s in strips)
         + " mm")
     ctx.timings_s["strain_layers"] = time.perf_counter() - t0
+
+
+def complete_proof(ctx: BuildContext, proof: dict[str, Any]) -> None:
+    """Record the figures of the DXF's read-back proof made in the figure worker (the same
+    manifest record and figure this stage fills when it proves the file itself)."""
+    rec = ctx.outputs.strain_file
+    if rec is None:
+        return
+    rec["proof"].update(proof)
+    ctx.figures["strain_length_max_error_mm"] = proof["strip_length_max_error_mm"]
+    ctx.outputs.strain_file = None

@@ -81,13 +81,20 @@ def _xdata_key(e) -> str | None:
     return next((str(v) for code, v in e.get_xdata(XDATA_APP) if code == 1000), None)
 
 
-def read_dxf(path: str | Path) -> DxfContents:
-    """Read a DXF back with ezdxf, audit it and collect polylines (with their XDATA key),
-    texts and lines by layer."""
+def read_dxf_document(path: str | Path) -> Any:
+    """The DXF read back with ezdxf; ProofError when it cannot be read."""
     try:
-        doc = ezdxf.readfile(str(path))
+        return ezdxf.readfile(str(path))
     except (OSError, ezdxf.DXFStructureError) as exc:
         raise ProofError(f"{path}: cannot be read back as DXF ({exc})") from None
+
+
+def read_dxf(path: str | Path, doc: Any = None) -> DxfContents:
+    """Read a DXF back with ezdxf (or take ``doc``, the file as :func:`read_dxf_document`
+    read it), audit it and collect polylines (with their XDATA key), texts and lines by
+    layer."""
+    if doc is None:
+        doc = read_dxf_document(path)
     aud = doc.audit()
     out = DxfContents(int(doc.header.get("$INSUNITS", 0)), len(aud.errors), len(aud.fixes),
                       layouts=[n for n in doc.layout_names() if n != "Model"])
@@ -135,18 +142,22 @@ def _size_error(sides: tuple[float, float], piece: ExpectedPiece) -> tuple[float
     return (flat, False) if flat <= turned else (turned, True)
 
 
-def prove_strain_dxf(path: str | Path, want: ExpectedSheets, tol_mm: float = 0.01) -> dict:
+def prove_strain_dxf(path: str | Path, want: ExpectedSheets, tol_mm: float = 0.01,
+                     doc: Any = None) -> dict:
     """Read the DXF back and prove it: units mm, audit clean, every outline closed, one
     rectangle per strip (found by its XDATA key) with sides {length, width} equal to the
     closed form within ``tol_mm``, inside the margin of its sheet and apart by the kerf, its
     label engraved inside it; guide pieces of the right length with marks at the face arc
     lengths; one paper-space layout per sheet.
 
+    ``doc``: the file as :func:`read_dxf_document` read it (read once for this proof and
+    the sheet SVGs).
+
     Returns: figures (max length error, sheets, strips read back).
     Raises:
         ProofError: the first failed proof, in one line.
     """
-    c = read_dxf(path)
+    c = read_dxf(path, doc)
     name = Path(path).name
     if c.insunits != 4:
         raise ProofError(f"{name}: $INSUNITS = {c.insunits}, expected 4 (mm)")

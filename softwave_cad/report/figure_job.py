@@ -23,6 +23,7 @@ from ..design.schema import Design
 from ..layout.types import Layout
 from ..predict.discrete import Prediction
 from ..predict.maps import PhaseSweep, PressureMap, pressure_map
+from ..proof.cut_sheets import prove_strain_dxf, read_dxf_document
 from ..strain.dxf_writer import StrainDxfPlan
 from ..strain.svg_writer import write_sheet_svgs
 from . import plots
@@ -43,11 +44,13 @@ class DrawnFigure:
 
 @dataclass(frozen=True)
 class FigureWork:
-    """What the worker returns: the paper's figures and one SVG text per cut sheet."""
+    """What the worker returns: the paper's figures, one SVG text per cut sheet and the
+    figures of the strain-layer DXF's read-back proof (None without sheets)."""
 
     figures: list[DrawnFigure]
     sheets: list[tuple[str, str]]  # (file name, SVG text)
     worker_s: float
+    sheet_proof: dict[str, Any] | None = None
 
 
 def draw_figures(design: Design, layout: Layout, pred: Prediction, pmap: PressureMap,
@@ -85,11 +88,18 @@ def draw_figures(design: Design, layout: Layout, pred: Prediction, pmap: Pressur
     return out
 
 
-def render_sheets(dxf_path: Path, plan: StrainDxfPlan) -> list[tuple[str, str]]:
-    """(file name, SVG text) of every cut sheet, rendered from the written DXF."""
+def render_sheets(dxf_path: Path, plan: StrainDxfPlan
+                  ) -> tuple[dict[str, Any], list[tuple[str, str]]]:
+    """Prove the written DXF (:func:`~..proof.cut_sheets.prove_strain_dxf`) and render
+    every cut sheet from it, reading the file once: (proof figures, [(file name, SVG text)]).
+
+    Raises:
+        ProofError: the DXF failed its read-back proof."""
+    doc = read_dxf_document(dxf_path)
+    proof = prove_strain_dxf(dxf_path, plan.expected(), doc=doc)
     with tempfile.TemporaryDirectory(prefix="softwave-sheets-") as tmp:
-        paths = write_sheet_svgs(dxf_path, plan, Path(tmp))
-        return [(p.name, p.read_text(encoding="utf-8")) for p in paths]
+        paths = write_sheet_svgs(dxf_path, plan, Path(tmp), doc=doc)
+        return proof, [(p.name, p.read_text(encoding="utf-8")) for p in paths]
 
 
 def _work(design: Design, layout: Layout, pred: Prediction, pmap: PressureMap,
@@ -98,8 +108,9 @@ def _work(design: Design, layout: Layout, pred: Prediction, pmap: PressureMap,
     """The paper's figures (and the cut sheets when ``dxf_path`` and ``plan`` are given)."""
     t0 = time.perf_counter()
     drawn = draw_figures(design, layout, pred, pmap, sweep, figures)
-    sheets = render_sheets(dxf_path, plan) if dxf_path is not None and plan is not None else []
-    return FigureWork(drawn, sheets, time.perf_counter() - t0)
+    proof, sheets = (render_sheets(dxf_path, plan) if dxf_path is not None and plan is not None
+                     else (None, []))
+    return FigureWork(drawn, sheets, time.perf_counter() - t0, proof)
 
 
 class FigureJob:
@@ -113,7 +124,7 @@ class FigureJob:
         self._sheets: Future | None = None
 
     def add_sheets(self, dxf_path: Path, plan: StrainDxfPlan) -> None:
-        """Render the cut sheets of the written DXF after the figures."""
+        """Prove the written DXF and render its cut sheets after the figures."""
         self._sheets = self._pool.submit(render_sheets, dxf_path, plan)
 
     def done(self) -> bool:
@@ -123,7 +134,8 @@ class FigureJob:
         work = self._future.result()
         if self._sheets is None:
             return work
-        return FigureWork(work.figures, self._sheets.result(), work.worker_s)
+        proof, sheets = self._sheets.result()
+        return FigureWork(work.figures, sheets, work.worker_s, proof)
 
     def submit(self, fn: Callable[..., Any], *args: Any) -> Future:
         """Run ``fn(*args)`` in the worker after what it is drawing now."""

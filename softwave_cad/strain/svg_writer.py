@@ -31,9 +31,11 @@ def _first_x(e) -> float:
 
 
 def write_sheet_svgs(dxf_path: str | Path, plan: StrainDxfPlan, out_dir: str | Path,
-                     stem: str = "strain_sheet") -> list[Path]:
-    """Render sheet j of ``dxf_path`` into ``out_dir/{stem}_{j+1}.svg``; returns the paths."""
-    doc = ezdxf.readfile(str(dxf_path))
+                     stem: str = "strain_sheet", doc: Any = None) -> list[Path]:
+    """Render sheet j of ``dxf_path`` into ``out_dir/{stem}_{j+1}.svg``; returns the paths.
+    ``doc``: that file already read with ezdxf (it is not read again)."""
+    if doc is None:
+        doc = ezdxf.readfile(str(dxf_path))
     msp = doc.modelspace()
     sheet_of = {e.dxf.handle: int(_first_x(e) // plan.pitch_mm) for e in msp
                 if e.dxf.layer != "SHEET"}
