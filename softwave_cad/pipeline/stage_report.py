@@ -2,8 +2,9 @@
 back), the cut sheets (one SVG per sheet beside the DXF), the paper's figures (SVG + PNG under
 ``plots/``), every check, file, the print list, the silicone and the casting steps.
 
-The figures and the sheet SVGs come from the worker the figures stage started (drawn while the
-kernels ran); without it they are drawn here. Every file is read back: PNGs decode at their
+The figures, the sheet SVGs and the strain DXF's read-back proof come from the worker the
+pipeline started after the layout checks (made while the cores were checked and the kernels
+ran); without it they are made here. Every file is read back: PNGs decode at their
 size and are not blank, SVGs parse with a size, sheet SVGs pass the cut-sheet proof, and the
 HTML references only files that exist in the output folder.
 """
