@@ -10,6 +10,7 @@ from ..foundation.results import CheckResult
 from ..layout.rules import make_layout
 from ..layout.types import Layout
 from ..predict.checks import prediction_checks
+from ..predict.discrete import Prediction
 from .budget import budget_checks
 from .design_checks import layout_checks
 from .fabrication import CheckedCores, fabrication_checks
@@ -32,12 +33,14 @@ class CheckReport:
         return [r for r in self.results if not r.passed]
 
 
-def _extra_checks(design: Design, layout: Layout, kept: CheckedCores | None = None
-                  ) -> list[CheckResult]:
-    """Checks contributed by the routing, fabrication and prediction modules."""
+def extra_checks(design: Design, layout: Layout, prediction: Prediction | None = None,
+                 kept: CheckedCores | None = None) -> list[CheckResult]:
+    """Checks contributed by the routing, fabrication and prediction modules (the prediction
+    checks judge ``prediction`` when given, else predict the layout; the core checks keep
+    what they build in ``kept`` for the build to reuse)."""
     out: list[CheckResult] = []
     out += fabrication_checks(design, layout, kept)
-    out += prediction_checks(design, layout)
+    out += prediction_checks(design, layout, prediction)
     return out
 
 
@@ -59,5 +62,5 @@ def run_checks(design: Design, with_extras: bool = True) -> CheckReport:
     rep.layout = layout
     rep.results += layout_checks(design, layout)
     if with_extras:
-        rep.results += _extra_checks(design, layout, rep.cores)
+        rep.results += extra_checks(design, layout, kept=rep.cores)
     return rep

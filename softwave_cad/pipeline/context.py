@@ -42,9 +42,13 @@ class StageOutputs:
         core_leg_meshes: the standoff legs of each core (``core_net<n>_standoffs``), design
             coordinates, when the cores stand on legs (cores stage).
         prediction, pressure_map, phase_sweep: the predicted wave and its maps (prediction
+            stage, or the pipeline before the last checks);
+        prediction_figures: their manifest figures (added to ``figures`` by the prediction
             stage).
         strain_plan: what the strain-layer DXF holds (strain stage); the report proves the
             sheet SVGs against it.
+        strain_file: the manifest record of the strain-layer DXF while its read-back proof
+            runs in the figure worker (strain stage; completed by the report stage).
         figure_job: the worker drawing the report's figures (figures stage, collected and
             closed by the report stage).
     """
@@ -60,7 +64,9 @@ class StageOutputs:
     prediction: Prediction | None = None
     pressure_map: PressureMap | None = None
     phase_sweep: PhaseSweep | None = None
+    prediction_figures: dict[str, Any] | None = None
     strain_plan: StrainDxfPlan | None = None
+    strain_file: dict[str, Any] | None = None
     figure_job: FigureJob | None = None
 
 
