@@ -37,9 +37,10 @@ def command(data: Path, channels: int, design_path: Path | None, e_mpa: float | 
     from ..analysis.calibrate import calibrate, read_calibration_csv
     from ..foundation.errors import FieldError
     from ..foundation.files import (
-        backup_of,
+        in_place_target,
         os_reason,
         require_regular_file,
+        rewrite_in_place,
         short,
         write_new,
     )
@@ -67,6 +68,8 @@ def command(data: Path, channels: int, design_path: Path | None, e_mpa: float | 
                          "from the design")
     if apply_ and design_path is None:
         raise InputError("`--apply` needs --design D (the file to write gamma into)")
+    if apply_ and design_path is not None:
+        in_place_target(design_path, "--design")   # refuse before anything is written
 
     p, a = read_calibration_csv(data, limits)
     cal = calibrate(p, a, channels, e_mpa)
@@ -88,14 +91,13 @@ def command(data: Path, channels: int, design_path: Path | None, e_mpa: float | 
         write_new(out / snippet_name, patched if patched is not None else cal.toml_snippet(),
                   force=force)
         plot_calibration(cal, p, a, out, force=force)
-    backup = None
+    backup = written = None
     if apply_ and design_path is not None and patched is not None:
-        backup = backup_of(design_path)
-        write_new(design_path, patched, force=True, field="--design")
+        written, backup = rewrite_in_place(design_path, patched, "--design")
     if as_json:
         d = cal.as_dict()
         if backup is not None:
-            d.update(applied_to=str(design_path), backup=str(backup))
+            d.update(applied_to=str(written), backup=str(backup))
         click.echo(json.dumps(d, indent=2))
         return
     d = cal.as_dict()
@@ -109,6 +111,6 @@ def command(data: Path, channels: int, design_path: Path | None, e_mpa: float | 
         click.echo("gamma-  not measured (no negative pressures)")
     if backup is not None:
         click.echo(f"wrote gamma{' and gamma_ratio' if cal.negative else ''} into "
-                   f"{design_path} (backup {backup})")
+                   f"{written} (backup {backup})")
     else:
         click.echo(cal.toml_snippet().rstrip())

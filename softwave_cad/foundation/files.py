@@ -56,12 +56,13 @@ def exists_or_link(path: Path) -> bool:
 
 
 def write_new(path: Path, data: str | bytes, *, force: bool = False,
-              field: str = "-o") -> Path:
+              field: str = "-o", mode: int = 0o644) -> Path:
     """Write ``data`` to ``path`` through an exclusive temporary file in the same folder.
 
     Without ``force`` an existing file (or symlink, or anything else) at ``path`` is refused
     and the write is a no-clobber link, so a file appearing meanwhile is not replaced either.
     With ``force`` the file is replaced atomically (a symlink is replaced, not written through).
+    The new file gets permission bits ``mode``.
 
     Raises:
         InputError: the path exists (no ``force``), is a folder, its folder is missing or
@@ -85,7 +86,7 @@ def write_new(path: Path, data: str | bytes, *, force: bool = False,
             fh.write(blob)
             fh.flush()
             os.fsync(fh.fileno())
-        tmp.chmod(0o644)
+        tmp.chmod(mode)
         if force:
             os.replace(tmp, p)
         else:
@@ -122,3 +123,51 @@ def backup_of(path: Path) -> Path:
                     continue
                 raise
     raise InputError(f"`backup` = {short(str(p))}: 1000 backups exist already")
+
+
+def in_place_target(path: Path, field: str) -> Path:
+    """The file that rewriting ``path`` in place changes: a symlink's target (the link itself
+    stays). Checked before anything is written.
+
+    Raises:
+        InputError: the target is missing or not a regular file, has other hard links (a
+            replace would split them), is read-only (no write bit, honoured for root too), or
+            its folder (where the backup and the new file go) is read-only.
+    """
+    p = Path(path)
+    try:
+        target = p.resolve(strict=True)
+        st, folder_st = target.stat(), target.parent.stat()
+    except OSError as exc:
+        raise InputError(f"`{field}` = {short(str(p))}: cannot read ({os_reason(exc)})") \
+            from None
+    what = f"`{field}` = {short(str(p))}"
+    if target != p.absolute():
+        what += f" (a link to {short(str(target))})"
+    if not stat.S_ISREG(st.st_mode):
+        raise InputError(f"{what}: not a regular file")
+    if st.st_nlink > 1:
+        raise InputError(f"{what}: has {st.st_nlink} hard links; writing it in place would "
+                         "split them (write a copy with -o instead)")
+    if not st.st_mode & 0o222 or not os.access(target, os.W_OK):
+        raise InputError(f"{what}: is read-only (make it writable to change it in place)")
+    if not folder_st.st_mode & 0o222 or not os.access(target.parent, os.W_OK | os.X_OK):
+        raise InputError(f"{what}: its folder {short(str(target.parent))} is read-only (the "
+                         "backup and the new file are written there)")
+    return target
+
+
+def rewrite_in_place(path: Path, data: str | bytes, field: str) -> tuple[Path, Path]:
+    """Back ``path`` up (``path.bak``, see :func:`backup_of`), then replace it atomically by
+    ``data`` keeping its permission bits; a symlink is written through (its target changes,
+    the backup goes beside the target, the link stays). Returns (file written, backup).
+
+    Raises:
+        InputError: see :func:`in_place_target`; or the disk is full (the backup, a copy, may
+            stay; the file is unchanged; no temporary file is left).
+    """
+    target = in_place_target(path, field)
+    keep_mode = stat.S_IMODE(target.stat().st_mode)
+    backup = backup_of(target)
+    write_new(target, data, force=True, field=field, mode=keep_mode)
+    return target, backup
