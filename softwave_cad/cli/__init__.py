@@ -40,6 +40,41 @@ COMMANDS = {
 }
 
 
+# a bare command that shows its help (click >= 8.2) is not an error to reword
+_SHOWS_HELP = getattr(click.exceptions, "NoArgsIsHelpError", ())
+_MESSAGE_CHARS = 240  # a usage error's message is cut to this many characters
+
+
+class UsageLine(click.ClickException):
+    """A click usage error (unknown option, missing argument, bad value) as the one line
+    ``error: <what> (see <command> --help)``, exit 2, also when click runs standalone."""
+
+    exit_code = 2
+
+    def show(self, file: Any = None) -> None:
+        click.echo(f"error: {self.message}", err=True, file=file)
+
+
+def usage_line(exc: click.ClickException) -> str:
+    """``exc``'s message on one line with the help hint of its command, cut to a readable
+    length (an option name of megabytes is not echoed whole)."""
+    msg = " ".join(exc.format_message().split())
+    if len(msg) > _MESSAGE_CHARS:
+        msg = f"{msg[:_MESSAGE_CHARS - 20]}...[{len(msg)} chars]"
+    ctx = getattr(exc, "ctx", None)
+    return msg + (f" (see {ctx.command_path} --help)" if ctx is not None else "")
+
+
+@contextlib.contextmanager
+def _usage_errors_one_line() -> Iterator[None]:
+    try:
+        yield
+    except (UsageLine, _SHOWS_HELP):
+        raise
+    except click.ClickException as exc:
+        raise UsageLine(usage_line(exc)) from None
+
+
 class _LazyGroup(click.Group):
     def list_commands(self, ctx: click.Context) -> list[str]:
         return sorted(n for n, m in COMMANDS.items()
@@ -51,17 +86,24 @@ class _LazyGroup(click.Group):
             return None
         return importlib.import_module(f"{__name__}.{mod}").command
 
+    def make_context(self, info_name: str | None, args: list[str],
+                     parent: click.Context | None = None, **extra: Any) -> click.Context:
+        """Parse the group's own options; a usage error is one line (:class:`UsageLine`)."""
+        with _usage_errors_one_line():
+            return super().make_context(info_name, args, parent, **extra)
+
     def invoke(self, ctx: click.Context) -> object:
-        """Run the subcommand; an error of the tool becomes one line on stderr and its exit code
-        (also under click's CliRunner, which tests use in-process)."""
+        """Run the subcommand; an error of the tool, or a usage error, becomes one line on
+        stderr and its exit code (also under click's CliRunner, which tests use in-process)."""
         try:
-            return super().invoke(ctx)
+            with _usage_errors_one_line():
+                return super().invoke(ctx)
         except SoftwaveError as exc:
             click.echo(f"error: {exc}", err=True)
             raise click.exceptions.Exit(exc.exit_code) from None
 
 
-@click.group(cls=_LazyGroup)
+@click.group("softwave-cad", cls=_LazyGroup)
 @click.version_option(package_name="softwave-cad")
 def cli() -> None:
     """Design, fabricate and drive fluid-driven traveling-wave soft robots."""
@@ -119,11 +161,10 @@ def main(argv: list[str] | None = None) -> None:
         except click.exceptions.Exit as exc:
             code = exc.exit_code
         except click.ClickException as exc:
-            hint = ""
-            ctx = getattr(exc, "ctx", None)
-            if ctx is not None:
-                hint = f" (see {ctx.command_path} --help)"
-            click.echo(f"error: {exc.format_message()}{hint}".replace("\n", " "), err=True)
+            if isinstance(exc, _SHOWS_HELP):
+                exc.show()
+            else:
+                click.echo(f"error: {usage_line(exc)}", err=True)
             code = 2
         except OSError as exc:  # the file system refused (full, read-only, ...)
             where = f"{short(exc.filename)}: " if exc.filename else ""
