@@ -41,7 +41,8 @@ COMMANDS = {
 
 
 # a bare command that shows its help (click >= 8.2) is not an error to reword
-_SHOWS_HELP = getattr(click.exceptions, "NoArgsIsHelpError", ())
+_SHOWS_HELP: tuple[type[click.ClickException], ...] = tuple(
+    e for e in (getattr(click.exceptions, "NoArgsIsHelpError", None),) if e is not None)
 _MESSAGE_CHARS = 240  # a usage error's message is cut to this many characters
 
 
@@ -69,9 +70,9 @@ def usage_line(exc: click.ClickException) -> str:
 def _usage_errors_one_line() -> Iterator[None]:
     try:
         yield
-    except (UsageLine, _SHOWS_HELP):
-        raise
     except click.ClickException as exc:
+        if isinstance(exc, (UsageLine, *_SHOWS_HELP)):
+            raise
         raise UsageLine(usage_line(exc)) from None
 
 
