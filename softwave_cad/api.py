@@ -8,11 +8,16 @@
     meshes = res.meshes()           # {"core_net1": trimesh.Trimesh, ...} read from the STLs
 
 Errors are the tool's own (``softwave_cad.FieldError`` etc.), as on the command line.
+
+A design made by :func:`load`, :func:`template` or :func:`replace` remembers its design file
+and the dotted keys changed on the way; :func:`build` records them in manifest.json
+(``source``, ``overrides``) as ``softwave-cad build FILE --set KEY=VALUE`` does.
 """
 
 from __future__ import annotations
 
 import json
+import weakref
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -20,7 +25,7 @@ from typing import Any
 
 from .checks.explain import meaning
 from .checks.run import CheckReport, run_checks
-from .design.derive import replace
+from .design import derive
 from .design.load import load_design, parse_design
 from .design.overrides import apply_overrides, check_keys
 from .design.schema import Design
@@ -33,6 +38,48 @@ __all__ = ["BuildResult", "build", "check", "load", "meaning", "replace", "templ
            "template_names"]
 
 
+@dataclass(frozen=True)
+class _Origin:
+    """Where a design of the API came from: its design file (None: a template or an
+    in-memory design) and the dotted-key overrides applied since, as the design holds them."""
+
+    ref: weakref.ref[Design]
+    source: Path | None
+    overrides: dict[str, Any]
+
+
+# id(design) -> its origin, for the designs load/template/replace returned (weakly held)
+_ORIGINS: dict[int, _Origin] = {}
+
+
+def _remember(design: Design, source: Path | None, overrides: Mapping[str, Any]) -> Design:
+    key = id(design)
+
+    def forget(ref: weakref.ref[Design]) -> None:
+        if key in _ORIGINS and _ORIGINS[key].ref is ref:
+            del _ORIGINS[key]
+
+    dump = design.model_dump(mode="json")
+    _ORIGINS[key] = _Origin(weakref.ref(design, forget), source,
+                            {k: _at(dump, k) for k in overrides})
+    return design
+
+
+def _at(data: Mapping[str, Any], dotted: str) -> Any:
+    """The JSON value at ``dotted`` (``"body.height_mm"``) of a design dump."""
+    value: Any = data
+    for part in dotted.split("."):
+        value = value[part]
+    return value
+
+
+def _origin(design: Design) -> tuple[Path | None, dict[str, Any]]:
+    rec = _ORIGINS.get(id(design))
+    if rec is None or rec.ref() is not design:
+        return None, {}
+    return rec.source, dict(rec.overrides)
+
+
 def load(path: str | Path, overrides: Mapping[str, Any] | None = None) -> Design:
     """Read and validate a TOML design file with dotted-key ``overrides`` applied.
 
@@ -40,15 +87,30 @@ def load(path: str | Path, overrides: Mapping[str, Any] | None = None) -> Design
         InputError: the file is missing or not TOML.
         FieldError: a field (or override key) is unknown or out of bounds.
     """
-    return load_design(path, overrides)
+    overrides = dict(overrides or {})
+    return _remember(load_design(path, overrides), Path(path).resolve(), overrides)
 
 
 def template(name: str, overrides: Mapping[str, Any] | None = None) -> Design:
     """A shipped template (``"precurved"``, ``"straight"``) as a validated design."""
     overrides = dict(overrides or {})
     check_keys(overrides)
-    return parse_design(apply_overrides(template_data(name), overrides),
-                        source=f"template {name}")
+    return _remember(parse_design(apply_overrides(template_data(name), overrides),
+                                  source=f"template {name}"), None, overrides)
+
+
+def replace(design: Design, overrides: Mapping[str, Any] | None = None, /,
+            **fields: Any) -> Design:
+    """``replace(d, {"body.height_mm": 8})`` or ``replace(d, name="thin")``: a new design with
+    the dotted-key fields changed, validated like a file; the original is untouched. The
+    copy keeps ``design``'s file and overrides, these changes added.
+
+    Raises:
+        FieldError: an unknown key (naming the closest) or a value outside its bound.
+    """
+    new = derive.replace(design, overrides, **fields)
+    source, before = _origin(design)
+    return _remember(new, source, {**before, **(overrides or {}), **fields})
 
 
 def check(design: Design | str | Path) -> CheckReport:
@@ -95,8 +157,10 @@ class BuildResult:
 def build(design: Design | str | Path, out: str | Path = "output",
           formats: tuple[str, ...] | None = None, force: bool = False) -> BuildResult:
     """Build ``design`` (a Design or a design file) into ``out/<name>/`` atomically (nothing
-    is left on failure). An existing ``out/<name>/`` is replaced only when it is an earlier
-    build of the same design file (or of an in-memory design), or with ``force``.
+    is left on failure); the manifest records the design file and overrides of a design made
+    by :func:`load`, :func:`template` or :func:`replace`. An existing ``out/<name>/`` is
+    replaced only when it is an earlier build of the same design file (or of an in-memory
+    design), or with ``force``.
 
     Raises:
         DesignCheckError: a design check failed (the message names it).
@@ -104,8 +168,9 @@ def build(design: Design | str | Path, out: str | Path = "output",
         InputError: e.g. STEP asked for without cadquery installed, or ``out/<name>/`` is not
             an earlier build of this design.
     """
-    source = design if isinstance(design, (str, Path)) else None
-    folder = run_build(_design(design), Path(out), formats, source=source, force=force)
+    d = _design(design)
+    source, overrides = _origin(d)
+    folder = run_build(d, Path(out), formats, overrides=overrides, source=source, force=force)
     return read_build(folder)
 
 
@@ -128,5 +193,5 @@ def _design(design: Design | str | Path) -> Design:
     if isinstance(design, Design):
         return design
     if isinstance(design, (str, Path)):
-        return load_design(design)
+        return load(design)
     raise FieldError("design", type(design).__name__, "must be a Design or a design file path")
