@@ -21,6 +21,7 @@ import signal  # noqa: E402
 import sys  # noqa: E402
 import warnings  # noqa: E402
 from collections.abc import Iterator  # noqa: E402
+from types import FrameType  # noqa: E402
 from typing import Any  # noqa: E402
 
 import click  # noqa: E402
@@ -119,7 +120,32 @@ class Interrupted(BaseException):
         super().__init__(signal.Signals(signum).name)
 
 
-def _raise_interrupted(signum: int, frame: Any) -> None:
+# Raising Interrupted where these modules run would be swallowed: the import machinery runs
+# optional-import guards such as trimesh's ``try: from networkx import Graph / except
+# BaseException`` (a SIGINT there left the build running to exit 0), and trimesh catches
+# BaseException at run time too. The signal is delivered again until it lands elsewhere.
+_SWALLOWING_MODULES = ("importlib._bootstrap", "trimesh")
+_REDELIVER_S = 0.02  # s between deliveries of a deferred signal
+
+
+def _in_swallowing_code(frame: FrameType | None) -> bool:
+    """True when a frame of the interrupted stack runs in one of ``_SWALLOWING_MODULES``."""
+    while frame is not None:
+        name = frame.f_globals.get("__name__") or ""
+        if name.startswith(_SWALLOWING_MODULES):
+            return True
+        frame = frame.f_back
+    return False
+
+
+def _raise_interrupted(signum: int, frame: FrameType | None) -> None:
+    if _in_swallowing_code(frame):  # send it again shortly, after the import or call
+        import threading  # noqa: PLC0415  (only when a signal is deferred)
+
+        timer = threading.Timer(_REDELIVER_S, os.kill, (os.getpid(), signum))
+        timer.daemon = True
+        timer.start()
+        return
     raise Interrupted(signum)
 
 
