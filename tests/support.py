@@ -27,7 +27,8 @@ from softwave_cad.design import parse_design
 from softwave_cad.design.overrides import apply_overrides
 from softwave_cad.kernels.mesh import build_mesh
 from softwave_cad.layout.types import Channel, Layout
-from softwave_cad.parts.cores import core_parts
+from softwave_cad.parts.cores import core_parts, sweeps_of
+from softwave_cad.parts.description import Node, Union_
 from softwave_cad.pipeline.context import BuildContext
 from softwave_cad.routing import route_networks
 
@@ -103,6 +104,11 @@ def run_cli_subprocess(*args: str, cwd: Path | None = None) -> subprocess.Comple
                            *args], capture_output=True, text=True, cwd=cwd or ROOT, check=False)
 
 
+def _tubes(solid: Node) -> Node:
+    tubes = sweeps_of(solid)
+    return tubes[0] if len(tubes) == 1 else Union_(tuple(tubes))
+
+
 def with_core_outputs(ctx: BuildContext) -> BuildContext:
     """What the cores stage hands on (paths, parts, meshes), without writing its files: for
     tests that run a later stage alone."""
@@ -112,5 +118,6 @@ def with_core_outputs(ctx: BuildContext) -> BuildContext:
     tol = d.fabrication.core.chordal_tolerance_mm
     ctx.outputs.core_paths = paths
     ctx.outputs.core_parts = parts
-    ctx.outputs.core_meshes = {p.name: build_mesh(p.solid, tol) for p in parts}
+    # the channel tubes only, as the cores stage hands them on (no legs, no socket boss)
+    ctx.outputs.core_meshes = {p.name: build_mesh(_tubes(p.solid), tol) for p in parts}
     return ctx

@@ -91,11 +91,13 @@ def test_assembly_is_z_up(tmp_path, template):
     solids = {s["name"]: s for s in man["solids"]}
     objs = read_strict(out / "assembly.3mf")
     legs = {n for n in objs if n.endswith("_standoffs")}   # standoff legs: assembly only
-    assert set(objs) - legs == set(solids)
+    socks = {n for n in objs if n.startswith("port_inlet_")}   # inlet bosses: assembly only
+    assert set(objs) - legs - socks == set(solids)
     assert legs == ({"core_net1_standoffs", "core_net2_standoffs"}
                     if d.fabrication.core.support == "standoffs" else set())
-    for n in legs:
-        objs.pop(n)
+    assert socks == {"port_inlet_net1", "port_inlet_net2"}
+    for n in legs | socks:
+        assert objs.pop(n)[0] == "PVA"
     rec = {f["path"]: f for f in man["files"]}["assembly.3mf"]
     assert np.allclose(rec["transform_design_to_file"], Y_UP_TO_Z_UP)
     for name, (mat, _role, v) in objs.items():

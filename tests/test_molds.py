@@ -27,6 +27,7 @@ from softwave_cad.parts.molds import (
     parts_of_plan,
     placed_bounds,
 )
+from softwave_cad.parts.port_marks import marks_volume_mm3
 from softwave_cad.pipeline import stage_molds
 from softwave_cad.pipeline.context import BuildContext
 from softwave_cad.proof.assembly_proof import assembly_proof, thickness_mm
@@ -56,6 +57,16 @@ def mesh_ok(m) -> trimesh.Trimesh:
     return tm
 
 
+
+def _channel(part):
+    """A core's channel tubes (the assembly proves their walls; the socket boss has its own
+    check, port_socket_wall)."""
+    from softwave_cad.parts.cores import sweeps_of
+    from softwave_cad.parts.description import Union_
+    tubes = sweeps_of(part.solid)
+    return tubes[0] if len(tubes) == 1 else Union_(tuple(tubes))
+
+
 # ---------------------------------------------------------------- body
 @pytest.mark.parametrize("name,amp", [("precurved", None), ("straight", None),
                                       ("precurved", "near_cusp")])
@@ -71,12 +82,15 @@ def test_body_exact_volume_vs_mesh(name, amp):
     b = d.body
     assert body_volume_mm3(d) == pytest.approx(b.width_mm * b.height_mm * l_mid, rel=1e-10)
     part = body_part(d)
+    # the plain body prism (the engraved port digits are measured in test_ports)
+    prism = part.solid.base
+    exact = part.exact_volume_mm3 + marks_volume_mm3(d)
     errs = []
     for tol in (0.2, TOL):
-        m = build_mesh(part.solid, tol)
+        m = build_mesh(prism, tol)
         mesh_ok(m)
-        err = abs(m.volume - part.exact_volume_mm3)
-        assert err <= abs_volume_error_bound(part.solid, tol)
+        err = abs(m.volume - exact)
+        assert err <= abs_volume_error_bound(prism, tol)
         errs.append(err)
     if a0:
         assert errs[1] < errs[0]  # converges with the tolerance
@@ -251,7 +265,7 @@ def test_stage_precurved_files_read_back_and_assembly_figures(tmp_path):
     assert names == ["mold_bottom_1", "mold_bottom_2", "mold_insert_1", "mold_insert_2",
                      "mold_riser", "mold_top_1", "mold_top_2", "silicone_first_pour"]
     paths = paths_of(d)
-    cores = {p.name: build_mesh(p.solid, TOL) for p in core_parts(d, paths)}
+    cores = {p.name: build_mesh(_channel(p), TOL) for p in core_parts(d, paths)}
     plan = mold_plan(d, paths)
     design_meshes = {p.name: build_mesh(p.solid, TOL) for p in parts_of_plan(d, plan)}
     for rec in ctx.solids:
@@ -279,8 +293,16 @@ def test_stage_precurved_files_read_back_and_assembly_figures(tmp_path):
         assert tm3.volume == pytest.approx(moved.volume, rel=1e-5)
     # assembly.3mf: every part in design coordinates, named
     scene = trimesh.load(tmp_path / "assembly.3mf", force="scene")
-    assert set(scene.geometry) == set(names) | set(cores)
+    socks = {"port_inlet_net1", "port_inlet_net2"}    # each core's inlet boss, named
+    assert set(scene.geometry) == set(names) | set(cores) | socks
     asm_rec = next(f for f in ctx.files if f["path"] == "assembly.3mf")
+    od, depth = (d.fabrication.casting.tube_outer_diameter_mm,
+                 d.fabrication.casting.socket_depth_mm)
+    for s in socks:     # the boss: a cylinder tube-OD wide and socket-depth long, at the inlet
+        g = scene.geometry[s]
+        assert asm_rec["materials"][s] == "PVA"
+        assert g.volume == pytest.approx(np.pi * od**2 / 4 * depth, rel=2e-2)
+        assert g.bounds[0][0] == pytest.approx(0.0, abs=od)      # at the x = 0 end face
     for n, m in {**design_meshes, **cores}.items():
         g = scene.geometry[n]
         shift = np.asarray(asm_rec["shown_moved_mm"].get(n, [0.0, 0.0, 0.0]))
@@ -292,9 +314,10 @@ def test_stage_precurved_files_read_back_and_assembly_figures(tmp_path):
     assert asm_rec["materials"]["silicone_first_pour"] == "silicone"
     # halves of one section sum to the closed block minus the cavity, within the openings
     f = ctx.figures
-    exact = body_volume_mm3(d)
+    exact = body_volume_mm3(d) - marks_volume_mm3(d)     # the port digits engraved in the body
     assert f["body_exact_volume_mm3"] == pytest.approx(exact)
-    assert abs(f["cavity_volume_mm3"] - exact) <= abs_volume_error_bound(body_part(d).solid, TOL)
+    assert abs(f["cavity_volume_mm3"] - exact) <= abs_volume_error_bound(body_part(d).solid.base,
+                                                                         TOL)
     # silicone: body minus the cores inside it (Pappus volume minus both stubs outside)
     r, stub = d.channels.radius_mm, d.fabrication.core.stub_length_mm
     cores_in = sum(p.exact_volume_mm3 - 2 * np.pi * r**2 * stub for p in core_parts(d, paths))
@@ -345,6 +368,7 @@ def test_straight_mold_volumes_closed_form():
     assert len(plan.bolts) >= 4 and all(b.radius == pytest.approx(2.25) for b in plan.bolts)
     bottom += pins - bolts        # each bolt hole runs through both halves (P = 0 to the face)
     top -= holes + openings + bolts
+    top += marks_volume_mm3(d)   # the raised port digits on the top half's cavity face
     # tessellation: inscribed polygons lose at most (pi r^2 - A_n) per unit length
     from softwave_cad.geometry.sweep import circle_segments
 
@@ -426,7 +450,7 @@ def test_coincident_faces_give_valid_parts_and_a_passing_proof(case):
             meshes[p.name] = m
         if p.role in ("mold_insert", "mold_bottom"):
             first[p.name] = m
-    cores = {i + 1: build_mesh(p.solid, TOL) for i, p in enumerate(core_parts(d, paths))}
+    cores = {i + 1: build_mesh(_channel(p), TOL) for i, p in enumerate(core_parts(d, paths))}
     layer = build_mesh(first_layer_part(d, plan).solid, TOL) if plan.two_pour else None
     if layer is not None:
         mesh_ok(layer)
@@ -441,7 +465,7 @@ def test_assembly_proof_fails_on_purpose_built_faults():
     plan = mold_plan(d, paths)
     meshes = {p.name: build_mesh(p.solid, TOL) for p in parts_of_plan(d, plan)
               if p.role != "mold_insert"}
-    cores = {i + 1: build_mesh(p.solid, TOL) for i, p in enumerate(core_parts(d, paths))}
+    cores = {i + 1: build_mesh(_channel(p), TOL) for i, p in enumerate(core_parts(d, paths))}
     # a top half moved down 0.5 mm overlaps the bottom half and squeezes the cavity
     bad = dict(meshes)
     bad["mold_top"] = meshes["mold_top"].transformed(np.diag([1.0, 1, 1, 1]) + np.array(
@@ -572,6 +596,8 @@ BUG1 = {
                  "pin_clearance_mm": 0.2, "pour_diameter_mm": 8.0, "vent_diameter_mm": 3.0,
                  "split": True},
         "printer": {"bed_x_mm": 400, "bed_y_mm": 256, "max_height_mm": 256.0},
+        # a 6 mm body: 1/16" tubing, and no room for engraved digits over the channels
+        "casting": {"tube_outer_diameter_mm": 1.6, "port_digits": False},
         "strain_layer": {"sheet_x_mm": 600, "sheet_y_mm": 210.0, "kerf_mm": 2.0,
                          "margin_mm": 5.0}}}
 

@@ -23,6 +23,7 @@ from ..kernels.mesh import build_mesh
 from ..kernels.meshdata import MeshData
 from ..occ import build_occ, diagnose_step, transformed, write_step
 from ..parts.body import body_part
+from ..parts.cores import sockets_of
 from ..parts.description import Part
 from ..parts.mold.casting import casting_steps, core_support, ports, silicone_per_pour
 from ..parts.molds import MoldPlan, first_layer_part, mold_checks, mold_plan, parts_of_plan
@@ -217,13 +218,18 @@ def run(ctx: BuildContext) -> None:
     if legs:   # standoffs: their feet touch the cavity faces, never run into the mold
         ctx.figures["assembly"]["standoffs"] = standoff_mold_overlap(
             legs, meshes, required(ctx.outputs.core_supports, "core_supports"), tol)
-    objects = {**{k: core_meshes[k] for k in sorted(core_meshes)}, **legs, **shown}
+    cores = required(ctx.outputs.core_parts, "core_parts")
+    # each core's inlet socket boss as its own named object (the port it leaves, ``ports``)
+    sockets = {f"port_inlet_{p.name.removeprefix('core_')}": build_mesh(sockets_of(p.solid)[0],
+                                                                         tol)
+               for p in sorted(cores, key=lambda c: c.name) if sockets_of(p.solid)}
+    objects = {**{k: core_meshes[k] for k in sorted(core_meshes)}, **sockets, **legs, **shown}
     if layer is not None:
         objects["silicone_first_pour"] = layer
-    cores = required(ctx.outputs.core_parts, "core_parts")
     mat_roles = {p.name: (p.material, p.role) for p in [*cores, *parts]}
     mat_roles["silicone_first_pour"] = ("silicone", "silicone_first_pour")
     mat_roles.update({k: ("PVA", "core standoffs") for k in legs})
+    mat_roles.update({k: ("PVA", "inlet socket boss (part of the core)") for k in sockets})
     asm = write_3mf(ctx.out_dir / ASSEMBLY,
                     [(k, v, None, *mat_roles.get(k, (None, None))) for k, v in objects.items()],
                     orientation=Y_UP_TO_Z_UP)

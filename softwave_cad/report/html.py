@@ -94,6 +94,7 @@ class ReportContent:
     plots: list[Picture] = field(default_factory=list)
     casting: dict[str, Any] | None = None
     notes: Sequence[str] = ()
+    ports: list[dict[str, Any]] = field(default_factory=list)
 
 
 def summary_rows(design: Design, layout: Layout, figures: dict[str, Any]) -> list[tuple]:
@@ -239,6 +240,26 @@ def _casting_html(casting: dict[str, Any]) -> str:
     return "\n".join(out)
 
 
+def _ports_html(ports: list[dict[str, Any]]) -> str:
+    """One row per port: network, role, label, where it leaves the body, socket, mark, and
+    what is done with it after the PVA is dissolved."""
+    def mark(p: dict[str, Any]) -> str:
+        m = p.get("mark")
+        if not m:
+            return ""
+        if not m.get("engraved"):
+            return f"{m['text']}: by hand"
+        return (f"{m['text']} engraved {m['depth_mm']:g} mm deep in the top face, "
+                f"{m['distance_to_inlet_mm']:.1f} mm from the port")
+    rows = ((p["network"], p["role"], p["label"],
+             ", ".join(f"{v:.2f}" for v in p["position_design_mm"]),
+             "" if p.get("socket_diameter_mm") is None else
+             f"{p['socket_diameter_mm']:g} x {p['socket_depth_mm']:g}",
+             mark(p), p.get("after_dissolving", "")) for p in ports)
+    return _table(rows, ("network", "port", "label", "where (x, y, z, mm)",
+                         "socket diameter x depth (mm)", "mark", "after dissolving"))
+
+
 def _section_table(sections: list[Any]) -> str:
     if not sections:
         return ""
@@ -285,6 +306,8 @@ def write_report(path: Path, c: ReportContent) -> Path:
         parts.append("<div class='sheet'>" + _figure_html(p) + "</div>")
     parts.append("<h2 id='casting'>Silicone and casting</h2>")
     parts.append(_silicone_html(c.figures, c.casting))
+    if c.ports:
+        parts.append("<h3>Ports</h3>" + _ports_html(c.ports))
     if c.casting:
         parts.append("<h3>Casting steps</h3>" + _casting_html(c.casting))
     parts.append("<h2 id='figures'>Figures</h2>")

@@ -12,9 +12,19 @@ from ...design.schema import Design
 from ...foundation.errors import InternalError
 from ...geometry.path import Line, Path
 from ..description import Part
+from ..port_marks import DIGIT_DEPTH_MM, DIGIT_HEIGHT_MM, mark_strokes, port_label
 from .plan import MoldPlan, core_points
 
 SUPPORT_STEP_MM = 5.0     # spacing of the support points listed along a seat groove
+SEAT_MATCH_MM = 1.0       # a seat belongs to a core whose centreline passes this close to it
+
+
+def near_any(p, pts: np.ndarray, atol: float) -> bool:
+    """Whether some row q of ``pts`` (n, 3) is ``np.allclose(p, q, atol=atol)`` (default
+    rtol): every coordinate within atol + rtol |q| (one vectorised comparison)."""
+    if len(pts) == 0:
+        return False
+    return bool(np.isclose(np.asarray(p, float)[None, :], pts, atol=atol).all(axis=1).any())
 
 
 def silicone_per_pour(design: Design, label: str, cavity_mm3: float, sprue_mm3: float
@@ -44,7 +54,7 @@ def ports(design: Design, core_paths: dict[int, Path]) -> list[dict[str, Any]]:
         for role, seg, pt in (("inlet", first, first.p1), ("flush", last, last.p0)):
             u = np.subtract(seg.p1, seg.p0)
             u = u / np.linalg.norm(u)
-            out.append({"network": n, "role": role, "label": f"{n}",
+            out.append({"network": n, "role": role, "label": port_label(n),
                         "position_design_mm": [float(v) for v in pt],
                         "axis": [float(v) for v in (u if role == "flush" else -u)],
                         "channel_diameter_mm": 2 * design.channels.radius_mm,
@@ -53,7 +63,25 @@ def ports(design: Design, core_paths: dict[int, Path]) -> list[dict[str, Any]]:
                         "socket_depth_mm": c.socket_depth_mm if role == "inlet" else None,
                         "after_dissolving": "tube glued in (Sil-Poxy), Luer connector"
                         if role == "inlet" else "plugged with Sil-Poxy"})
+            if role == "inlet":
+                out[-1]["mark"] = _mark(design, n, np.asarray(pt, float))
     return out
+
+
+def _mark(design: Design, network: int, inlet: np.ndarray) -> dict[str, Any]:
+    """Where a network's engraved digit is: its box on the top face (mid-curve x, z) and the
+    distance from its nearest stroke to the inlet point, mm."""
+    st = mark_strokes(design)[network]
+    if not st:            # casting.port_digits off
+        return {"text": port_label(network), "face": None, "engraved": False,
+                "by_hand": "mark the port by hand after demolding"}
+    x0, x1 = min(s.x0 for s in st), max(s.x1 for s in st)
+    z0, z1 = min(s.z0 for s in st), max(s.z1 for s in st)
+    dx = max(x0 - inlet[0], 0.0, inlet[0] - x1)
+    dz = max(z0 - inlet[2], 0.0, inlet[2] - z1)
+    return {"text": port_label(network), "face": "top (+y)", "x_mm": [x0, x1],
+            "z_mm": [z0, z1], "height_mm": z1 - z0, "depth_mm": DIGIT_DEPTH_MM, "engraved": True,
+            "distance_to_inlet_mm": float(np.hypot(dx, dz))}
 
 
 def core_support(plan: MoldPlan, core_paths: dict[int, Path], length: float
@@ -73,11 +101,9 @@ def core_support(plan: MoldPlan, core_paths: dict[int, Path], length: float
                       "support_points_design_mm": inside[::step].tolist(),
                       "seats": "both stubs in half-round seats"}
         else:
-            ends = [s for s in plan.seats]
             out[n] = {"method": "stub_seats_only", "continuous": False,
-                      "support_points_design_mm": [list(s.p0) for s in ends
-                                                   if any(np.allclose(s.p0, q, atol=1.0)
-                                                          for q in pts)],
+                      "support_points_design_mm": [list(s.p0) for s in plan.seats
+                                                   if near_any(s.p0, pts, SEAT_MATCH_MM)],
                       "seats": "both stubs in half-round seats"}
     return out
 
@@ -134,9 +160,16 @@ def casting_steps(design: Design, plan: MoldPlan, parts: list[Part],
         "clear; dry.",
         "Glue the limited-strain layers (strain_layers.dxf) with the placement guide, "
         "alternately on the top and bottom faces as labelled.",
-        f"Ports: plug each flush end with Sil-Poxy; glue a silicone tube of "
-        f"{c.tube_outer_diameter_mm:g} mm outer diameter into each inlet with Sil-Poxy "
-        f"(about {c.socket_depth_mm:g} mm deep) and fit a Luer connector; the manifest's "
-        "ports give the position of each network's inlet and flush end.",
+        f"Ports: each inlet (x = 0 end face) is a socket {c.tube_outer_diameter_mm:g} mm "
+        f"wide and {c.socket_depth_mm:g} mm deep, left by the PVA boss on the core; "
+        + (f"its network's number is engraved in the body's top face beside it "
+           f"({DIGIT_HEIGHT_MM:g} mm seven-segment digits, read from above with the inlet end "
+           "on the left)." if c.port_digits else "mark each inlet's network number by hand "
+           "(casting.port_digits is off; the manifest's ports say which is which).")
+        + " Glue a "
+        f"silicone tube of {c.tube_outer_diameter_mm:g} mm outer diameter into each socket "
+        "with Sil-Poxy, seated on the socket's floor, and fit a Luer connector; plug each "
+        "flush end (x = l end face, channel diameter) with Sil-Poxy. The manifest's ports "
+        "give each inlet, socket, flush end and mark.",
     ]
     return steps
