@@ -21,6 +21,7 @@ import signal  # noqa: E402
 import sys  # noqa: E402
 import warnings  # noqa: E402
 from collections.abc import Iterator  # noqa: E402
+from types import FrameType  # noqa: E402
 from typing import Any  # noqa: E402
 
 import click  # noqa: E402
@@ -40,6 +41,42 @@ COMMANDS = {
 }
 
 
+# a bare command that shows its help (click >= 8.2) is not an error to reword
+_SHOWS_HELP: tuple[type[click.ClickException], ...] = tuple(
+    e for e in (getattr(click.exceptions, "NoArgsIsHelpError", None),) if e is not None)
+_MESSAGE_CHARS = 240  # a usage error's message is cut to this many characters
+
+
+class UsageLine(click.ClickException):
+    """A click usage error (unknown option, missing argument, bad value) as the one line
+    ``error: <what> (see <command> --help)``, exit 2, also when click runs standalone."""
+
+    exit_code = 2
+
+    def show(self, file: Any = None) -> None:
+        click.echo(f"error: {self.message}", err=True, file=file)
+
+
+def usage_line(exc: click.ClickException) -> str:
+    """``exc``'s message on one line with the help hint of its command, cut to a readable
+    length (an option name of megabytes is not echoed whole)."""
+    msg = " ".join(exc.format_message().split())
+    if len(msg) > _MESSAGE_CHARS:
+        msg = f"{msg[:_MESSAGE_CHARS - 20]}...[{len(msg)} chars]"
+    ctx = getattr(exc, "ctx", None)
+    return msg + (f" (see {ctx.command_path} --help)" if ctx is not None else "")
+
+
+@contextlib.contextmanager
+def _usage_errors_one_line() -> Iterator[None]:
+    try:
+        yield
+    except click.ClickException as exc:
+        if isinstance(exc, (UsageLine, *_SHOWS_HELP)):
+            raise
+        raise UsageLine(usage_line(exc)) from None
+
+
 class _LazyGroup(click.Group):
     def list_commands(self, ctx: click.Context) -> list[str]:
         return sorted(n for n, m in COMMANDS.items()
@@ -51,17 +88,24 @@ class _LazyGroup(click.Group):
             return None
         return importlib.import_module(f"{__name__}.{mod}").command
 
+    def make_context(self, info_name: str | None, args: list[str],
+                     parent: click.Context | None = None, **extra: Any) -> click.Context:
+        """Parse the group's own options; a usage error is one line (:class:`UsageLine`)."""
+        with _usage_errors_one_line():
+            return super().make_context(info_name, args, parent, **extra)
+
     def invoke(self, ctx: click.Context) -> object:
-        """Run the subcommand; an error of the tool becomes one line on stderr and its exit code
-        (also under click's CliRunner, which tests use in-process)."""
+        """Run the subcommand; an error of the tool, or a usage error, becomes one line on
+        stderr and its exit code (also under click's CliRunner, which tests use in-process)."""
         try:
-            return super().invoke(ctx)
+            with _usage_errors_one_line():
+                return super().invoke(ctx)
         except SoftwaveError as exc:
             click.echo(f"error: {exc}", err=True)
             raise click.exceptions.Exit(exc.exit_code) from None
 
 
-@click.group(cls=_LazyGroup)
+@click.group("softwave-cad", cls=_LazyGroup)
 @click.version_option(package_name="softwave-cad")
 def cli() -> None:
     """Design, fabricate and drive fluid-driven traveling-wave soft robots."""
@@ -76,7 +120,32 @@ class Interrupted(BaseException):
         super().__init__(signal.Signals(signum).name)
 
 
-def _raise_interrupted(signum: int, frame: Any) -> None:
+# Raising Interrupted where these modules run would be swallowed: the import machinery runs
+# optional-import guards such as trimesh's ``try: from networkx import Graph / except
+# BaseException`` (a SIGINT there left the build running to exit 0), and trimesh catches
+# BaseException at run time too. The signal is delivered again until it lands elsewhere.
+_SWALLOWING_MODULES = ("importlib._bootstrap", "trimesh")
+_REDELIVER_S = 0.02  # s between deliveries of a deferred signal
+
+
+def _in_swallowing_code(frame: FrameType | None) -> bool:
+    """True when a frame of the interrupted stack runs in one of ``_SWALLOWING_MODULES``."""
+    while frame is not None:
+        name = frame.f_globals.get("__name__") or ""
+        if name.startswith(_SWALLOWING_MODULES):
+            return True
+        frame = frame.f_back
+    return False
+
+
+def _raise_interrupted(signum: int, frame: FrameType | None) -> None:
+    if _in_swallowing_code(frame):  # send it again shortly, after the import or call
+        import threading  # noqa: PLC0415  (only when a signal is deferred)
+
+        timer = threading.Timer(_REDELIVER_S, os.kill, (os.getpid(), signum))
+        timer.daemon = True
+        timer.start()
+        return
     raise Interrupted(signum)
 
 
@@ -119,11 +188,10 @@ def main(argv: list[str] | None = None) -> None:
         except click.exceptions.Exit as exc:
             code = exc.exit_code
         except click.ClickException as exc:
-            hint = ""
-            ctx = getattr(exc, "ctx", None)
-            if ctx is not None:
-                hint = f" (see {ctx.command_path} --help)"
-            click.echo(f"error: {exc.format_message()}{hint}".replace("\n", " "), err=True)
+            if isinstance(exc, _SHOWS_HELP):
+                exc.show()
+            else:
+                click.echo(f"error: {usage_line(exc)}", err=True)
             code = 2
         except OSError as exc:  # the file system refused (full, read-only, ...)
             where = f"{short(exc.filename)}: " if exc.filename else ""
