@@ -16,10 +16,11 @@ from .. import occ as occ_kernel
 from ..design.schema import Design
 from ..kernels.mesh import build_mesh
 from ..layout.rules import make_layout
-from ..parts.cores import core_parts
+from ..parts.cores import core_parts, core_supports
 from ..parts.description import Part
 from ..parts.molds import mold_parts
 from ..pipeline.pipeline import STAGES, build
+from ..routing.comb import comb_fingers
 from ..routing.networks import route_networks
 from .chart import save_chart
 from .designs import TEMPLATES, template_design
@@ -61,10 +62,16 @@ def stage_times(design: Design, repeat: int = 1, formats: tuple[str, ...] = ("st
 
 
 def solid_parts(design: Design) -> list[Part]:
-    """Every printed solid of a design as Part descriptions: cores, then mold halves."""
+    """Every printed solid of a design as the build writes it, as Part descriptions: the cores
+    as printed (with their standoff legs and socket bosses; developed flat on a pre-curved
+    body), then the mold parts."""
 
-    paths = route_networks(design, make_layout(design))
-    return core_parts(design, paths) + mold_parts(design, paths)
+    layout = make_layout(design)
+    paths = route_networks(design, layout)
+    fingers = comb_fingers(design, layout) if design.channels.topology == "comb" else None
+    supports = core_supports(design, paths, fingers, layout)
+    cores = [p.printed for p in core_parts(design, paths, fingers, supports)]
+    return cores + mold_parts(design, paths)
 
 
 def kernel_times(design: Design, repeat: int = 1, with_occ: bool = True
