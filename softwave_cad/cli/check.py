@@ -1,4 +1,4 @@
-"""`softwave-cad check DESIGN [--set K=V] [--all] [--json] [--explain NAME]`.
+"""`softwave-cad check DESIGN [--set K=V] [--all] [--json] [--explain NAME] [--molds]`.
 
 By default one verdict line, the failed checks and the few closest to their bounds (with
 their margins and meanings) and a layout summary; ``--all`` lists every check, the layout per
@@ -19,6 +19,7 @@ from ..design.overrides import parse_set
 from ..foundation.errors import FieldError
 from ..foundation.results import CheckResult
 from ..layout.summary import layout_summary
+from ..proof.air_trap_checks import mold_air_trap_checks
 from .options import set_option
 
 CLOSEST = 5  # passing checks shown, nearest to their bounds first
@@ -131,8 +132,11 @@ def explain(name: str, rep: CheckReport | None) -> None:
 @click.option("--json", "as_json", is_flag=True, help="print a JSON object instead of tables")
 @click.option("--explain", "explain_name", metavar="NAME",
               help="say what check NAME means (and its result, with DESIGN)")
+@click.option("--molds", is_flag=True,
+              help="also mesh the molds and run build's air_trap checks in the casting pose "
+              "(about a second more)")
 def command(design: str | None, sets: tuple[str, ...], everything: bool, as_json: bool,
-            explain_name: str | None) -> None:
+            explain_name: str | None, molds: bool) -> None:
     """Check DESIGN: exit 0 when every check passes, 1 when any fails, 2 on bad input."""
     if design is None:
         if explain_name is None:
@@ -142,6 +146,9 @@ def command(design: str | None, sets: tuple[str, ...], everything: bool, as_json
     overrides = parse_set(sets)
     d = load_design(design, overrides)
     rep = run_checks(d)
+    if molds and rep.passed and rep.cores.paths is not None:
+        # only a design whose closed-form checks pass has a mold to mesh
+        rep.results += mold_air_trap_checks(d, rep.cores.paths)
     if explain_name is not None:
         explain(explain_name, rep)
     elif as_json:

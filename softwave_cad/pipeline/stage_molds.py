@@ -17,17 +17,16 @@ from typing import Any
 import numpy as np
 
 from ..export.mesh_files import Y_UP_TO_Z_UP, write_3mf, write_stl
-from ..foundation.errors import DesignCheckError, InternalError, ProofError
-from ..foundation.results import ProofResult, check
+from ..foundation.errors import DesignCheckError, ProofError
+from ..foundation.results import ProofResult
 from ..kernels.mesh import build_mesh
 from ..kernels.meshdata import MeshData
 from ..occ import build_occ, diagnose_step, transformed, write_step
-from ..parts.body import body_part
 from ..parts.cores import sockets_of
 from ..parts.description import Part
 from ..parts.mold.casting import casting_steps, core_support, ports, silicone_per_pour
 from ..parts.molds import MoldPlan, first_layer_part, mold_checks, mold_plan, parts_of_plan
-from ..proof.air_trap import air_pockets, fill_space
+from ..proof.air_trap_checks import air_trap_checks
 from ..proof.assembly_file import prove_assembly_file
 from ..proof.assembly_proof import assembly_proof
 from ..proof.mesh_proof import abs_volume_error_bound, prove_file_of_mesh
@@ -83,43 +82,6 @@ def _step(ctx: BuildContext, part: Part, matrix, bbox, mesh_volume: float, tol: 
                          f"{', '.join(c.name for c in proof.failed)}.")
     ctx.add_file(path, "mold", "PLA", solid=part.name, proof=proof.as_dict(), kernel="occ")
     return proof
-
-
-def air_trap_checks(design, plan: MoldPlan, meshes: dict[str, MeshData], roles: dict[str, str],
-                    tol: float) -> dict[str, Any]:
-    """``air_trap`` of each pour on the real mold meshes in its casting pose: pockets (count)
-    and the largest pocket (mm^2), each a check with bound 0 (suffix ``_pour_N`` for two
-    pours)."""
-    body = build_mesh(body_part(design).solid, tol)
-    if plan.pose is None:
-        raise InternalError("air trap: the mold plan has no casting pose")
-    pours = []
-    if plan.two_pour:   # pour 1: bottom half upside down on the insert; pour 2: the rest
-        assert plan.pose_first is not None
-        pours.append(("pour 1 (first layer)", plan.pose_first, True,
-                      [m for k, m in meshes.items() if roles[k] in ("mold_bottom",
-                                                                      "mold_insert")]))
-    pours.append((f"pour {len(pours) + 1}" + (" (second layer)" if pours else ""), plan.pose,
-                  False, [m for k, m in meshes.items() if roles[k] != "mold_insert"]))
-    checks, figs = [], {}
-    for i, (label, pose, first, molds) in enumerate(pours):
-        cols = [build_mesh(c, tol) for c in plan.opening_columns(first=first)]
-        space = fill_space(body, cols, molds)
-        res = air_pockets(space, pose.up, plan.y_floor if first else plan.y_ceil,
-                          -1 if first else 1)
-        where = (f"; the worst at design ({', '.join(f'{v:.1f}' for v in res.worst_point)}) mm"
-                 if res.worst_point else "")
-        detail = (f"{label}: {res.pockets} air pocket(s) under the cavity ceiling in the casting "
-                  f"pose (tilt {pose.tilt_x_deg:g} deg about x, {pose.tilt_z_deg:g} deg about z"
-                  f"{', upside down' if first else ''}), largest {res.largest_mm2:.1f} mm2 of "
-                  f"{res.ceiling_mm2:.0f} mm2{where}")
-        sfx = f"_pour_{i + 1}" if len(pours) > 1 else ""   # air_trap_pour_1, ...
-        checks += [check("air_trap" + sfx, res.pockets, "<=", 0, "pockets", detail, "mold"),
-                   check("air_trap_area" + sfx, res.largest_mm2, "<=", 0.0, "mm2", detail,
-                         "mold")]
-        figs[f"pour_{i + 1}"] = {"label": label, **res.as_dict(), "pose": pose.as_dict(),
-                                 "fill_space_mm3": space.volume}
-    return {**figs, "checks": checks}
 
 
 def run(ctx: BuildContext) -> None:
