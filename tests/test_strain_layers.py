@@ -318,6 +318,29 @@ def test_sheet_svgs_at_true_scale(tmp_path, name):
         assert r["size_max_error_mm"] < 0.01
 
 
+@pytest.mark.parametrize("sx, sy, page", [(480.974, 228.941, (481.0, 229.0)),
+                                          (300.0, 210.05, (300.0, 210.1)),
+                                          (297.0, 210.0, (297.0, 210.0))])
+def test_sheet_of_any_size_on_a_page_at_true_scale(tmp_path, sx, sy, page):
+    """ezdxf writes SVG pages to 0.1 mm: an odd sheet size (480.974 x 228.941 mm, found by
+    the stability bench) gets the page rounded up and its strips still at 1:1."""
+    from softwave_cad.proof.cut_sheets import svg_page_mm
+
+    assert (svg_page_mm(sx), svg_page_mm(sy)) == page
+    d = design("precurved", fabrication__strain_layer__sheet_x_mm=sx,
+               fabrication__strain_layer__sheet_y_mm=sy)
+    strips = strain_strips(d, layout_of(d))
+    plan = write_strain_dxf(tmp_path / "s.dxf", d, strips)
+    paths = write_sheet_svgs(tmp_path / "s.dxf", plan, tmp_path)
+    for j, p in enumerate(paths):
+        w, h, by_color = read_svg_sheet(p)
+        assert (w, h) == page
+        assert prove_sheet_svg(p, plan.expected(), j)["size_max_error_mm"] < 0.01
+    got = sorted(sorted(np.ptp(q, axis=0)) for q in read_svg_sheet(paths[0])[2]["#ff0000"])
+    on_first = plan.expected().on_sheet(0)[0]
+    assert len(got) == len(on_first) > 0
+
+
 def test_svg_proof_catches_a_tampered_sheet(tmp_path):
     d = design("precurved")
     strips = strain_strips(d, layout_of(d))

@@ -24,7 +24,7 @@ from ..checks.explain import meaning
 from ..foundation.errors import ProofError
 from ..foundation.results import CheckResult
 from ..predict.checks import prediction_checks
-from ..proof.cut_sheets import prove_sheet_svg
+from ..proof.cut_sheets import prove_sheet_svg, svg_page_mm
 from ..report import figure_job, plots, scenes
 from ..report.html import Picture, ReportContent, referenced_files, write_report
 from .context import BuildContext, required
@@ -201,7 +201,7 @@ def run(ctx: BuildContext) -> None:
         sheet_pics.append(Picture(name, f"Sheet {j + 1} of {plan.sheets}: {kind}, "
                                   f"{plan.sheet_x_mm:g} x {plan.sheet_y_mm:g} mm",
                                   (("DXF (all sheets)", STRAIN_DXF),),
-                                  width_css=f"{plan.sheet_x_mm:g}mm"))
+                                  width_css=f"{svg_page_mm(plan.sheet_x_mm):g}mm"))
     checks = _all_checks(ctx, pr)
     casting = ctx.figures.get("casting") if isinstance(ctx.figures.get("casting"), dict) \
         else None

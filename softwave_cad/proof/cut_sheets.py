@@ -27,6 +27,17 @@ from ..foundation.errors import ProofError
 from ..foundation.tolerances import TOL
 
 XDATA_APP = "SOFTWAVE_CAD"
+#: ezdxf writes an SVG page's width and height rounded to 0.1 mm
+SVG_PAGE_STEP_MM = 0.1
+
+
+def svg_page_mm(sheet_mm: float) -> float:
+    """The SVG page side for a sheet side (mm): the sheet rounded up to ezdxf's 0.1 mm page
+    step, so the page holds the whole sheet at 1:1 (at most 0.1 mm of margin)."""
+    n = round(sheet_mm / SVG_PAGE_STEP_MM)
+    if abs(n * SVG_PAGE_STEP_MM - sheet_mm) > TOL.length_mm:
+        n = int(np.ceil(sheet_mm / SVG_PAGE_STEP_MM))
+    return round(n * SVG_PAGE_STEP_MM, 1)
 #: colours (ACI -> RGB) of the layers as the SVG export draws them
 SVG_LAYER_COLOR = {"CUT": "#ff0000", "ENGRAVE": "#0000ff", "GUIDE_CUT": "#ff00ff",
                    "GUIDE_ENGRAVE": "#00ff00"}
@@ -361,9 +372,10 @@ def prove_sheet_svg(path: str | Path, want: ExpectedSheets, sheet: int,
     """
     name = Path(path).name
     w, h, by_color = read_svg_sheet(path)
-    if abs(w - want.sheet_x_mm) > tol_mm or abs(h - want.sheet_y_mm) > tol_mm:
-        raise ProofError(f"{name}: page is {w:g} x {h:g} mm, expected the sheet "
-                         f"{want.sheet_x_mm:g} x {want.sheet_y_mm:g} mm")
+    pw, ph = svg_page_mm(want.sheet_x_mm), svg_page_mm(want.sheet_y_mm)
+    if abs(w - pw) > tol_mm or abs(h - ph) > tol_mm:
+        raise ProofError(f"{name}: page is {w:g} x {h:g} mm, expected {pw:g} x {ph:g} mm (the "
+                         f"sheet {want.sheet_x_mm:g} x {want.sheet_y_mm:g} mm to 0.1 mm up)")
     strips, guides = want.on_sheet(sheet)
     worst = 0.0
     for color, pieces, what in ((SVG_LAYER_COLOR["CUT"], strips, "strip"),

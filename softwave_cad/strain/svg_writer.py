@@ -15,6 +15,7 @@ import ezdxf
 from ezdxf.addons.drawing import Frontend, RenderContext, config, layout, svg
 from ezdxf.math import BoundingBox2d
 
+from ..proof.cut_sheets import svg_page_mm
 from .dxf_writer import StrainDxfPlan
 
 #: stroke width of every outline in the SVG, mm
@@ -55,7 +56,9 @@ def write_sheet_svgs(dxf_path: str | Path, plan: StrainDxfPlan, out_dir: str | P
         Frontend(ctx, backend, config=cfg).draw_layout(msp, filter_func=on_sheet)
         o = plan.origin(j)
         box = BoundingBox2d([(o[0], o[1]), (o[0] + plan.sheet_x_mm, o[1] + plan.sheet_y_mm)])
-        page = layout.Page(plan.sheet_x_mm, plan.sheet_y_mm, layout.Units.mm)
+        # ezdxf rounds the page to 0.1 mm: round up, so the whole sheet is on it at 1:1
+        page = layout.Page(svg_page_mm(plan.sheet_x_mm), svg_page_mm(plan.sheet_y_mm),
+                           layout.Units.mm)
         text = backend.get_string(page, settings=settings, render_box=box)
         path = Path(out_dir) / f"{stem}_{j + 1}.svg"
         path.write_text(text, encoding="utf-8")
