@@ -416,3 +416,41 @@ def _closest_on_triangles(p: np.ndarray, t: np.ndarray) -> np.ndarray:
     for mask, val in reversed(cases):
         q = np.where(mask[:, None], val, q)
     return np.linalg.norm(q - p, axis=1)
+
+
+def test_drop_slivers_keeps_real_shells_and_drops_tessellation_noise():
+    import manifold3d as m3d
+
+    from softwave_cad.kernels.mesh import drop_slivers
+
+    big = m3d.Manifold.cube((10.0, 10.0, 10.0))
+    other = m3d.Manifold.cube((1.0, 1.0, 1.0)).translate((20.0, 0.0, 0.0))
+    # a tetrahedron of 2e-6 mm^3, the size the stability bench found where a pour grazes a seat
+    tet = m3d.Manifold.tetrahedron().scale((0.012, 0.012, 0.012)).translate((-5.0, 0.0, 0.0))
+    assert 1e-7 < tet.volume() < 0.05**3
+    both = m3d.Manifold.compose([big, other, tet])
+    assert len(both.decompose()) == 3
+    out = drop_slivers(both, 0.05)
+    assert len(out.decompose()) == 2                     # the 1 mm cube is kept
+    assert out.volume() == pytest.approx(1000.0 + 1.0, rel=1e-12)
+    assert drop_slivers(big, 0.05) is big                # one shell: untouched
+
+
+def test_pour_grazing_a_seat_gives_one_shell_halves():
+    """The stability bench's stab_mold_3: the pour hole's circle passes 0.15 mm from a core
+    seat at the cavity's end face; manifold3d left a 2e-6 mm^3 tetrahedron as a second shell
+    of mold_top_1 (its proof failed one_shell)."""
+    import trimesh
+
+    from softwave_cad.parts.molds import mold_plan, parts_of_plan
+
+    d = design_from("precurved", fabrication__core__stub_length_mm=10.3368,
+                    fabrication__mold__wall_mm=2.5639,
+                    fabrication__mold__seat_clearance_mm=0.1186, channels__radius_mm=0.8751)
+    tol = d.fabrication.core.chordal_tolerance_mm
+    for p in parts_of_plan(d, mold_plan(d, route_networks(d, make_layout(d)))):
+        m = build_mesh(p.solid, tol)
+        t = trimesh.Trimesh(m.vertices, m.faces, process=True)
+        assert t.is_watertight and t.body_count == 1, p.name
+        if p.exact_volume_mm3:   # within what the chordal tolerance allows the tree
+            assert abs(m.volume - p.exact_volume_mm3) <= abs_volume_error_bound(p.solid, tol)

@@ -184,13 +184,27 @@ def merge_near_vertices(man: m3d.Manifold, what: str) -> m3d.Manifold:
     return welded
 
 
+def drop_slivers(man: m3d.Manifold, tol: float) -> m3d.Manifold:
+    """``man`` without the shells smaller than a cube of the chordal tolerance ``tol`` (mm):
+    tessellation noise where two faces graze (e.g. a 2e-6 mm^3 tetrahedron where a pour hole
+    grazes a core seat), which would print as nothing but make a file two shells."""
+    comps = man.decompose()
+    if len(comps) < 2:
+        return man
+    keep = [c for c in comps if c.volume() >= tol**3]
+    if len(keep) == len(comps) or not keep:
+        return man
+    return _checked(m3d.Manifold.compose(keep), "sliver removal")
+
+
 def build_mesh(node: Node, tol: float) -> MeshData:
-    """Float64 triangle mesh of a description node (design coordinates, mm), near-coincident
-    vertices merged (:func:`merge_near_vertices`)."""
+    """Float64 triangle mesh of a description node (design coordinates, mm): shells below the
+    tolerance dropped (:func:`drop_slivers`), near-coincident vertices merged
+    (:func:`merge_near_vertices`)."""
     man = build_manifold(node, tol)
     if man.is_empty():
         raise ProofError(f"manifold3d produced an empty solid for {type(node).__name__}.")
-    return to_meshdata(merge_near_vertices(man, type(node).__name__))
+    return to_meshdata(merge_near_vertices(drop_slivers(man, tol), type(node).__name__))
 
 
 def mesh_genus(mesh: MeshData) -> int:
