@@ -145,10 +145,21 @@ def casting_steps(design: Design, plan: MoldPlan, parts: list[Part],
             "Lay each PVA core into its groove (core_net1 in the groove that starts at the "
             "inlet labelled 1), stubs in the seats.",
         ]
+    else:
+        legs = design.fabrication.core.support == "standoffs"
+        steps.append(
+            "Lay each PVA core into the bottom half: its stubs in the half-round seats of the "
+            "end walls, its socket boss at the x = 0 end (core_net1 where the digit 1 is, "
+            "manifest ports)"
+            + ("; its standoff legs rest on the cavity faces (manifest support_points)."
+               if legs else "."))
+    bolts = len(plan.bolts)
     lbl = "Pour 2 (second layer)" if plan.two_pour else "Pour"
     s2 = silicone[-1]
     steps += [
-        f"{lbl}: close the top half over the bottom half, pins in their holes; clamp. Tilt the "
+        f"{lbl}: close the top half over the bottom half, pins in their holes; bolt them "
+        f"together through the {bolts} flange holes of {design.fabrication.mold.bolt_diameter_mm:g}"
+        " mm (M4 bolts for the default 4.5 mm), with washers and nuts. Tilt the "
         f"mold {up['tilt_z_deg']:g} deg (pour end low) and {up['tilt_x_deg']:g} deg about the "
         "body axis (casting.pose); press the riser into the top half's pour hole.",
         f"Mix {s2['part_a_g']:.1f} g part A + {s2['part_b_g']:.1f} g part B of {c.silicone} "
