@@ -327,7 +327,7 @@ def test_stage_precurved_files_read_back_and_assembly_figures(tmp_path):
     assert all(c["passed"] for c in asm["checks"])
     assert asm["core_min_face_wall_mm"] >= d.channels.face_wall_mm - TOL
     assert asm["core_min_side_wall_mm"] >= d.channels.side_wall_mm - TOL
-    assert any("silicone to mix" in msg for msg in ctx.messages)
+    assert any("silicone in the cast body" in msg for msg in ctx.messages)
     json.dumps(ctx.figures, default=float)
 
 

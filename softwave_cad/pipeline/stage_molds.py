@@ -255,7 +255,7 @@ def run(ctx: BuildContext) -> None:
     ctx.messages.append(
         f"molds: cavity {f['cavity_volume_mm3']:.0f} mm3 vs exact "
         f"{f['body_exact_volume_mm3']:.0f} mm3 ({100 * f['cavity_vs_exact_relative']:+.4f} %); "
-        f"silicone to mix {f['silicone_mass_g']:.1f} g "
+        f"silicone in the cast body {f['silicone_mass_g']:.1f} g "
         f"({f['silicone_volume_mm3']:.0f} mm3 at {d.body.density_kg_m3:g} kg/m3)")
     ctx.messages.append("casting: " + "; ".join(
         f"{p['pour']}: {p['part_a_g']:.1f} g A + {p['part_b_g']:.1f} g B" for p in pours)

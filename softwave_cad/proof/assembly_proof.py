@@ -8,7 +8,8 @@ Mesh booleans (through ``kernels.mesh``) measure volumes of intersections:
   end walls; the end walls are crossed only along the stub axes);
 - the closed mold leaves exactly the body empty: the cavity measured as (body's bounding box
   minus all parts minus the openings outside the body) against the exact volume w h L_mid;
-- the silicone to mix = (exact body volume - core volume inside the body) x density.
+- the silicone in the cast body = (exact body volume - core volume inside the body) x density
+  (the casting plan adds sprue, vents and the loss allowance to what is mixed).
 Vertex distances of each core to the body faces give the wall figures (pure numpy).
 """
 

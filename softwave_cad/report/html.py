@@ -133,7 +133,7 @@ def summary_rows(design: Design, layout: Layout, figures: dict[str, Any]) -> lis
              ("map_best_twr", "lowest map TWR", ""),
              ("p_hat_min_deviation_mbar", "equal amplitudes p1_hat = p2_hat of least D", "mbar"),
              ("min_deviation_mm", "least D on that diagonal", "mm"),
-             ("silicone_mass_g", "silicone to mix", "g")]
+             ("silicone_mass_g", "silicone in the cast body (before sprue, vents and losses)", "g")]
     rows += [(label, figures[key], unit) for key, label, unit in names if key in figures]
     return rows
 
@@ -202,7 +202,7 @@ def print_list_rows(files: list[dict[str, Any]], solids: list[dict[str, Any]]) -
 
 
 def _silicone_html(figures: dict[str, Any], casting: dict[str, Any] | None) -> str:
-    keys = [("silicone_mass_g", "silicone to mix", "g"),
+    keys = [("silicone_mass_g", "silicone in the cast body (before sprue, vents and losses)", "g"),
             ("silicone_volume_mm3", "silicone volume", "mm^3"),
             ("cavity_volume_mm3", "mold cavity volume", "mm^3"),
             ("body_exact_volume_mm3", "body volume, closed form", "mm^3"),
