@@ -171,6 +171,19 @@ def _overlap(meshes: list[MeshData], op: str = "intersection") -> tuple[float, f
     return max(0.0, m.volume), thickness_mm(m)
 
 
+def _worst_pair_overlap(parts: dict[str, MeshData]) -> tuple[float, float, str]:
+    """(volume mm^3, thickness mm, which pair) of the thickest overlap of any two ``parts``
+    ((0, 0, "") when all are disjoint)."""
+    names = sorted(parts)
+    worst = (0.0, 0.0, "")
+    for i in range(len(names)):
+        for j in range(i + 1, len(names)):
+            v, t = _overlap([parts[names[i]], parts[names[j]]])
+            if t > worst[1]:
+                worst = (v, t, f"{names[i]} & {names[j]} overlap")
+    return worst
+
+
 def assembly_proof(design: Design, plan: MoldPlan, mold: dict[str, MeshData],
                    cores: dict[int, MeshData], tol: float,
                    first_pour: dict[str, MeshData] | None = None,
@@ -200,13 +213,7 @@ def assembly_proof(design: Design, plan: MoldPlan, mold: dict[str, MeshData],
 
     # mold parts do not overlap
     names = sorted(mold)
-    worst = (0.0, 0.0, "")
-    for i in range(len(names)):
-        for j in range(i + 1, len(names)):
-            v, t = _overlap([mold[names[i]], mold[names[j]]])
-            if t > worst[1]:
-                worst = (v, t, f"{names[i]} & {names[j]} overlap")
-    record("mold_parts_disjoint", "mold_parts_overlap", *worst)
+    record("mold_parts_disjoint", "mold_parts_overlap", *_worst_pair_overlap(mold))
 
     # cores vs mold: no penetration; outside the body only in seats; walls inside the body
     inner = build_mesh(_inner_body(design, curve), tol)
@@ -283,14 +290,8 @@ def _first_pour_proof(res: AssemblyProof, plan: MoldPlan, first: dict[str, MeshD
                       record) -> None:
     """Pour 1 of two: parts disjoint, its closed cavity equal to the cured layer, the layer
     clear of the second pour's mold and of the cores."""
-    names = sorted(first)
-    worst = (0.0, 0.0, "")
-    for i in range(len(names)):
-        for j in range(i + 1, len(names)):
-            v, t = _overlap([first[names[i]], first[names[j]]])
-            if t > worst[1]:
-                worst = (v, t, f"{names[i]} & {names[j]} overlap")
-    record("first_pour_parts_disjoint", "first_pour_parts_overlap", *worst)
+    record("first_pour_parts_disjoint", "first_pour_parts_overlap",
+           *_worst_pair_overlap(first))
     cols = [build_mesh(c, tol) for c in plan.opening_columns(first=True)] + seats
     extra = mesh_boolean([mesh_boolean(cols, "union"), body], "difference")
     cavity = mesh_boolean([box, *first.values(), *([extra] if extra.triangles else [])],
